@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.16)
+project(CellProjection VERSION 0.1.0 LANGUAGES C CXX)
+
+# Direct volume rendering of tetrahedral meshes by cell projection
+# (Okuyan & Gudukbay 2013): a VTK-free engine with serial, OpenMP and CUDA
+# backends, the VTK mapper vtkCellProjectionMapper, and a ParaView plugin.
+
+option(CELLPROJ_ENABLE_OPENMP "Build the OpenMP backend" ON)
+option(CELLPROJ_ENABLE_CUDA "Build the CUDA backend" OFF)
+option(CELLPROJ_BUILD_PARAVIEW_PLUGIN
+  "Build the ParaView plugin (against ParaView's own VTK instead of VTK)" OFF)
+option(CELLPROJ_WRAP_PYTHON "Wrap the mapper for Python" ON)
+option(BUILD_SHARED_LIBS "Build the VTK module as a shared library" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(CELLPROJ_ENABLE_CUDA)
+  if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
+    # Hopper (the H100/H200 we test on) and Volta, the oldest we promise.
+    set(CMAKE_CUDA_ARCHITECTURES 70 90)
+  endif()
+  enable_language(CUDA)
+endif()
+
+include(CTest)
+include(GNUInstallDirs)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+
+add_subdirectory(engine)
+
+if(CELLPROJ_BUILD_PARAVIEW_PLUGIN)
+  find_package(ParaView REQUIRED)
+  include(cmake/ParaViewPlugin.cmake)
+else()
+  set(cellproj_vtk_components
+    CommonCore CommonDataModel CommonExecutionModel CommonMath CommonSystem
+    FiltersCore FiltersGeneral FiltersSources ImagingCore ImagingSources
+    InteractionStyle IOImage IOLegacy IOXML RenderingCore RenderingOpenGL2
+    RenderingVolume RenderingVolumeOpenGL2 TestingCore TestingRendering)
+  if(CELLPROJ_WRAP_PYTHON)
+    list(APPEND cellproj_vtk_components Python WrappingPythonCore)
+  endif()
+  find_package(VTK 9.1 REQUIRED COMPONENTS ${cellproj_vtk_components})
+  include(cmake/VTKModule.cmake)
+endif()

@@ -1,0 +1,4 @@
+add_subdirectory(Cxx)
+if(CELLPROJ_WRAP_PYTHON)
+  add_subdirectory(Python)
+endif()

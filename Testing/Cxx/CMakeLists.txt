@@ -1,0 +1,31 @@
+# Regression tests: each scene rendered by vtkCellProjectionMapper against a
+# baseline rendered by vtkUnstructuredGridVolumeRayCastMapper (see
+# MakeCellProjectionBaselines.cxx). Thresholds and why: CellProjectionScenes.cxx.
+vtk_add_test_cxx(vtkCellProjectionMapperCxxTests tests
+  TestCellProjectionWavelet.cxx
+  TestCellProjectionMandelbrot.cxx
+  TestCellProjectionThresholdNonConvex.cxx
+  TestCellProjectionPerspectiveInside.cxx
+  TestCellProjectionOpaqueSphere.cxx
+  TestCellProjectionCellScalars.cxx
+  TestCellProjectionNoCracks.cxx,NO_VALID
+  TestCellProjectionProperties.cxx,NO_VALID)
+# Entries of the same driver that are not image tests: the baseline generator
+# and the bad-input cases (one CTest test each, below).
+set(driver_entries ${tests}
+  MakeCellProjectionBaselines.cxx
+  TestCellProjectionBadInput.cxx)
+vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING_FACTORY
+  CellProjectionScenes.cxx
+  CellProjectionSceneTest.cxx
+  CellProjectionReferenceBaseline.cxx)
+# The independent reference renderer of the engine's tests.
+target_include_directories(vtkCellProjectionMapperCxxTests PRIVATE
+  "${CMAKE_SOURCE_DIR}/engine/tests" "${CMAKE_SOURCE_DIR}/engine/include")
+
+foreach(case empty nontetra missing nonnumeric nan degenerate inverted badids nogpu)
+  add_test(NAME CellProjection-BadInput-${case}
+    COMMAND vtkCellProjectionMapperCxxTests TestCellProjectionBadInput ${case})
+  set_tests_properties(CellProjection-BadInput-${case} PROPERTIES
+    LABELS "CellProjection;badinput" TIMEOUT 120)
+endforeach()

@@ -1,0 +1,123 @@
+#include "CellProjectionReferenceBaseline.h"
+
+#include "Reference.h"
+
+#include "vtkAbstractMapper.h"
+#include "vtkCamera.h"
+#include "vtkCellType.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataArray.h"
+#include "vtkIdList.h"
+#include "vtkImageData.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkRenderer.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkUnstructuredGridVolumeMapper.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace CellProjectionScenes
+{
+
+vtkSmartPointer<vtkImageData> RenderReference(vtkRenderer* ren, vtkVolume* volume, int width, int height)
+{
+  auto* mapper = vtkUnstructuredGridVolumeMapper::SafeDownCast(volume->GetMapper());
+  mapper->GetInputAlgorithm()->UpdateWholeExtent();
+  auto* ug = vtkUnstructuredGrid::SafeDownCast(mapper->GetInputDataObject(0, 0));
+  int cellFlag = 0;
+  vtkDataArray* s = vtkAbstractMapper::GetScalars(ug, mapper->GetScalarMode(),
+    mapper->GetArrayAccessMode(), mapper->GetArrayId(), mapper->GetArrayName(), cellFlag);
+
+  std::vector<cellproj::Vertex> vertices(ug->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < ug->GetNumberOfPoints(); ++i)
+  {
+    double p[3];
+    ug->GetPoint(i, p);
+    vertices[i] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]),
+      cellFlag ? 0.0f : static_cast<float>(s->GetComponent(i, 0))};
+  }
+  std::vector<cellproj::Tetrahedron> tets;
+  std::vector<float> cellScalars;
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < ug->GetNumberOfCells(); ++c)
+  {
+    if (ug->GetCellType(c) != VTK_TETRA)
+      continue;
+    ug->GetCellPoints(c, ids);
+    tets.push_back({{static_cast<int32_t>(ids->GetId(0)), static_cast<int32_t>(ids->GetId(1)),
+      static_cast<int32_t>(ids->GetId(2)), static_cast<int32_t>(ids->GetId(3))}});
+    if (cellFlag)
+      cellScalars.push_back(static_cast<float>(s->GetComponent(c, 0)));
+  }
+  cellproj::Mesh mesh;
+  mesh.vertices = vertices.data();
+  mesh.numVertices = static_cast<int64_t>(vertices.size());
+  mesh.tetrahedra = tets.data();
+  mesh.numTetrahedra = static_cast<int64_t>(tets.size());
+  mesh.cellScalars = cellFlag ? cellScalars.data() : nullptr;
+
+  // The scenes' transfer functions are piecewise linear in RGB.
+  vtkVolumeProperty* prop = volume->GetProperty();
+  vtkColorTransferFunction* ctf = prop->GetRGBTransferFunction(0);
+  vtkPiecewiseFunction* otf = prop->GetScalarOpacity(0);
+  std::set<double> xs;
+  double n[6];
+  for (int i = 0; i < ctf->GetSize(); ++i)
+    ctf->GetNodeValue(i, n), xs.insert(n[0]);
+  for (int i = 0; i < otf->GetSize(); ++i)
+    otf->GetNodeValue(i, n), xs.insert(n[0]);
+  cellproj::ColorMap cm;
+  for (double x : xs)
+  {
+    double rgb[3];
+    ctf->GetColor(x, rgb);
+    cm.nodes.push_back({x, static_cast<float>(rgb[0]), static_cast<float>(rgb[1]),
+      static_cast<float>(rgb[2]),
+      static_cast<float>(otf->GetValue(x) / prop->GetScalarOpacityUnitDistance(0))});
+  }
+
+  vtkCamera* cam = ren->GetActiveCamera();
+  vtkNew<vtkMatrix4x4> dataToEye;
+  vtkMatrix4x4::Multiply4x4(cam->GetViewTransformMatrix(), volume->GetMatrix(), dataToEye);
+  vtkMatrix4x4* proj =
+    cam->GetProjectionTransformMatrix(static_cast<double>(width) / height, -1, 1);
+  cellproj::View view;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+    {
+      view.dataToEye[4 * r + c] = dataToEye->GetElement(r, c);
+      view.eyeToClip[4 * r + c] = proj->GetElement(r, c);
+    }
+  view.width = width;
+  view.height = height;
+  view.projection =
+    cam->GetParallelProjection() ? cellproj::Projection::Parallel : cellproj::Projection::Perspective;
+  view.nearDepth = cam->GetClippingRange()[0];
+
+  const cellproj::Image img = reference::render(mesh, cm, view, 40);
+
+  // Premultiplied colour over the background, to 8 bits.
+  double bg[3];
+  ren->GetBackground(bg);
+  auto out = vtkSmartPointer<vtkImageData>::New();
+  out->SetDimensions(width, height, 1);
+  out->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* px = static_cast<unsigned char*>(out->GetScalarPointer());
+  for (size_t p = 0; p < static_cast<size_t>(width) * height; ++p)
+    for (int k = 0; k < 3; ++k)
+    {
+      const double v = img.rgba[4 * p + k] + (1.0 - img.rgba[4 * p + 3]) * bg[k];
+      px[3 * p + k] = static_cast<unsigned char>(std::min(255.0, std::max(0.0, v * 255.0 + 0.5)));
+    }
+  return out;
+}
+
+} // namespace CellProjectionScenes

@@ -1,0 +1,62 @@
+// Small helpers for the non-baseline VTK tests.
+#ifndef CellProjectionTestUtilities_h
+#define CellProjectionTestUtilities_h
+
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkSmartPointer.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkWindowToImageFilter.h"
+
+#include <algorithm>
+#include <cstdlib>
+
+namespace CellProjectionTest
+{
+// The window's pixels (RGB, bottom row first).
+inline vtkSmartPointer<vtkImageData> Grab(vtkRenderWindow* win)
+{
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(win);
+  grab->ReadFrontBufferOff();
+  grab->SetInputBufferTypeToRGB();
+  grab->Update();
+  auto img = vtkSmartPointer<vtkImageData>::New();
+  img->DeepCopy(grab->GetOutput());
+  return img;
+}
+
+inline const unsigned char* Pixel(vtkImageData* img, int i, int j)
+{
+  return static_cast<unsigned char*>(img->GetScalarPointer(i, j, 0));
+}
+
+inline int MaxDifference(vtkImageData* a, vtkImageData* b)
+{
+  auto* pa = vtkUnsignedCharArray::SafeDownCast(a->GetPointData()->GetScalars());
+  auto* pb = vtkUnsignedCharArray::SafeDownCast(b->GetPointData()->GetScalars());
+  int m = 0;
+  for (vtkIdType i = 0; i < pa->GetNumberOfValues() && i < pb->GetNumberOfValues(); ++i)
+    m = std::max(m, std::abs(int(pa->GetValue(i)) - int(pb->GetValue(i))));
+  return m;
+}
+
+// Pixels that differ from the background colour of the renderer.
+inline int CountNonBackground(vtkImageData* img, const unsigned char bg[3])
+{
+  int dims[3];
+  img->GetDimensions(dims);
+  int n = 0;
+  for (int j = 0; j < dims[1]; ++j)
+    for (int i = 0; i < dims[0]; ++i)
+    {
+      const unsigned char* p = Pixel(img, i, j);
+      n += std::abs(p[0] - bg[0]) + std::abs(p[1] - bg[1]) + std::abs(p[2] - bg[2]) > 3;
+    }
+  return n;
+}
+}
+
+#endif

@@ -1,0 +1,230 @@
+// One CTest test per kind of bad input: the mapper reports it (error or
+// warning, checked by its text) and renders the rest of the frame.
+//   empty nontetra missing nonnumeric nan degenerate inverted badids nogpu
+#include "CellProjectionSceneTest.h"
+#include "CellProjectionTestUtilities.h"
+
+#include "vtkAppendFilter.h"
+#include "vtkCamera.h"
+#include "vtkCellArray.h"
+#include "vtkCellProjectionMapper.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataSetTriangleFilter.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkImageData.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkRenderer.h"
+#include "vtkStringArray.h"
+#include "vtkTestErrorObserver.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <string>
+
+namespace
+{
+// A 6x6x6 box of voxels with a smooth scalar "s", as an unstructured grid.
+vtkSmartPointer<vtkUnstructuredGrid> Box()
+{
+  auto img = vtkSmartPointer<vtkImageData>::New();
+  img->SetDimensions(7, 7, 7);
+  vtkNew<vtkFloatArray> s;
+  s->SetName("s");
+  for (int k = 0; k < 7; ++k)
+    for (int j = 0; j < 7; ++j)
+      for (int i = 0; i < 7; ++i)
+        s->InsertNextValue(static_cast<float>(i + 0.5 * j + 0.25 * k));
+  img->GetPointData()->SetScalars(s);
+  vtkNew<vtkAppendFilter> toGrid;
+  toGrid->AddInputData(img);
+  toGrid->Update();
+  auto ug = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  ug->DeepCopy(toGrid->GetOutput());
+  return ug;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> TetBox()
+{
+  vtkNew<vtkDataSetTriangleFilter> tet;
+  tet->SetInputData(Box());
+  tet->Update();
+  auto ug = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  ug->DeepCopy(tet->GetOutput());
+  return ug;
+}
+
+struct Result
+{
+  int nonBackground = 0;
+  bool errors = false, warnings = false;
+  std::string messages;
+};
+
+Result Render(vtkDataSet* grid, vtkCellProjectionMapper* mapper)
+{
+  vtkNew<vtkTest::ErrorObserver> observer;
+  mapper->AddObserver(vtkCommand::ErrorEvent, observer);
+  mapper->AddObserver(vtkCommand::WarningEvent, observer);
+  mapper->SetInputData(grid);
+  vtkNew<vtkColorTransferFunction> ctf;
+  ctf->AddRGBPoint(0, 0.2, 0.4, 1.0);
+  ctf->AddRGBPoint(10, 1.0, 0.8, 0.2);
+  vtkNew<vtkPiecewiseFunction> otf;
+  otf->AddPoint(0, 0.2);
+  otf->AddPoint(10, 0.6);
+  vtkNew<vtkVolumeProperty> prop;
+  prop->SetColor(ctf);
+  prop->SetScalarOpacity(otf);
+  vtkNew<vtkVolume> vol;
+  vol->SetMapper(mapper);
+  vol->SetProperty(prop);
+  vtkNew<vtkRenderWindow> win;
+  win->SetSize(120, 120);
+  win->SetMultiSamples(0);
+  vtkNew<vtkRenderer> ren;
+  win->AddRenderer(ren);
+  ren->AddVolume(vol);
+  ren->GetActiveCamera()->SetPosition(3, 3, 20);
+  ren->GetActiveCamera()->SetFocalPoint(3, 3, 3);
+  ren->ResetCameraClippingRange();
+  win->Render();
+  Result r;
+  const unsigned char black[3] = {0, 0, 0};
+  r.nonBackground = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(win), black);
+  r.errors = observer->GetError();
+  r.warnings = observer->GetWarning();
+  r.messages = observer->GetErrorMessage() + observer->GetWarningMessage();
+  std::cout << "messages: " << r.messages << "\nnon-background pixels: " << r.nonBackground << "\n";
+  return r;
+}
+
+bool Says(const Result& r, const char* text)
+{
+  const bool ok = r.messages.find(text) != std::string::npos;
+  if (!ok)
+    std::cerr << "expected a message containing '" << text << "'\n";
+  return ok;
+}
+
+// Replaces the point ids of cell c.
+void SetCell(vtkUnstructuredGrid* ug, vtkIdType c, std::initializer_list<vtkIdType> ids)
+{
+  vtkNew<vtkIdList> l;
+  for (vtkIdType id : ids)
+    l->InsertNextId(id);
+  ug->GetCells()->ReplaceCellAtId(c, l);
+}
+} // namespace
+
+int TestCellProjectionBadInput(int argc, char* argv[])
+{
+  const std::string c = argc > 1 ? argv[1] : "";
+  vtkNew<vtkCellProjectionMapper> mapper;
+  CellProjectionScenes::ApplyTestBackend(mapper);
+  bool ok = false;
+  if (c == "empty")
+  {
+    vtkNew<vtkUnstructuredGrid> ug;
+    const Result r = Render(ug, mapper);
+    ok = r.warnings && Says(r, "empty") && r.nonBackground == 0;
+  }
+  else if (c == "nontetra")
+  {
+    // Voxels: tetrahedralized, said once, rendered like the tetrahedra.
+    const Result r = Render(Box(), mapper);
+    vtkNew<vtkCellProjectionMapper> clean;
+    CellProjectionScenes::ApplyTestBackend(clean);
+    const Result t = Render(TetBox(), clean);
+    ok = r.warnings && Says(r, "not tetrahedra") && r.nonBackground > 1000 &&
+      std::abs(r.nonBackground - t.nonBackground) < 5 && !t.warnings;
+  }
+  else if (c == "missing")
+  {
+    mapper->SetScalarModeToUsePointFieldData();
+    mapper->SelectScalarArray("no-such-array");
+    const Result r = Render(TetBox(), mapper);
+    ok = r.errors && Says(r, "missing or not numeric") && r.nonBackground == 0;
+  }
+  else if (c == "nonnumeric")
+  {
+    auto ug = TetBox();
+    vtkNew<vtkStringArray> names;
+    names->SetName("names");
+    names->SetNumberOfValues(ug->GetNumberOfPoints());
+    ug->GetPointData()->AddArray(names);
+    mapper->SetScalarModeToUsePointFieldData();
+    mapper->SelectScalarArray("names");
+    const Result r = Render(ug, mapper);
+    ok = r.errors && Says(r, "missing or not numeric");
+  }
+  else if (c == "nan")
+  {
+    auto ug = TetBox();
+    auto* s = vtkFloatArray::SafeDownCast(ug->GetPointData()->GetScalars());
+    s->SetValue(10, std::numeric_limits<float>::quiet_NaN());
+    s->SetValue(11, std::numeric_limits<float>::infinity());
+    const Result r = Render(ug, mapper);
+    ok = r.warnings && Says(r, "NaN or infinite") && r.nonBackground > 1000;
+  }
+  else if (c == "degenerate")
+  {
+    auto ug = TetBox();
+    // Points 0, 1, 2 lie on one grid line: a zero-volume tetrahedron.
+    SetCell(ug, 0, {0, 1, 2, 3});
+    const Result r = Render(ug, mapper);
+    ok = r.warnings && Says(r, "degenerate (zero-volume)") && r.nonBackground > 1000;
+  }
+  else if (c == "inverted")
+  {
+    auto ug = TetBox();
+    vtkNew<vtkCellProjectionMapper> clean;
+    CellProjectionScenes::ApplyTestBackend(clean);
+    const Result t = Render(TetBox(), clean);
+    for (vtkIdType i = 0; i < ug->GetNumberOfCells(); i += 2)
+    {
+      vtkNew<vtkIdList> ids;
+      ug->GetCellPoints(i, ids);
+      SetCell(ug, i, {ids->GetId(1), ids->GetId(0), ids->GetId(2), ids->GetId(3)});
+    }
+    const Result r = Render(ug, mapper);
+    ok = r.warnings && Says(r, "inverted") && r.nonBackground == t.nonBackground;
+  }
+  else if (c == "badids")
+  {
+    auto ug = TetBox();
+    SetCell(ug, 3, {0, 1, 100000, 2});
+    SetCell(ug, 4, {-7, 1, 2, 3});
+    const Result r = Render(ug, mapper);
+    ok = r.warnings && Says(r, "point ids outside") && r.nonBackground > 1000;
+  }
+  else if (c == "nogpu")
+  {
+    // CUDA asked for where this build or machine has none: a warning, and the
+    // frame is rendered on the CPU.
+    mapper->SetBackendToCUDA();
+    const Result r = Render(TetBox(), mapper);
+    const std::string used = mapper->GetLastBackendUsed();
+    std::cout << "backend used: " << used << "\n";
+    if (used == "CUDA")
+    {
+      std::cout << "a CUDA device is present: nothing to fall back from\n";
+      ok = r.nonBackground > 1000;
+    }
+    else
+      ok = r.warnings && Says(r, "CUDA") && r.nonBackground > 1000 && used == "OpenMP";
+  }
+  else
+  {
+    std::cerr << "unknown case '" << c << "'\n";
+  }
+  std::cout << (ok ? "PASSED " : "FAILED ") << c << "\n";
+  return ok ? EXIT_SUCCESS : EXIT_FAILURE;
+}

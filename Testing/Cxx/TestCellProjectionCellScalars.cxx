@@ -1,0 +1,7 @@
+// Scene "CellScalars" of CellProjectionScenes against its ray-cast baseline.
+#include "CellProjectionSceneTest.h"
+
+int TestCellProjectionCellScalars(int argc, char* argv[])
+{
+  return CellProjectionScenes::RunTest(argc, argv, "CellScalars");
+}

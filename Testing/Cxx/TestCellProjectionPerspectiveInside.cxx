@@ -1,0 +1,7 @@
+// Scene "PerspectiveInside" of CellProjectionScenes against its ray-cast baseline.
+#include "CellProjectionSceneTest.h"
+
+int TestCellProjectionPerspectiveInside(int argc, char* argv[])
+{
+  return CellProjectionScenes::RunTest(argc, argv, "PerspectiveInside");
+}

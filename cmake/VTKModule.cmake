@@ -1,0 +1,50 @@
+# Builds the vtkCellProjectionMapper VTK module against VTK, its Python
+# wrapping, and its tests (Testing/, beside the module as VTK's layout has it).
+vtk_module_scan(
+  MODULE_FILES      "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtk.module"
+  REQUEST_MODULES   CellProjection::vtkCellProjectionMapper
+  PROVIDES_MODULES  cellproj_modules
+  ENABLE_TESTS      "${BUILD_TESTING}")
+
+# Baselines live in the source tree as plain files; ExternalData only needs
+# somewhere to look for content links, of which there are none.
+set(ExternalData_OBJECT_STORES "${CMAKE_BINARY_DIR}/ExternalData/Objects")
+
+vtk_module_build(
+  MODULES             ${cellproj_modules}
+  INSTALL_EXPORT      CellProjection
+  ARCHIVE_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+  HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/cellprojection"
+  CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/cellprojection"
+  VERSION             "${PROJECT_VERSION}"
+  TEST_DIRECTORY_NAME "../Testing"
+  TEST_DATA_TARGET    CellProjectionData
+  TEST_INPUT_DATA_DIRECTORY  "${CMAKE_SOURCE_DIR}/Testing"
+  TEST_OUTPUT_DATA_DIRECTORY "${CMAKE_BINARY_DIR}/ExternalData/Testing"
+  TEST_OUTPUT_DIRECTORY      "${CMAKE_BINARY_DIR}/Testing/Temporary")
+
+if(BUILD_TESTING)
+  include(ExternalData)
+  ExternalData_Add_Target(CellProjectionData)
+endif()
+
+if(CELLPROJ_WRAP_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+  set(CELLPROJ_PYTHON_SITE "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages")
+  vtk_module_wrap_python(
+    MODULES             ${cellproj_modules}
+    TARGET              CellProjection::Python
+    PYTHON_PACKAGE      "cellprojection"
+    MODULE_DESTINATION  "${CELLPROJ_PYTHON_SITE}"
+    CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/cellprojection"
+    LIBRARY_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+    INSTALL_HEADERS     OFF
+    BUILD_STATIC        OFF
+    INSTALL_EXPORT      CellProjectionPython)
+  # The package's __init__ so `import cellprojection` works from the build
+  # tree and the install prefix alike.
+  file(GENERATE OUTPUT "${CMAKE_BINARY_DIR}/${CELLPROJ_PYTHON_SITE}/cellprojection/__init__.py"
+    CONTENT "\"\"\"CellProjection: cell-projection volume rendering for VTK.\"\"\"\n")
+  install(FILES "${CMAKE_BINARY_DIR}/${CELLPROJ_PYTHON_SITE}/cellprojection/__init__.py"
+    DESTINATION "${CELLPROJ_PYTHON_SITE}/cellprojection")
+endif()

@@ -1,0 +1,36 @@
+# The VTK-free rendering engine: plain structures in, premultiplied image out.
+set(sources
+  src/Backend.cxx
+  src/CpuBackend.cxx
+  src/Frame.cxx)
+if(CELLPROJ_ENABLE_CUDA)
+  list(APPEND sources src/CudaBackend.cu)
+else()
+  list(APPEND sources src/NoCudaBackend.cxx)
+endif()
+
+add_library(CellProjectionEngine STATIC ${sources})
+add_library(CellProjection::Engine ALIAS CellProjectionEngine)
+target_include_directories(CellProjectionEngine PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_compile_features(CellProjectionEngine PUBLIC cxx_std_17)
+set_target_properties(CellProjectionEngine PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CELLPROJ_ENABLE_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  target_link_libraries(CellProjectionEngine PUBLIC OpenMP::OpenMP_CXX)
+endif()
+if(CELLPROJ_ENABLE_CUDA)
+  find_package(CUDAToolkit REQUIRED)
+  target_link_libraries(CellProjectionEngine PRIVATE CUDA::cudart_static)
+  set_target_properties(CellProjectionEngine PROPERTIES CUDA_SEPARABLE_COMPILATION OFF)
+  target_compile_definitions(CellProjectionEngine PUBLIC CELLPROJ_HAVE_CUDA=1)
+endif()
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+
+# Static and private to the mapper, but CMake's export of the mapper needs it
+# in the same export set.
+install(TARGETS CellProjectionEngine EXPORT CellProjection
+  ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")

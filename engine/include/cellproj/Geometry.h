@@ -1,0 +1,330 @@
+// Per-vertex projection, per-tetrahedron set-up and per-record evaluation
+// (paper section 3.2: screen-space projection, intersection records and
+// intersection effects), shared by every backend.
+//
+// Everything after projection happens in "u-space" (x, y, zeta): screen
+// pixels plus zeta = 1/depth (perspective) or -depth (parallel). The
+// projection maps planes to planes, so a tetrahedron stays a tetrahedron,
+// the ray through a pixel is the vertical line at (x, y), and a scalar that
+// is linear in the mesh, divided by depth (perspective), is linear in
+// u-space. A record therefore costs four plane evaluations and one gradient.
+#pragma once
+
+#include "Config.h"
+#include "Types.h"
+
+#include <math.h>
+#include <stdint.h>
+
+namespace cellproj
+{
+
+// View quantities every backend needs, as plain numbers (copyable to a GPU).
+struct Frame
+{
+  double e[12];  // dataToEye, top three rows
+  double p[16];  // eyeToClip
+  int width, height;
+  int perspective;
+  double nearDepth;
+  // Eye-space ray direction per unit depth at pixel centre (px, py):
+  // d0 + px * dx + py * dy (perspective); d0 alone (parallel).
+  double d0[3], dx[3], dy[3];
+};
+
+// A projected vertex: screen position, zeta, scalar.
+struct ProjectedVertex
+{
+  float x, y, z, s;
+};
+
+CP_INLINE double frameDepth(const Frame& f, double zeta)
+{
+  return f.perspective ? 1.0 / zeta : -zeta;
+}
+
+// Eye-space depth (-z_eye) of a mesh point.
+CP_INLINE double eyeDepth(const Frame& f, const double q[3])
+{
+  return -(f.e[8] * q[0] + f.e[9] * q[1] + f.e[10] * q[2] + f.e[11]);
+}
+
+// Project an eye-space point. Returns false when it is not strictly in front
+// of the eye (perspective); then only clipping can use it.
+CP_INLINE bool projectEye(const Frame& f, const double ep[3], double s, ProjectedVertex& out)
+{
+  const double* p = f.p;
+  const double cx = p[0] * ep[0] + p[1] * ep[1] + p[2] * ep[2] + p[3];
+  const double cy = p[4] * ep[0] + p[5] * ep[1] + p[6] * ep[2] + p[7];
+  const double cw = p[12] * ep[0] + p[13] * ep[1] + p[14] * ep[2] + p[15];
+  const double depth = -ep[2];
+  out.s = static_cast<float>(s);
+  if (f.perspective && !(cw > 0.0 && depth > 0.0))
+  {
+    out.x = out.y = out.z = 0.0f;
+    return false;
+  }
+  out.x = static_cast<float>((cx / cw + 1.0) * 0.5 * f.width);
+  out.y = static_cast<float>((cy / cw + 1.0) * 0.5 * f.height);
+  out.z = static_cast<float>(f.perspective ? 1.0 / depth : -depth);
+  return true;
+}
+
+CP_INLINE void toEye(const Frame& f, const Vertex& v, double ep[3])
+{
+  for (int r = 0; r < 3; ++r)
+    ep[r] = f.e[4 * r] * v.x + f.e[4 * r + 1] * v.y + f.e[4 * r + 2] * v.z + f.e[4 * r + 3];
+}
+
+// Length of the ray per unit depth at a pixel centre.
+CP_INLINE double rayScale(const Frame& f, double px, double py)
+{
+  if (!f.perspective)
+    return sqrt(f.d0[0] * f.d0[0] + f.d0[1] * f.d0[1] + f.d0[2] * f.d0[2]);
+  double d[3];
+  for (int i = 0; i < 3; ++i)
+    d[i] = f.d0[i] + px * f.dx[i] + py * f.dy[i];
+  return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+// ---------------------------------------------------------------------------
+// Coverage. A pixel belongs to a tetrahedron when its centre lies in the
+// projection of one of the faces whose 2D area is positive (in the fixed
+// vertex order below): those faces tile the silhouette exactly once. Edge
+// functions are evaluated with the edge's endpoints in a canonical order, so
+// two tetrahedra sharing an edge get bit-identical values, and ties go by the
+// top-left rule; a ray through a shared vertex, edge or face is counted once.
+
+// Face f is opposite vertex f; the order is outward for positive volume.
+CP_INLINE void faceVertices(int f, int v[3])
+{
+  const int t[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  v[0] = t[f][0];
+  v[1] = t[f][1];
+  v[2] = t[f][2];
+}
+
+// Signed edge function of the directed edge a->b at point (px, py),
+// positive on its left; exactly antisymmetric in a and b.
+CP_INLINE double edgeFunction(float ax, float ay, float bx, float by, double px, double py)
+{
+  const bool swap = (bx < ax) || (bx == ax && by < ay);
+  const double ox = swap ? bx : ax, oy = swap ? by : ay;
+  const double tx = swap ? ax : bx, ty = swap ? ay : by;
+  const double e = (tx - ox) * (py - oy) - (ty - oy) * (px - ox);
+  return swap ? -e : e;
+}
+
+// Top-left rule for a counter-clockwise triangle in y-up pixels: points on
+// an edge belong to it when the edge runs downwards, or leftwards and flat.
+CP_INLINE bool edgeOwnsBoundary(float ax, float ay, float bx, float by)
+{
+  return (by < ay) || (by == ay && bx < ax);
+}
+
+CP_INLINE bool insideEdge(float ax, float ay, float bx, float by, double px, double py)
+{
+  const double e = edgeFunction(ax, ay, bx, by, px, py);
+  return e > 0.0 || (e == 0.0 && edgeOwnsBoundary(ax, ay, bx, by));
+}
+
+// Twice the signed area of triangle (a, b, c), consistent with insideEdge.
+CP_INLINE double triangleArea2(const ProjectedVertex& a, const ProjectedVertex& b,
+  const ProjectedVertex& c)
+{
+  return edgeFunction(a.x, a.y, b.x, b.y, c.x, c.y);
+}
+
+CP_INLINE bool insideTriangle(const ProjectedVertex& a, const ProjectedVertex& b,
+  const ProjectedVertex& c, double px, double py)
+{
+  return insideEdge(a.x, a.y, b.x, b.y, px, py) && insideEdge(b.x, b.y, c.x, c.y, px, py) &&
+    insideEdge(c.x, c.y, a.x, a.y, px, py);
+}
+
+// Pixels whose centres can lie in [lo, hi]: ceil(lo - 0.5) .. floor(hi - 0.5).
+CP_INLINE void pixelSpan(float lo, float hi, int n, int& first, int& last)
+{
+  const double a = ceil(static_cast<double>(lo) - 0.5);
+  const double b = floor(static_cast<double>(hi) - 0.5);
+  first = a < 0 ? 0 : (a > n ? n : static_cast<int>(a));
+  last = b >= n ? n - 1 : (b < -1 ? -1 : static_cast<int>(b));
+}
+
+// ---------------------------------------------------------------------------
+// Per-tetrahedron set-up: what a record needs, computed once (in double,
+// stored relative to vertex 0 so small tetrahedra keep their precision).
+struct TetSetup
+{
+  ProjectedVertex v[4];
+  float plane[4][3];  // zeta - oz = a (x - ox) + b (y - oy) + c
+  float grad[4];      // s~ = g0 (x - ox) + g1 (y - oy) + g2 (zeta - oz) + g3
+  float zmin, zmax;   // zeta range of the vertices, relative to oz
+  uint8_t kind[4];    // 0: face seen edge-on; 1: entry (zeta <= plane); 2: exit
+  uint8_t cover;      // bit f: face f is a coverage face
+  uint8_t constant;   // cell scalars
+  float cellScalar;
+};
+
+enum SetupResult
+{
+  SetupOk = 0,
+  SetupDegenerate = 1 // zero volume (or a sliver below float precision)
+};
+
+// s~ is the scalar times zeta (perspective) or the scalar (parallel): linear
+// in u-space. cellScalar is used when constant is set.
+CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], int perspective, int constant,
+  float cellScalar, TetSetup& t)
+{
+  for (int i = 0; i < 4; ++i)
+    t.v[i] = in[i];
+  t.constant = static_cast<uint8_t>(constant);
+  t.cellScalar = cellScalar;
+  const double ox = in[0].x, oy = in[0].y, oz = in[0].z;
+  double P[4][3], st[4];
+  double zmin = 0.0, zmax = 0.0;
+  for (int i = 0; i < 4; ++i)
+  {
+    P[i][0] = in[i].x - ox;
+    P[i][1] = in[i].y - oy;
+    P[i][2] = static_cast<double>(in[i].z) - oz;
+    st[i] = perspective ? static_cast<double>(in[i].s) * in[i].z : in[i].s;
+    zmin = P[i][2] < zmin ? P[i][2] : zmin;
+    zmax = P[i][2] > zmax ? P[i][2] : zmax;
+  }
+  t.zmin = static_cast<float>(zmin);
+  t.zmax = static_cast<float>(zmax);
+
+  // Scalar gradient in u-space: M g = (s~_i - s~_0), rows M_i = P_i (paper
+  // Algorithm 3, solved once per tetrahedron instead of once per sample).
+  const double* a = P[1];
+  const double* b = P[2];
+  const double* c = P[3];
+  const double bc[3] = {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2],
+    b[0] * c[1] - b[1] * c[0]};
+  const double det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
+  const double la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  const double lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  const double lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  if (!(fabs(det) > 1e-7 * la * lb * lc) || !isfinite(st[0] + st[1] + st[2] + st[3]))
+    return SetupDegenerate;
+  const double r1 = st[1] - st[0], r2 = st[2] - st[0], r3 = st[3] - st[0];
+  const double ca[3] = {c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2],
+    c[0] * a[1] - c[1] * a[0]};
+  const double ab[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+    a[0] * b[1] - a[1] * b[0]};
+  // g = (r1 (b x c) + r2 (c x a) + r3 (a x b)) / det  (Cramer)
+  for (int i = 0; i < 3; ++i)
+    t.grad[i] = static_cast<float>((r1 * bc[i] + r2 * ca[i] + r3 * ab[i]) / det);
+  t.grad[3] = static_cast<float>(st[0]);
+
+  t.cover = 0;
+  for (int f = 0; f < 4; ++f)
+  {
+    int fv[3];
+    faceVertices(f, fv);
+    if (triangleArea2(in[fv[0]], in[fv[1]], in[fv[2]]) > 0.0)
+      t.cover = static_cast<uint8_t>(t.cover | (1u << f));
+    const double* p0 = P[fv[0]];
+    const double* p1 = P[fv[1]];
+    const double* p2 = P[fv[2]];
+    const double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    const double w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+      u[0] * w[1] - u[1] * w[0]};
+    const double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(fabs(n[2]) > 1e-9 * nl))
+    {
+      t.kind[f] = 0;
+      t.plane[f][0] = t.plane[f][1] = t.plane[f][2] = 0.0f;
+      continue;
+    }
+    const double pa = -n[0] / n[2], pb = -n[1] / n[2];
+    const double pc = p0[2] - pa * p0[0] - pb * p0[1];
+    t.plane[f][0] = static_cast<float>(pa);
+    t.plane[f][1] = static_cast<float>(pb);
+    t.plane[f][2] = static_cast<float>(pc);
+    // The tetrahedron lies on the side of the opposite vertex f.
+    const double at = pa * P[f][0] + pb * P[f][1] + pc;
+    t.kind[f] = static_cast<uint8_t>(P[f][2] < at ? 1 : 2);
+  }
+  return SetupOk;
+}
+
+// The intersection effect's geometry: where the pixel's ray enters the
+// tetrahedron (eye depth), how far it travels inside (in depth units; kept
+// apart from dIn so small tetrahedra far away keep their precision), and the
+// scalar at entry and exit.
+struct Segment
+{
+  float dIn, length, sIn, sOut;
+};
+
+CP_INLINE Segment evaluateRecord(const TetSetup& t, int perspective, double px, double py)
+{
+  const double X = px - t.v[0].x, Y = py - t.v[0].y;
+  double zin = t.zmax, zout = t.zmin;
+  for (int f = 0; f < 4; ++f)
+  {
+    if (!t.kind[f])
+      continue;
+    const double z = t.plane[f][0] * X + t.plane[f][1] * Y + t.plane[f][2];
+    if (t.kind[f] == 1)
+      zin = z < zin ? z : zin;
+    else
+      zout = z > zout ? z : zout;
+  }
+  zin = zin < t.zmin ? t.zmin : zin;
+  zout = zout > t.zmax ? t.zmax : zout;
+  zout = zout > zin ? zin : zout;
+  const double oz = t.v[0].z;
+  Segment s;
+  if (perspective)
+  {
+    const double din = 1.0 / (oz + zin);
+    s.dIn = static_cast<float>(din);
+    s.length = static_cast<float>((zin - zout) * din / (oz + zout));
+  }
+  else
+  {
+    s.dIn = static_cast<float>(-(oz + zin));
+    s.length = static_cast<float>(zin - zout);
+  }
+  if (t.constant)
+  {
+    s.sIn = s.sOut = t.cellScalar;
+  }
+  else
+  {
+    const double base = t.grad[0] * X + t.grad[1] * Y + t.grad[3];
+    const double stIn = base + t.grad[2] * zin;
+    const double stOut = base + t.grad[2] * zout;
+    s.sIn = static_cast<float>(perspective ? stIn / (oz + zin) : stIn);
+    s.sOut = static_cast<float>(perspective ? stOut / (oz + zout) : stOut);
+  }
+  return s;
+}
+
+// Clip a segment to depths [nearDepth, farDepth]; the scalar is linear in
+// depth along the ray. Returns the remaining length (0 if none is left).
+CP_INLINE double clipSegment(Segment& s, double nearDepth, double farDepth)
+{
+  const double d0 = s.dIn, len = s.length;
+  if (d0 >= nearDepth && d0 + len <= farDepth)
+    return len;
+  const double a = d0 > nearDepth ? d0 : nearDepth;
+  const double b = d0 + len < farDepth ? d0 + len : farDepth;
+  if (!(b > a) || !(len > 0.0))
+    return 0.0;
+  const double k = (static_cast<double>(s.sOut) - s.sIn) / len;
+  const double sa = s.sIn + k * (a - d0);
+  const double sb = s.sIn + k * (b - d0);
+  s.sIn = static_cast<float>(sa);
+  s.sOut = static_cast<float>(sb);
+  s.dIn = static_cast<float>(a);
+  s.length = static_cast<float>(b - a);
+  return b - a;
+}
+
+} // namespace cellproj

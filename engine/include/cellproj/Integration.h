@@ -1,0 +1,183 @@
+// Integration of one ray segment through the colour map, and front-to-back
+// compositing (paper Algorithms 2 and 4).
+//
+// Emission-absorption as in VTK's unstructured-grid integrators: extinction
+// tau(s) = opacity(s) / unit distance, emission colour(s) * tau(s), so a
+// segment's alpha is 1 - exp(-integral of tau) and its colour is premultiplied.
+// The exact mode splits the segment where the scalar crosses a control point;
+// on each piece colour and tau are linear in distance, and the integral has
+// the closed form of Moreland & Angel's partial pre-integration,
+//   I = C_front (1 - Psi) + C_back (Psi - zeta),  zeta = exp(-(A + B)),
+//   Psi = integral_0^1 exp(-(A u + B u^2)) du,
+// with A = tau_front l and B = (tau_back - tau_front) l / 2; Psi is evaluated
+// exactly with erfcx (B > 0) or Dawson's function (B < 0).
+#pragma once
+
+#include "Config.h"
+#include "SpecialFunctions.h"
+#include "Types.h"
+
+#include <math.h>
+
+namespace cellproj
+{
+
+// Premultiplied colour accumulated along a ray.
+struct Rgba
+{
+  float r, g, b, a;
+};
+
+// Front-to-back "over": what lies behind is attenuated by what is in front.
+CP_INLINE void compositeUnder(Rgba& acc, float r, float g, float b, float a)
+{
+  const float t = 1.0f - acc.a;
+  acc.r += t * r;
+  acc.g += t * g;
+  acc.b += t * b;
+  acc.a += t * a;
+}
+
+// Mean transmittance over a piece: integral_0^1 exp(-(A u + B u^2)) du,
+// A >= 0, A + B >= 0.
+CP_INLINE double psi(double A, double B)
+{
+  if (A + fabs(B) < 1e-4)
+  {
+    // Second-order series; error below 1e-12.
+    return 1.0 - A / 2.0 - B / 3.0 + 0.5 * (A * A / 3.0 + A * B / 2.0 + B * B / 5.0);
+  }
+  if (B == 0.0)
+  {
+    return -expm1(-A) / A;
+  }
+  const double zeta = exp(-(A + B));
+  if (B > 0.0)
+  {
+    const double sb = sqrt(B);
+    const double x0 = A / (2.0 * sb);
+    return 0.8862269254527580 / sb * (erfcx(x0) - zeta * erfcx(x0 + sb));
+  }
+  const double sb = sqrt(-B);
+  const double y0 = A / (2.0 * sb);
+  return (dawson(y0) - zeta * dawson(y0 - sb)) / sb;
+}
+
+// Transfer-function values (r, g, b, tau) on one interval of the colour map.
+// Interval k lies between nodes k-1 and k; 0 is below the first node and
+// count above the last.
+CP_INLINE void colorMapValue(const ColorMapView& cm, int k, double s, float v[4])
+{
+  const ColorMapNode* n = cm.nodes;
+  if (k <= 0 || k >= cm.count)
+  {
+    const bool on = (k <= 0) ? cm.clampBelow : cm.clampAbove;
+    const ColorMapNode& e = n[k <= 0 ? 0 : cm.count - 1];
+    v[0] = on ? e.r : 0.0f;
+    v[1] = on ? e.g : 0.0f;
+    v[2] = on ? e.b : 0.0f;
+    v[3] = on ? e.tau : 0.0f;
+    return;
+  }
+  const ColorMapNode& a = n[k - 1];
+  const ColorMapNode& b = n[k];
+  const double span = b.s - a.s;
+  const float w = span > 0 ? static_cast<float>((s - a.s) / span) : 0.0f;
+  v[0] = a.r + w * (b.r - a.r);
+  v[1] = a.g + w * (b.g - a.g);
+  v[2] = a.b + w * (b.b - a.b);
+  v[3] = a.tau + w * (b.tau - a.tau);
+}
+
+// Number of nodes with scalar <= s: the interval that holds s.
+CP_INLINE int colorMapInterval(const ColorMapView& cm, double s)
+{
+  int lo = 0, hi = cm.count;
+  while (lo < hi)
+  {
+    const int mid = (lo + hi) / 2;
+    if (cm.nodes[mid].s <= s)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+// Composite one piece on which colour and tau are linear in distance.
+CP_INLINE void compositePiece(Rgba& acc, const float f[4], const float b[4], double length)
+{
+  const double A = f[3] * length;
+  const double B = (static_cast<double>(b[3]) - f[3]) * length * 0.5;
+  const double zeta = exp(-(A + B));
+  const double p = psi(A, B);
+  const double wf = 1.0 - p, wb = p - zeta;
+  compositeUnder(acc, static_cast<float>(f[0] * wf + b[0] * wb),
+    static_cast<float>(f[1] * wf + b[1] * wb), static_cast<float>(f[2] * wf + b[2] * wb),
+    static_cast<float>(1.0 - zeta));
+}
+
+// Exact integral of a segment whose scalar runs linearly from s0 to s1 over
+// the given length, composited into acc. Stops once acc is opaque.
+CP_INLINE void integrateExact(
+  const ColorMapView& cm, double s0, double s1, double length, float opaque, Rgba& acc)
+{
+  if (!(length > 0.0) || cm.count == 0)
+    return;
+  const bool up = s1 >= s0;
+  const double ds = s1 - s0;
+  // Node indices crossed in ray order: (k0, k1] going up, [k1, k0) going down.
+  const int k0 = colorMapInterval(cm, s0);
+  const int k1 = colorMapInterval(cm, s1);
+  double sa = s0;
+  int k = k0;
+  for (;;)
+  {
+    // The end of this piece: the next node crossed, or s1.
+    double sb = s1;
+    bool last = true;
+    if (up && k < k1)
+    {
+      sb = cm.nodes[k].s;
+      last = false;
+    }
+    else if (!up && k > k1)
+    {
+      sb = cm.nodes[k - 1].s;
+      last = false;
+    }
+    // On this piece the scalar stays in interval k (going up) or k (down);
+    // evaluate both ends with that interval's linear function.
+    const int iv = k;
+    float f[4], b[4];
+    colorMapValue(cm, iv, sa, f);
+    colorMapValue(cm, iv, sb, b);
+    const double l = (ds != 0.0) ? length * (sb - sa) / ds : length;
+    if (l > 0.0)
+      compositePiece(acc, f, b, l);
+    if (last || acc.a >= opaque)
+      return;
+    sa = sb;
+    k += up ? 1 : -1;
+  }
+}
+
+// The paper's Algorithm 2: NumOfSamples pieces of constant colour, each
+// taking the colour at its start.
+CP_INLINE void integrateSampled(const ColorMapView& cm, double s0, double s1, double length,
+  int samples, float opaque, Rgba& acc)
+{
+  if (!(length > 0.0) || cm.count == 0)
+    return;
+  const double l = length / samples;
+  for (int i = 0; i < samples && acc.a < opaque; ++i)
+  {
+    const double s = s0 + (s1 - s0) * (static_cast<double>(i) / samples);
+    float v[4];
+    colorMapValue(cm, colorMapInterval(cm, s), s, v);
+    const float alpha = static_cast<float>(-expm1(-v[3] * l));
+    compositeUnder(acc, v[0] * alpha, v[1] * alpha, v[2] * alpha, alpha);
+  }
+}
+
+} // namespace cellproj

@@ -1,0 +1,114 @@
+// Plain, VTK-free data the engine renders (paper section 3.1).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace cellproj
+{
+
+// 16 bytes, as in the paper: position and the point scalar.
+struct Vertex
+{
+  float x, y, z, s;
+};
+
+// 16 bytes: four vertex indices.
+struct Tetrahedron
+{
+  int32_t v[4];
+};
+
+// Non-owning view of the mesh. cellScalars, when set, holds one scalar per
+// tetrahedron (constant inside it) and overrides Vertex::s.
+struct Mesh
+{
+  const Vertex* vertices = nullptr;
+  int64_t numVertices = 0;
+  const Tetrahedron* tetrahedra = nullptr;
+  int64_t numTetrahedra = 0;
+  const float* cellScalars = nullptr;
+  // Changes whenever vertices/tetrahedra/scalars change, so backends that
+  // keep a copy (the GPU) know when to re-upload.
+  uint64_t version = 0;
+};
+
+// One control point of the piecewise-linear transfer function. tau is the
+// extinction coefficient: opacity / ScalarOpacityUnitDistance.
+struct ColorMapNode
+{
+  double s;
+  float r, g, b, tau;
+};
+
+// The colour map: nodes sorted by s; between nodes colour and tau are linear.
+// Outside [front, back] the end values continue when clamped, else zero.
+struct ColorMap
+{
+  std::vector<ColorMapNode> nodes;
+  bool clampBelow = true;
+  bool clampAbove = true;
+  uint64_t version = 0;
+};
+
+// Device-copyable view of a colour map.
+struct ColorMapView
+{
+  const ColorMapNode* nodes;
+  int count;
+  int clampBelow, clampAbove;
+};
+
+enum class Projection
+{
+  Parallel,
+  Perspective
+};
+
+// What the camera sees. Image pixels are row-major from the bottom row, as in
+// VTK; pixel (i, j) is sampled at its centre (i + 0.5, j + 0.5).
+struct View
+{
+  int width = 0, height = 0;
+  double dataToEye[16];  // row-major; mesh coordinates to eye coordinates
+  double eyeToClip[16];  // row-major projection (OpenGL/VTK conventions)
+  Projection projection = Projection::Perspective;
+  double nearDepth = 0;  // rays start at this eye-space depth (-z_eye)
+  // Optional per-pixel eye-space depth of opaque geometry (width*height):
+  // rays stop there. nullptr: no geometry.
+  const float* maxDepth = nullptr;
+};
+
+// Premultiplied RGBA, 4 floats a pixel, row-major from the bottom row.
+struct Image
+{
+  int width = 0, height = 0;
+  std::vector<float> rgba;
+};
+
+enum class Integration
+{
+  Exact,  // closed form per transfer-function piece (partial pre-integration)
+  Sampled // the paper's fixed number of samples per tetrahedron
+};
+
+struct RenderOptions
+{
+  Integration integration = Integration::Exact;
+  int samplesPerCell = 8;          // Integration::Sampled only
+  int numThreads = 0;              // 0: all cores (OpenMP backend)
+  float terminationAlpha = 0.999f; // early ray termination (paper: 0.9999)
+  int tileSize = 64;               // CPU: pixels per tile side
+};
+
+struct RenderStats
+{
+  double seconds = 0;
+  double projectSeconds = 0, binSeconds = 0, tileSeconds = 0;
+  uint64_t records = 0;        // intersection records extracted
+  uint64_t recordsComposited = 0; // records integrated before termination
+  int64_t skippedTetrahedra = 0;  // degenerate / culled
+  uint64_t peakWorkBytes = 0;
+};
+
+} // namespace cellproj

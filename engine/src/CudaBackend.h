@@ -1,0 +1,9 @@
+#pragma once
+
+#include "cellproj/Backend.h"
+
+namespace cellproj
+{
+// nullptr, with the reason, when the build has no CUDA or there is no device.
+std::unique_ptr<Backend> makeCudaBackend(std::string& why);
+}

@@ -1,0 +1,109 @@
+#include "cellproj/Frame.h"
+
+#include <cmath>
+
+namespace cellproj
+{
+namespace
+{
+// Inverse of a row-major 4x4 matrix by cofactors; false if singular.
+bool invert4(const double m[16], double inv[16])
+{
+  double c[16];
+  c[0] = m[5] * m[10] * m[15] - m[5] * m[11] * m[14] - m[9] * m[6] * m[15] +
+    m[9] * m[7] * m[14] + m[13] * m[6] * m[11] - m[13] * m[7] * m[10];
+  c[4] = -m[4] * m[10] * m[15] + m[4] * m[11] * m[14] + m[8] * m[6] * m[15] -
+    m[8] * m[7] * m[14] - m[12] * m[6] * m[11] + m[12] * m[7] * m[10];
+  c[8] = m[4] * m[9] * m[15] - m[4] * m[11] * m[13] - m[8] * m[5] * m[15] +
+    m[8] * m[7] * m[13] + m[12] * m[5] * m[11] - m[12] * m[7] * m[9];
+  c[12] = -m[4] * m[9] * m[14] + m[4] * m[10] * m[13] + m[8] * m[5] * m[14] -
+    m[8] * m[6] * m[13] - m[12] * m[5] * m[10] + m[12] * m[6] * m[9];
+  c[1] = -m[1] * m[10] * m[15] + m[1] * m[11] * m[14] + m[9] * m[2] * m[15] -
+    m[9] * m[3] * m[14] - m[13] * m[2] * m[11] + m[13] * m[3] * m[10];
+  c[5] = m[0] * m[10] * m[15] - m[0] * m[11] * m[14] - m[8] * m[2] * m[15] +
+    m[8] * m[3] * m[14] + m[12] * m[2] * m[11] - m[12] * m[3] * m[10];
+  c[9] = -m[0] * m[9] * m[15] + m[0] * m[11] * m[13] + m[8] * m[1] * m[15] -
+    m[8] * m[3] * m[13] - m[12] * m[1] * m[11] + m[12] * m[3] * m[9];
+  c[13] = m[0] * m[9] * m[14] - m[0] * m[10] * m[13] - m[8] * m[1] * m[14] +
+    m[8] * m[2] * m[13] + m[12] * m[1] * m[10] - m[12] * m[2] * m[9];
+  c[2] = m[1] * m[6] * m[15] - m[1] * m[7] * m[14] - m[5] * m[2] * m[15] +
+    m[5] * m[3] * m[14] + m[13] * m[2] * m[7] - m[13] * m[3] * m[6];
+  c[6] = -m[0] * m[6] * m[15] + m[0] * m[7] * m[14] + m[4] * m[2] * m[15] -
+    m[4] * m[3] * m[14] - m[12] * m[2] * m[7] + m[12] * m[3] * m[6];
+  c[10] = m[0] * m[5] * m[15] - m[0] * m[7] * m[13] - m[4] * m[1] * m[15] +
+    m[4] * m[3] * m[13] + m[12] * m[1] * m[7] - m[12] * m[3] * m[5];
+  c[14] = -m[0] * m[5] * m[14] + m[0] * m[6] * m[13] + m[4] * m[1] * m[14] -
+    m[4] * m[2] * m[13] - m[12] * m[1] * m[6] + m[12] * m[2] * m[5];
+  c[3] = -m[1] * m[6] * m[11] + m[1] * m[7] * m[10] + m[5] * m[2] * m[11] -
+    m[5] * m[3] * m[10] - m[9] * m[2] * m[7] + m[9] * m[3] * m[6];
+  c[7] = m[0] * m[6] * m[11] - m[0] * m[7] * m[10] - m[4] * m[2] * m[11] +
+    m[4] * m[3] * m[10] + m[8] * m[2] * m[7] - m[8] * m[3] * m[6];
+  c[11] = -m[0] * m[5] * m[11] + m[0] * m[7] * m[9] + m[4] * m[1] * m[11] -
+    m[4] * m[3] * m[9] - m[8] * m[1] * m[7] + m[8] * m[3] * m[5];
+  c[15] = m[0] * m[5] * m[10] - m[0] * m[6] * m[9] - m[4] * m[1] * m[10] +
+    m[4] * m[2] * m[9] + m[8] * m[1] * m[6] - m[8] * m[2] * m[5];
+  const double det = m[0] * c[0] + m[1] * c[4] + m[2] * c[8] + m[3] * c[12];
+  if (det == 0.0)
+    return false;
+  for (int i = 0; i < 16; ++i)
+    inv[i] = c[i] / det;
+  return true;
+}
+
+// Eye-space point on the ray through pixel (px, py) at clip-space z = zc.
+void unproject(const double inv[16], const View& v, double px, double py, double zc, double e[3])
+{
+  const double n[4] = {2.0 * px / v.width - 1.0, 2.0 * py / v.height - 1.0, zc, 1.0};
+  double r[4];
+  for (int i = 0; i < 4; ++i)
+    r[i] = inv[4 * i] * n[0] + inv[4 * i + 1] * n[1] + inv[4 * i + 2] * n[2] + inv[4 * i + 3] * n[3];
+  for (int i = 0; i < 3; ++i)
+    e[i] = r[i] / r[3];
+}
+
+// Direction of the ray through (px, py), scaled to unit depth.
+void rayDirection(const double inv[16], const View& v, double px, double py, double d[3])
+{
+  double a[3], b[3];
+  unproject(inv, v, px, py, -0.5, a);
+  unproject(inv, v, px, py, 0.5, b);
+  const double dz = -(b[2] - a[2]);
+  for (int i = 0; i < 3; ++i)
+    d[i] = (b[i] - a[i]) / dz;
+}
+} // namespace
+
+Frame makeFrame(const View& view)
+{
+  Frame f;
+  for (int i = 0; i < 12; ++i)
+    f.e[i] = view.dataToEye[i];
+  for (int i = 0; i < 16; ++i)
+    f.p[i] = view.eyeToClip[i];
+  f.width = view.width;
+  f.height = view.height;
+  f.perspective = view.projection == Projection::Perspective;
+  f.nearDepth = view.nearDepth;
+  double inv[16];
+  if (!invert4(view.eyeToClip, inv))
+  {
+    f.d0[0] = f.d0[1] = 0.0;
+    f.d0[2] = -1.0;
+    for (int i = 0; i < 3; ++i)
+      f.dx[i] = f.dy[i] = 0.0;
+    return f;
+  }
+  double o[3], x[3], y[3];
+  rayDirection(inv, view, 0.0, 0.0, o);
+  rayDirection(inv, view, 1.0, 0.0, x);
+  rayDirection(inv, view, 0.0, 1.0, y);
+  for (int i = 0; i < 3; ++i)
+  {
+    f.d0[i] = o[i];
+    f.dx[i] = f.perspective ? x[i] - o[i] : 0.0;
+    f.dy[i] = f.perspective ? y[i] - o[i] : 0.0;
+  }
+  return f;
+}
+
+} // namespace cellproj

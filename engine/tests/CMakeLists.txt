@@ -1,0 +1,10 @@
+find_package(GTest REQUIRED)
+
+add_executable(CellProjectionEngineTests
+  TestSpecialFunctions.cxx
+  TestIntegration.cxx
+  TestGeometry.cxx
+  TestRender.cxx)
+target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngine GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(CellProjectionEngineTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)

@@ -1,0 +1,349 @@
+// An independent, brute-force, long-double reference for the engine's tests.
+// It shares no code with the engine: rays are built from the inverse of the
+// full projection, tetrahedra are intersected through barycentric
+// coordinates along the ray, and the emission-absorption integral is solved
+// numerically (RK4 on the transport ODE, many steps per piece).
+#pragma once
+
+#include "cellproj/Types.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace reference
+{
+using R = long double;
+using Vec3 = std::array<R, 3>;
+using Mat4 = std::array<R, 16>;
+
+inline Mat4 multiply(const double a[16], const double b[16])
+{
+  Mat4 m{};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      for (int k = 0; k < 4; ++k)
+        m[4 * r + c] += static_cast<R>(a[4 * r + k]) * b[4 * k + c];
+  return m;
+}
+
+// Gauss-Jordan inverse with partial pivoting.
+inline Mat4 inverse(Mat4 a)
+{
+  Mat4 inv{};
+  for (int i = 0; i < 4; ++i)
+    inv[5 * i] = 1;
+  for (int c = 0; c < 4; ++c)
+  {
+    int p = c;
+    for (int r = c + 1; r < 4; ++r)
+      if (std::fabs(a[4 * r + c]) > std::fabs(a[4 * p + c]))
+        p = r;
+    for (int k = 0; k < 4; ++k)
+    {
+      std::swap(a[4 * c + k], a[4 * p + k]);
+      std::swap(inv[4 * c + k], inv[4 * p + k]);
+    }
+    const R d = a[5 * c];
+    for (int k = 0; k < 4; ++k)
+    {
+      a[4 * c + k] /= d;
+      inv[4 * c + k] /= d;
+    }
+    for (int r = 0; r < 4; ++r)
+      if (r != c)
+      {
+        const R f = a[4 * r + c];
+        for (int k = 0; k < 4; ++k)
+        {
+          a[4 * r + k] -= f * a[4 * c + k];
+          inv[4 * r + k] -= f * inv[4 * c + k];
+        }
+      }
+  }
+  return inv;
+}
+
+inline Vec3 apply(const Mat4& m, R x, R y, R z)
+{
+  R o[4];
+  for (int r = 0; r < 4; ++r)
+    o[r] = m[4 * r] * x + m[4 * r + 1] * y + m[4 * r + 2] * z + m[4 * r + 3];
+  return {o[0] / o[3], o[1] / o[3], o[2] / o[3]};
+}
+
+// Transfer function at s: linear between nodes, clamped or zero outside.
+inline void transfer(const cellproj::ColorMap& cm, R s, R v[4])
+{
+  const auto& n = cm.nodes;
+  auto set = [&](const cellproj::ColorMapNode& a, bool on) {
+    v[0] = on ? a.r : 0;
+    v[1] = on ? a.g : 0;
+    v[2] = on ? a.b : 0;
+    v[3] = on ? a.tau : 0;
+  };
+  if (s < n.front().s)
+    return set(n.front(), cm.clampBelow);
+  if (s > n.back().s)
+    return set(n.back(), cm.clampAbove);
+  for (size_t k = 1; k < n.size(); ++k)
+    if (s <= n[k].s)
+    {
+      const R w = n[k].s > n[k - 1].s ? (s - n[k - 1].s) / (n[k].s - n[k - 1].s) : 0;
+      v[0] = n[k - 1].r + w * (n[k].r - n[k - 1].r);
+      v[1] = n[k - 1].g + w * (n[k].g - n[k - 1].g);
+      v[2] = n[k - 1].b + w * (n[k].b - n[k - 1].b);
+      v[3] = n[k - 1].tau + w * (n[k].tau - n[k - 1].tau);
+      return;
+    }
+  set(n.back(), true);
+}
+
+struct Accum
+{
+  R c[3] = {0, 0, 0};
+  R T = 1; // transmittance
+};
+
+// Front-to-back transport over a segment of the given length whose scalar
+// goes linearly from s0 to s1: dC/dt = T c tau, dT/dt = -tau T. The segment
+// is split at the transfer function's nodes (where the integrand has kinks)
+// and each piece is integrated with RK4 in `steps` steps.
+inline void integrate(const cellproj::ColorMap& cm, R s0, R s1, R length, Accum& a, int steps = 400)
+{
+  if (!(length > 0))
+    return;
+  std::vector<R> cuts = {0, 1};
+  for (const auto& n : cm.nodes)
+  {
+    const R u = (s1 != s0) ? (n.s - s0) / (s1 - s0) : -1;
+    if (u > 0 && u < 1)
+      cuts.push_back(u);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  for (size_t p = 0; p + 1 < cuts.size(); ++p)
+  {
+    const R ua = cuts[p], ub = cuts[p + 1];
+    // Evaluate just inside the piece so node discontinuities (clamping off)
+    // are taken from the right side.
+    const R eps = (ub - ua) * 1e-12L;
+    auto f = [&](R u, const R y[4], R dy[4]) {
+      R v[4];
+      const R uu = std::min(ub - eps, std::max(ua + eps, u));
+      transfer(cm, s0 + (s1 - s0) * uu, v);
+      const R T = y[3];
+      for (int i = 0; i < 3; ++i)
+        dy[i] = T * v[i] * v[3] * length;
+      dy[3] = -v[3] * T * length;
+    };
+    const R h = (ub - ua) / steps;
+    R y[4] = {a.c[0], a.c[1], a.c[2], a.T};
+    for (int k = 0; k < steps; ++k)
+    {
+      const R u = ua + k * h;
+      R k1[4], k2[4], k3[4], k4[4], t[4];
+      f(u, y, k1);
+      for (int i = 0; i < 4; ++i)
+        t[i] = y[i] + 0.5L * h * k1[i];
+      f(u + 0.5L * h, t, k2);
+      for (int i = 0; i < 4; ++i)
+        t[i] = y[i] + 0.5L * h * k2[i];
+      f(u + 0.5L * h, t, k3);
+      for (int i = 0; i < 4; ++i)
+        t[i] = y[i] + h * k3[i];
+      f(u + h, t, k4);
+      for (int i = 0; i < 4; ++i)
+        y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    }
+    for (int i = 0; i < 3; ++i)
+      a.c[i] = y[i];
+    a.T = y[3];
+  }
+}
+
+// Where the ray o + t d is inside tetrahedron (a, b, c, e): barycentric
+// coordinates are affine in t; the ray is inside while all are >= 0.
+inline bool intersect(const Vec3 p[4], const Vec3& o, const Vec3& d, R& t0, R& t1, R lam0[4], R lam1[4])
+{
+  // Solve [b-a c-a e-a] x = q - a for the last three coordinates.
+  R m[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int r = 0; r < 3; ++r)
+      m[r][i] = p[i + 1][r] - p[0][r];
+  const R det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+    m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+    m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  if (det == 0)
+    return false;
+  auto solve = [&](const R rhs[3], R x[3]) {
+    for (int col = 0; col < 3; ++col)
+    {
+      R mm[3][3];
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k)
+          mm[r][k] = (k == col) ? rhs[r] : m[r][k];
+      x[col] = (mm[0][0] * (mm[1][1] * mm[2][2] - mm[1][2] * mm[2][1]) -
+                 mm[0][1] * (mm[1][0] * mm[2][2] - mm[1][2] * mm[2][0]) +
+                 mm[0][2] * (mm[1][0] * mm[2][1] - mm[1][1] * mm[2][0])) /
+        det;
+    }
+  };
+  const R q0[3] = {o[0] - p[0][0], o[1] - p[0][1], o[2] - p[0][2]};
+  const R q1[3] = {d[0], d[1], d[2]};
+  R x0[3], x1[3];
+  solve(q0, x0);
+  solve(q1, x1);
+  lam0[0] = 1 - x0[0] - x0[1] - x0[2];
+  lam1[0] = -x1[0] - x1[1] - x1[2];
+  for (int i = 0; i < 3; ++i)
+  {
+    lam0[i + 1] = x0[i];
+    lam1[i + 1] = x1[i];
+  }
+  t0 = -INFINITY;
+  t1 = INFINITY;
+  for (int i = 0; i < 4; ++i)
+  {
+    if (lam1[i] == 0)
+    {
+      if (lam0[i] < 0)
+        return false;
+      continue;
+    }
+    const R t = -lam0[i] / lam1[i];
+    if (lam1[i] > 0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
+  }
+  return t1 > t0;
+}
+
+// Renders the mesh pixel by pixel; premultiplied RGBA like the engine.
+inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorMap& cm,
+  const cellproj::View& view, int steps = 400)
+{
+  cellproj::Image img;
+  img.width = view.width;
+  img.height = view.height;
+  img.rgba.assign(4 * static_cast<size_t>(view.width) * view.height, 0.0f);
+  const Mat4 clipFromData = multiply(view.eyeToClip, view.dataToEye);
+  const Mat4 dataFromClip = inverse(clipFromData);
+  Mat4 eye{};
+  for (int i = 0; i < 16; ++i)
+    eye[i] = view.dataToEye[i];
+  const Mat4 dataFromEye = inverse(eye);
+  const bool persp = view.projection == cellproj::Projection::Perspective;
+  // Eye position in data space, and the view axis there (-z of eye space).
+  const Vec3 eyeOrigin = apply(dataFromEye, 0, 0, 0);
+  const Vec3 eyeAhead = apply(dataFromEye, 0, 0, -1);
+  const Vec3 axis = {eyeAhead[0] - eyeOrigin[0], eyeAhead[1] - eyeOrigin[1], eyeAhead[2] - eyeOrigin[2]};
+  auto depthOf = [&](const Vec3& q) {
+    return (q[0] - eyeOrigin[0]) * axis[0] + (q[1] - eyeOrigin[1]) * axis[1] + (q[2] - eyeOrigin[2]) * axis[2];
+  };
+  struct Hit
+  {
+    R t0, t1, s0, s1;
+  };
+  // Candidate tetrahedra per 16x16-pixel bin, from each tetrahedron's screen
+  // bounding box (only to save time; every candidate is intersected exactly).
+  // Those reaching behind the eye have no bounded projection: all bins.
+  const int B = 16, bx = (view.width + B - 1) / B, by = (view.height + B - 1) / B;
+  std::vector<std::vector<int64_t>> bins(static_cast<size_t>(bx) * by);
+  for (int64_t t = 0; t < mesh.numTetrahedra; ++t)
+  {
+    R lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    bool everywhere = false;
+    for (int k = 0; k < 4; ++k)
+    {
+      const int id = mesh.tetrahedra[t].v[k];
+      if (id < 0 || id >= mesh.numVertices)
+        continue;
+      const auto& v = mesh.vertices[id];
+      R c[4];
+      for (int r = 0; r < 4; ++r)
+        c[r] = clipFromData[4 * r] * v.x + clipFromData[4 * r + 1] * v.y + clipFromData[4 * r + 2] * v.z +
+          clipFromData[4 * r + 3];
+      if (!(c[3] > 1e-6L))
+      {
+        everywhere = true;
+        break;
+      }
+      const R px = (c[0] / c[3] + 1) / 2 * view.width, py = (c[1] / c[3] + 1) / 2 * view.height;
+      lo[0] = std::min(lo[0], px), hi[0] = std::max(hi[0], px);
+      lo[1] = std::min(lo[1], py), hi[1] = std::max(hi[1], py);
+    }
+    auto cell = [B](R x, int n) {
+      return static_cast<int>(std::max<R>(0, std::min<R>(n - 1, std::floor(x / B))));
+    };
+    const int x0 = everywhere ? 0 : cell(lo[0] - 1, bx), x1 = everywhere ? bx - 1 : cell(hi[0] + 1, bx);
+    const int y0 = everywhere ? 0 : cell(lo[1] - 1, by), y1 = everywhere ? by - 1 : cell(hi[1] + 1, by);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        bins[static_cast<size_t>(y) * bx + x].push_back(t);
+  }
+  std::vector<Hit> hits;
+  for (int j = 0; j < view.height; ++j)
+    for (int i = 0; i < view.width; ++i)
+    {
+      const R nx = 2 * (i + 0.5L) / view.width - 1, ny = 2 * (j + 0.5L) / view.height - 1;
+      const Vec3 a = apply(dataFromClip, nx, ny, -0.5L);
+      const Vec3 b = apply(dataFromClip, nx, ny, 0.5L);
+      Vec3 d = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+      const R dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      for (auto& x : d)
+        x /= dl;
+      const Vec3 o = persp ? eyeOrigin : a;
+      // Ray parameter = distance; depth along the ray grows by dot(d, axis).
+      const R depthRate = d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2];
+      const R depthAtO = depthOf(o);
+      R tNear = (view.nearDepth - depthAtO) / depthRate;
+      R tFar = INFINITY;
+      if (view.maxDepth)
+        tFar = (view.maxDepth[static_cast<size_t>(j) * view.width + i] - depthAtO) / depthRate;
+      hits.clear();
+      for (const int64_t t : bins[static_cast<size_t>(j / B) * bx + i / B])
+      {
+        Vec3 p[4];
+        R s[4];
+        bool ok = true;
+        for (int k = 0; k < 4; ++k)
+        {
+          const int id = mesh.tetrahedra[t].v[k];
+          if (id < 0 || id >= mesh.numVertices)
+            ok = false;
+          else
+          {
+            const auto& v = mesh.vertices[id];
+            p[k] = {v.x, v.y, v.z};
+            s[k] = mesh.cellScalars ? mesh.cellScalars[t] : v.s;
+          }
+        }
+        R t0, t1, l0[4], l1[4];
+        if (!ok || !intersect(p, o, d, t0, t1, l0, l1))
+          continue;
+        const R a0 = std::max(t0, tNear), a1 = std::min(t1, tFar);
+        if (!(a1 > a0))
+          continue;
+        R s0 = 0, s1 = 0;
+        for (int k = 0; k < 4; ++k)
+        {
+          s0 += (l0[k] + l1[k] * a0) * s[k];
+          s1 += (l0[k] + l1[k] * a1) * s[k];
+        }
+        hits.push_back({a0, a1, s0, s1});
+      }
+      std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.t0 < y.t0; });
+      Accum acc;
+      for (const Hit& h : hits)
+        integrate(cm, h.s0, h.s1, h.t1 - h.t0, acc, steps);
+      float* out = &img.rgba[4 * (static_cast<size_t>(j) * view.width + i)];
+      for (int k = 0; k < 3; ++k)
+        out[k] = static_cast<float>(acc.c[k]);
+      out[3] = static_cast<float>(1 - acc.T);
+    }
+  return img;
+}
+
+} // namespace reference

@@ -1,0 +1,145 @@
+// Small meshes, transfer functions and cameras for the engine's tests.
+#pragma once
+
+#include "cellproj/Types.h"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace scenes
+{
+
+struct OwnedMesh
+{
+  std::vector<cellproj::Vertex> vertices;
+  std::vector<cellproj::Tetrahedron> tetrahedra;
+  std::vector<float> cellScalars;
+  cellproj::Mesh view() const
+  {
+    cellproj::Mesh m;
+    m.vertices = vertices.data();
+    m.numVertices = static_cast<int64_t>(vertices.size());
+    m.tetrahedra = tetrahedra.data();
+    m.numTetrahedra = static_cast<int64_t>(tetrahedra.size());
+    m.cellScalars = cellScalars.empty() ? nullptr : cellScalars.data();
+    return m;
+  }
+};
+
+// n^3 cubes of side h from `origin`, each split into the six Kuhn tetrahedra
+// around its main diagonal (conforming across cubes). Vertices are jittered
+// by up to `jitter` * h; scalar = f(x, y, z).
+template <class F>
+OwnedMesh grid(int n, double h, const double origin[3], double jitter, F f, unsigned seed = 1)
+{
+  OwnedMesh m;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int p = n + 1;
+  for (int k = 0; k < p; ++k)
+    for (int j = 0; j < p; ++j)
+      for (int i = 0; i < p; ++i)
+      {
+        const bool inner = i > 0 && j > 0 && k > 0 && i < n && j < n && k < n;
+        const double x = origin[0] + h * (i + (inner ? jitter * u(rng) : 0));
+        const double y = origin[1] + h * (j + (inner ? jitter * u(rng) : 0));
+        const double z = origin[2] + h * (k + (inner ? jitter * u(rng) : 0));
+        m.vertices.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(z),
+          static_cast<float>(f(x, y, z))});
+      }
+  auto id = [p](int i, int j, int k) { return (k * p + j) * p + i; };
+  // The six paths from corner 0 to corner 7 through the cube's edges.
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const auto& pm : perms)
+        {
+          int c[3] = {0, 0, 0};
+          cellproj::Tetrahedron t;
+          t.v[0] = id(i, j, k);
+          for (int s = 0; s < 3; ++s)
+          {
+            c[pm[s]] = 1;
+            t.v[s + 1] = id(i + c[0], j + c[1], k + c[2]);
+          }
+          m.tetrahedra.push_back(t);
+        }
+  return m;
+}
+
+inline cellproj::ColorMap rampColorMap(double s0, double s1, float tauMax)
+{
+  cellproj::ColorMap cm;
+  cm.nodes = {{s0, 0.1f, 0.2f, 0.9f, 0.0f}, {0.5 * (s0 + s1), 0.9f, 0.9f, 0.2f, 0.6f * tauMax},
+    {0.7 * s1 + 0.3 * s0, 1.0f, 0.3f, 0.1f, 0.2f * tauMax}, {s1, 0.8f, 0.1f, 0.1f, tauMax}};
+  return cm;
+}
+
+inline cellproj::ColorMap constantColorMap(float r, float g, float b, float tau)
+{
+  cellproj::ColorMap cm;
+  cm.nodes = {{0.0, r, g, b, tau}};
+  return cm;
+}
+
+// A VTK-like camera: view matrix from eye/target/up, OpenGL projection.
+inline void lookAt(cellproj::View& v, const double eye[3], const double target[3], const double up[3])
+{
+  double f[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
+  double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  for (double& x : f)
+    x /= fl;
+  double s[3] = {f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
+  double sl = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  for (double& x : s)
+    x /= sl;
+  const double u[3] = {s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
+  const double m[16] = {s[0], s[1], s[2], -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]), u[0], u[1],
+    u[2], -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]), -f[0], -f[1], -f[2],
+    (f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2]), 0, 0, 0, 1};
+  for (int i = 0; i < 16; ++i)
+    v.dataToEye[i] = m[i];
+}
+
+inline void perspective(cellproj::View& v, double fovyDeg, double n, double f)
+{
+  const double aspect = static_cast<double>(v.width) / v.height;
+  const double t = 1.0 / std::tan(fovyDeg * M_PI / 360.0);
+  const double m[16] = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, -(f + n) / (f - n), -2 * f * n / (f - n),
+    0, 0, -1, 0};
+  for (int i = 0; i < 16; ++i)
+    v.eyeToClip[i] = m[i];
+  v.projection = cellproj::Projection::Perspective;
+  v.nearDepth = n;
+}
+
+// Parallel projection showing [-halfHeight*aspect, +] x [-halfHeight, +].
+inline void parallel(cellproj::View& v, double halfHeight, double n, double f)
+{
+  const double aspect = static_cast<double>(v.width) / v.height;
+  const double m[16] = {1 / (halfHeight * aspect), 0, 0, 0, 0, 1 / halfHeight, 0, 0, 0, 0,
+    -2 / (f - n), -(f + n) / (f - n), 0, 0, 0, 1};
+  for (int i = 0; i < 16; ++i)
+    v.eyeToClip[i] = m[i];
+  v.projection = cellproj::Projection::Parallel;
+  v.nearDepth = n;
+}
+
+inline cellproj::View makeView(int w, int h, const double eye[3], const double target[3], bool persp,
+  double fovOrHalfHeight, double n = 0.1, double f = 100.0)
+{
+  cellproj::View v;
+  v.width = w;
+  v.height = h;
+  const double up[3] = {0, 1, 0};
+  lookAt(v, eye, target, up);
+  if (persp)
+    perspective(v, fovOrHalfHeight, n, f);
+  else
+    parallel(v, fovOrHalfHeight, n, f);
+  return v;
+}
+
+} // namespace scenes

@@ -1,0 +1,135 @@
+// Ray-tetrahedron intersection and scalar interpolation (the engine's
+// per-record math) against the barycentric long-double reference.
+#include "Reference.h"
+#include "Scenes.h"
+#include "cellproj/Frame.h"
+#include "cellproj/Geometry.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace
+{
+struct Case
+{
+  bool persp;
+};
+
+void checkRandomTetrahedra(bool persp)
+{
+  std::mt19937 rng(persp ? 11 : 12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double eye[3] = {0.3, 0.4, 4.0}, target[3] = {0, 0, 0};
+  const cellproj::View view = scenes::makeView(96, 80, eye, target, persp, persp ? 40.0 : 1.3);
+  const cellproj::Frame f = cellproj::makeFrame(view);
+  const reference::Mat4 dataFromClip = reference::inverse(reference::multiply(view.eyeToClip, view.dataToEye));
+  reference::Mat4 e{};
+  for (int i = 0; i < 16; ++i)
+    e[i] = view.dataToEye[i];
+  const reference::Mat4 dataFromEye = reference::inverse(e);
+  const reference::Vec3 eo = reference::apply(dataFromEye, 0, 0, 0);
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    cellproj::Vertex v[4];
+    for (auto& x : v)
+      x = {static_cast<float>(0.8 * u(rng)), static_cast<float>(0.8 * u(rng)),
+        static_cast<float>(0.8 * u(rng)), static_cast<float>(2.0 * u(rng))};
+    cellproj::ProjectedVertex pv[4];
+    for (int i = 0; i < 4; ++i)
+    {
+      double ep[3];
+      cellproj::toEye(f, v[i], ep);
+      ASSERT_TRUE(cellproj::projectEye(f, ep, v[i].s, pv[i]));
+    }
+    cellproj::TetSetup t;
+    if (cellproj::setupTetrahedron(pv, f.perspective, 0, 0.0f, t) != cellproj::SetupOk)
+      continue;
+    reference::Vec3 p[4];
+    reference::R s[4];
+    for (int i = 0; i < 4; ++i)
+      p[i] = {v[i].x, v[i].y, v[i].z}, s[i] = v[i].s;
+    for (int py = 0; py < view.height; py += 3)
+      for (int px = 0; px < view.width; px += 3)
+      {
+        const double cx = px + 0.5, cy = py + 0.5;
+        bool covered = false;
+        for (int fc = 0; fc < 4; ++fc)
+        {
+          int fv[3];
+          cellproj::faceVertices(fc, fv);
+          covered = covered || ((t.cover >> fc) & 1) &&
+              cellproj::insideTriangle(pv[fv[0]], pv[fv[1]], pv[fv[2]], cx, cy);
+        }
+        const reference::R nx = 2 * cx / view.width - 1, ny = 2 * cy / view.height - 1;
+        const reference::Vec3 a = reference::apply(dataFromClip, nx, ny, -0.5L);
+        const reference::Vec3 b = reference::apply(dataFromClip, nx, ny, 0.5L);
+        reference::Vec3 d = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        const reference::R dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        for (auto& x : d)
+          x /= dl;
+        const reference::Vec3 o = persp ? eo : a;
+        reference::R t0, t1, l0[4], l1[4];
+        const bool hit = reference::intersect(p, o, d, t0, t1, l0, l1);
+        const reference::R len = hit ? t1 - t0 : 0;
+        // Coverage agrees with the reference except within float noise of
+        // the silhouette, where the segment is vanishingly short.
+        if (covered != (hit && len > 1e-4L))
+        {
+          EXPECT_LT(static_cast<double>(len), 2e-3) << "coverage differs on a long segment";
+          continue;
+        }
+        if (!covered)
+          continue;
+        const cellproj::Segment seg = cellproj::evaluateRecord(t, f.perspective, cx, cy);
+        const double scale = cellproj::rayScale(f, cx, cy);
+        // Depth of the entry point along the view axis.
+        const reference::Vec3 q = {o[0] + t0 * d[0], o[1] + t0 * d[1], o[2] + t0 * d[2]};
+        reference::R qe[3];
+        for (int r = 0; r < 3; ++r)
+          qe[r] = view.dataToEye[4 * r] * q[0] + view.dataToEye[4 * r + 1] * q[1] +
+            view.dataToEye[4 * r + 2] * q[2] + view.dataToEye[4 * r + 3];
+        reference::R s0 = 0, s1 = 0;
+        for (int k = 0; k < 4; ++k)
+          s0 += (l0[k] + l1[k] * t0) * s[k], s1 += (l0[k] + l1[k] * t1) * s[k];
+        EXPECT_NEAR(seg.dIn, static_cast<double>(-qe[2]), 2e-5);
+        EXPECT_NEAR(seg.length * scale, static_cast<double>(len), 2e-4);
+        EXPECT_NEAR(seg.sIn, static_cast<double>(s0), 2e-3);
+        EXPECT_NEAR(seg.sOut, static_cast<double>(s1), 2e-3);
+        ++checked;
+      }
+  }
+  EXPECT_GT(checked, 1000);
+}
+} // namespace
+
+TEST(Geometry, PerspectiveRecordsMatchReference)
+{
+  checkRandomTetrahedra(true);
+}
+
+TEST(Geometry, ParallelRecordsMatchReference)
+{
+  checkRandomTetrahedra(false);
+}
+
+TEST(Geometry, EdgeFunctionIsAntisymmetric)
+{
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-500.f, 500.f);
+  for (int i = 0; i < 10000; ++i)
+  {
+    const float ax = u(rng), ay = u(rng), bx = u(rng), by = u(rng);
+    const double px = u(rng), py = u(rng);
+    EXPECT_EQ(cellproj::edgeFunction(ax, ay, bx, by, px, py),
+      -cellproj::edgeFunction(bx, by, ax, ay, px, py));
+  }
+}
+
+TEST(Geometry, FlatTetrahedronIsDegenerate)
+{
+  cellproj::ProjectedVertex pv[4] = {{0, 0, 1, 0}, {10, 0, 1, 0}, {0, 10, 1, 0}, {5, 5, 1, 0}};
+  cellproj::TetSetup t;
+  EXPECT_EQ(cellproj::setupTetrahedron(pv, 0, 0, 0.0f, t), cellproj::SetupDegenerate);
+}

@@ -1,0 +1,131 @@
+// The closed-form segment integral against RK4 on the transport equation.
+#include "Reference.h"
+#include "cellproj/Integration.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace
+{
+cellproj::ColorMapView viewOf(const cellproj::ColorMap& cm)
+{
+  return {cm.nodes.data(), static_cast<int>(cm.nodes.size()), cm.clampBelow, cm.clampAbove};
+}
+
+cellproj::ColorMap randomColorMap(std::mt19937& rng, bool clamp)
+{
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  cellproj::ColorMap cm;
+  const int n = 2 + static_cast<int>(u(rng) * 7);
+  double s = -1.0;
+  for (int i = 0; i < n; ++i)
+  {
+    s += 0.05 + u(rng) * 0.6;
+    cm.nodes.push_back({s, static_cast<float>(u(rng)), static_cast<float>(u(rng)),
+      static_cast<float>(u(rng)), static_cast<float>(u(rng) < 0.2 ? 0.0 : 6.0 * u(rng))});
+  }
+  cm.clampBelow = cm.clampAbove = clamp;
+  return cm;
+}
+} // namespace
+
+TEST(Integration, ExactMatchesTransportEquation)
+{
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst = 0;
+  for (int trial = 0; trial < 400; ++trial)
+  {
+    const cellproj::ColorMap cm = randomColorMap(rng, trial % 3 != 0);
+    const double lo = cm.nodes.front().s - 0.3, hi = cm.nodes.back().s + 0.3;
+    const double s0 = lo + (hi - lo) * u(rng), s1 = (trial % 7 == 0) ? s0 : lo + (hi - lo) * u(rng);
+    const double len = 0.001 + 2.5 * u(rng) * u(rng);
+    // Start from a partly filled ray so compositing is exercised too.
+    cellproj::Rgba acc = {0.1f, 0.05f, 0.02f, 0.2f};
+    cellproj::integrateExact(viewOf(cm), s0, s1, len, 2.0f, acc);
+    reference::Accum ref;
+    ref.c[0] = 0.1L, ref.c[1] = 0.05L, ref.c[2] = 0.02L, ref.T = 0.8L;
+    reference::integrate(cm, s0, s1, len, ref, 2000);
+    const double err[4] = {std::fabs(acc.r - static_cast<double>(ref.c[0])),
+      std::fabs(acc.g - static_cast<double>(ref.c[1])), std::fabs(acc.b - static_cast<double>(ref.c[2])),
+      std::fabs(acc.a - static_cast<double>(1 - ref.T))};
+    for (double e : err)
+    {
+      worst = std::max(worst, e);
+      ASSERT_LT(e, 1e-4) << "trial " << trial << " s0=" << s0 << " s1=" << s1 << " len=" << len;
+    }
+  }
+  // Float accumulation bounds the error; the closed form itself is exact.
+  EXPECT_LT(worst, 2e-6);
+  std::cout << "worst |exact - RK4| = " << worst << "\n";
+}
+
+TEST(Integration, SampledConvergesToExact)
+{
+  cellproj::ColorMap cm;
+  cm.nodes = {{0.0, 1.0f, 0.0f, 0.0f, 0.0f}, {1.0, 0.0f, 0.0f, 1.0f, 4.0f}};
+  cellproj::Rgba exact = {0, 0, 0, 0};
+  cellproj::integrateExact(viewOf(cm), 0.0, 1.0, 1.0, 2.0f, exact);
+  double prev = 1e9;
+  for (int n : {4, 16, 64, 256})
+  {
+    cellproj::Rgba acc = {0, 0, 0, 0};
+    cellproj::integrateSampled(viewOf(cm), 0.0, 1.0, 1.0, n, 2.0f, acc);
+    const double e = std::fabs(acc.a - exact.a) + std::fabs(acc.b - exact.b);
+    EXPECT_LT(e, prev);
+    prev = e;
+  }
+  EXPECT_LT(prev, 0.02);
+}
+
+TEST(Integration, ConstantTransferFunctionIsBeerLambert)
+{
+  const cellproj::ColorMap cm = [] {
+    cellproj::ColorMap c;
+    c.nodes = {{0.0, 0.5f, 0.25f, 1.0f, 1.5f}};
+    return c;
+  }();
+  cellproj::Rgba acc = {0, 0, 0, 0};
+  cellproj::integrateExact(viewOf(cm), -3.0, 2.0, 0.8, 2.0f, acc);
+  const double alpha = 1.0 - std::exp(-1.5 * 0.8);
+  EXPECT_NEAR(acc.a, alpha, 1e-7);
+  EXPECT_NEAR(acc.r, 0.5 * alpha, 1e-7);
+  EXPECT_NEAR(acc.b, 1.0 * alpha, 1e-7);
+}
+
+TEST(Integration, UnclampedIsEmptyOutsideTheRange)
+{
+  cellproj::ColorMap cm;
+  cm.nodes = {{0.0, 1.0f, 1.0f, 1.0f, 3.0f}, {1.0, 1.0f, 1.0f, 1.0f, 3.0f}};
+  cm.clampBelow = cm.clampAbove = false;
+  cellproj::Rgba acc = {0, 0, 0, 0};
+  // Half of the segment lies inside [0, 1].
+  cellproj::integrateExact(viewOf(cm), -1.0, 1.0, 2.0, 2.0f, acc);
+  EXPECT_NEAR(acc.a, 1.0 - std::exp(-3.0), 1e-6);
+}
+
+TEST(Compositing, OverIsAssociativeAndOrdered)
+{
+  const float a[4] = {0.3f, 0.1f, 0.0f, 0.4f}, b[4] = {0.0f, 0.5f, 0.1f, 0.6f},
+              c[4] = {0.2f, 0.2f, 0.2f, 0.3f};
+  cellproj::Rgba left = {0, 0, 0, 0};
+  for (const float* x : {a, b, c})
+    cellproj::compositeUnder(left, x[0], x[1], x[2], x[3]);
+  // b over c first, then a over that.
+  cellproj::Rgba bc = {0, 0, 0, 0};
+  cellproj::compositeUnder(bc, b[0], b[1], b[2], b[3]);
+  cellproj::compositeUnder(bc, c[0], c[1], c[2], c[3]);
+  cellproj::Rgba right = {0, 0, 0, 0};
+  cellproj::compositeUnder(right, a[0], a[1], a[2], a[3]);
+  cellproj::compositeUnder(right, bc.r, bc.g, bc.b, bc.a);
+  EXPECT_NEAR(left.r, right.r, 1e-7);
+  EXPECT_NEAR(left.g, right.g, 1e-7);
+  EXPECT_NEAR(left.a, right.a, 1e-7);
+  // Order matters: c in front gives another colour.
+  cellproj::Rgba rev = {0, 0, 0, 0};
+  for (const float* x : {c, b, a})
+    cellproj::compositeUnder(rev, x[0], x[1], x[2], x[3]);
+  EXPECT_GT(std::fabs(rev.r - left.r), 1e-3);
+  EXPECT_NEAR(rev.a, left.a, 1e-7);
+}

@@ -1,0 +1,263 @@
+// Whole images from the engine against the brute-force reference, and the
+// invariants a user relies on: no cracks, no double counting, backends agree,
+// bad input is survived.
+#include "Reference.h"
+#include "Scenes.h"
+#include "cellproj/Backend.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace
+{
+cellproj::Image renderWith(cellproj::BackendKind kind, const cellproj::Mesh& mesh,
+  const cellproj::ColorMap& cm, const cellproj::View& view, float opaque = 2.0f, int threads = 0)
+{
+  std::string why;
+  auto backend = cellproj::createBackend(kind, why);
+  EXPECT_TRUE(backend) << why;
+  cellproj::RenderOptions opt;
+  opt.terminationAlpha = opaque; // > 1: no early termination, like the reference
+  opt.numThreads = threads;
+  opt.tileSize = 16;             // several tiles even in small images
+  cellproj::Image img;
+  cellproj::RenderStats stats;
+  std::string error;
+  EXPECT_TRUE(backend->render(mesh, cm, view, opt, img, stats, error)) << error;
+  return img;
+}
+
+struct Diff
+{
+  double max = 0, mean = 0;
+};
+
+Diff compare(const cellproj::Image& a, const cellproj::Image& b)
+{
+  Diff d;
+  EXPECT_EQ(a.rgba.size(), b.rgba.size());
+  for (size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i)
+  {
+    const double e = std::fabs(a.rgba[i] - b.rgba[i]);
+    d.max = std::max(d.max, e);
+    d.mean += e;
+  }
+  d.mean /= std::max<size_t>(1, a.rgba.size());
+  return d;
+}
+
+double coverage(const cellproj::Image& a)
+{
+  double s = 0;
+  for (size_t i = 3; i < a.rgba.size(); i += 4)
+    s += a.rgba[i];
+  return s;
+}
+
+scenes::OwnedMesh smoothGrid(int n, double jitter, unsigned seed = 1)
+{
+  const double origin[3] = {-1.0, -1.0, -1.0};
+  return scenes::grid(n, 2.0 / n, origin, jitter,
+    [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; }, seed);
+}
+
+void expectMatchesReference(const scenes::OwnedMesh& m, const cellproj::ColorMap& cm,
+  const cellproj::View& view)
+{
+  const cellproj::Image ref = reference::render(m.view(), cm, view, 60);
+  const cellproj::Image img = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view);
+  const Diff d = compare(img, ref);
+  EXPECT_GT(coverage(ref), 10.0);
+  EXPECT_LT(d.max, 2e-3);
+  EXPECT_LT(d.mean, 1e-4);
+  std::cout << "max " << d.max << " mean " << d.mean << "\n";
+}
+} // namespace
+
+TEST(Render, PerspectiveMatchesReference)
+{
+  const auto m = smoothGrid(3, 0.25);
+  const double eye[3] = {1.4, 0.9, 3.2}, target[3] = {0, 0, 0};
+  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 3.0f),
+    scenes::makeView(40, 36, eye, target, true, 45.0));
+}
+
+TEST(Render, ParallelMatchesReference)
+{
+  const auto m = smoothGrid(3, 0.25, 2);
+  const double eye[3] = {-2.0, 1.1, 2.7}, target[3] = {0, 0, 0};
+  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 3.0f),
+    scenes::makeView(38, 40, eye, target, false, 1.9));
+}
+
+TEST(Render, CellScalarsMatchReference)
+{
+  auto m = smoothGrid(3, 0.2, 3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.5f, 1.6f);
+  for (size_t i = 0; i < m.tetrahedra.size(); ++i)
+    m.cellScalars.push_back(u(rng));
+  const double eye[3] = {1.0, -1.3, 3.0}, target[3] = {0, 0, 0};
+  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 2.0f),
+    scenes::makeView(36, 36, eye, target, true, 45.0));
+}
+
+TEST(Render, CameraInsideMeshMatchesReference)
+{
+  const auto m = smoothGrid(4, 0.2, 4);
+  const double eye[3] = {0.12, 0.07, 0.31}, target[3] = {-0.3, 0.1, -1.0};
+  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 2.0f),
+    scenes::makeView(40, 40, eye, target, true, 70.0, 0.05, 10.0));
+}
+
+TEST(Render, OpaqueGeometryStopsRays)
+{
+  const auto m = smoothGrid(3, 0.2, 6);
+  const double eye[3] = {0.5, 0.5, 3.5}, target[3] = {0, 0, 0};
+  cellproj::View view = scenes::makeView(32, 32, eye, target, true, 45.0);
+  // A wall of opaque geometry whose depth varies across the image.
+  std::vector<float> depth(32 * 32);
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 32; ++i)
+      depth[j * 32 + i] = (i < 8) ? std::numeric_limits<float>::infinity() : 2.6f + 0.05f * j;
+  view.maxDepth = depth.data();
+  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 3.0f), view);
+}
+
+TEST(Render, OpenMPEqualsSerial)
+{
+  const auto m = smoothGrid(5, 0.25, 8);
+  const double eye[3] = {1.4, 0.9, 3.2}, target[3] = {0, 0, 0};
+  const auto view = scenes::makeView(64, 60, eye, target, true, 45.0);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto a = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view, 0.999f);
+  const auto b = renderWith(cellproj::BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2);
+  EXPECT_EQ(compare(a, b).max, 0.0);
+}
+
+// A box of constant extinction, tetrahedralized, seen along axes and along the
+// cubes' main diagonal (the edge all six Kuhn tetrahedra share): every ray's
+// alpha must be 1 - exp(-tau L) for its path length L through the box.
+// Cracks show up as too little alpha, double counting as too much.
+namespace
+{
+double slabLength(const double o[3], const double d[3], const double lo[3], const double hi[3])
+{
+  double t0 = -1e300, t1 = 1e300;
+  for (int k = 0; k < 3; ++k)
+  {
+    if (d[k] == 0)
+    {
+      if (o[k] < lo[k] || o[k] > hi[k])
+        return 0;
+      continue;
+    }
+    double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+    if (a > b)
+      std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  return std::max(0.0, t1 - t0);
+}
+
+void checkBox(const double eye[3])
+{
+  const int W = 64;
+  const double half = 8.0, pix = 2 * half / W;
+  // Vertices on pixel centres: offset by half a pixel.
+  const double origin[3] = {-4 + pix / 2, -4 + pix / 2, -4 + pix / 2};
+  const auto m = scenes::grid(8, 1.0, origin, 0.0, [](double, double, double) { return 0.0; });
+  const float tau = 0.3f;
+  const auto cm = scenes::constantColorMap(1.0f, 0.5f, 0.25f, tau);
+  const double target[3] = {origin[0] + 4, origin[1] + 4, origin[2] + 4};
+  const double at[3] = {target[0] + eye[0], target[1] + eye[1], target[2] + eye[2]};
+  const auto view = scenes::makeView(W, W, at, target, false, half, 0.1, 100.0);
+  const auto img = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view);
+  // The reference's rays, analytically through the box.
+  const reference::Mat4 inv = reference::inverse(reference::multiply(view.eyeToClip, view.dataToEye));
+  const double hi[3] = {origin[0] + 8, origin[1] + 8, origin[2] + 8};
+  int wrong = 0, boundary = 0, inside = 0;
+  for (int j = 0; j < W; ++j)
+    for (int i = 0; i < W; ++i)
+    {
+      const auto a = reference::apply(inv, 2 * (i + 0.5L) / W - 1, 2 * (j + 0.5L) / W - 1, -0.5L);
+      const auto b = reference::apply(inv, 2 * (i + 0.5L) / W - 1, 2 * (j + 0.5L) / W - 1, 0.5L);
+      double o[3], d[3];
+      double dl = 0;
+      for (int k = 0; k < 3; ++k)
+        o[k] = static_cast<double>(a[k]), d[k] = static_cast<double>(b[k] - a[k]), dl += d[k] * d[k];
+      for (double& x : d)
+        x /= std::sqrt(dl);
+      const double L = slabLength(o, d, origin, hi);
+      const double expected = 1 - std::exp(-tau * L);
+      const double got = img.rgba[4 * (j * W + i) + 3];
+      // A ray in the box's own silhouette plane: counted or not, by the fill rule.
+      const bool onBoundary = L > 0 && got == 0.0f;
+      boundary += onBoundary;
+      inside += L > 0;
+      if (!onBoundary && std::fabs(got - expected) > 2e-5)
+        ++wrong;
+    }
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(inside, 500);
+  // At most the pixel centres on the silhouette's right column and bottom row.
+  EXPECT_LE(boundary, 2 * W + 1);
+}
+} // namespace
+
+TEST(Render, NoCracksAlongAxes)
+{
+  const double z[3] = {0, 0.0, 30.0};
+  checkBox(z);
+  const double x[3] = {30.0, 0.0, 0.0001};
+  checkBox(x);
+}
+
+TEST(Render, NoCracksAlongCubeDiagonals)
+{
+  const double d[3] = {20.0, 20.0, 20.0};
+  checkBox(d);
+  const double d2[3] = {20.0, 0.0001, 20.0};
+  checkBox(d2);
+}
+
+TEST(Render, CompositingOrderIndependentOfCellOrder)
+{
+  auto m = smoothGrid(3, 0.2, 9);
+  const double eye[3] = {1.0, 0.5, 3.0}, target[3] = {0, 0, 0};
+  const auto view = scenes::makeView(32, 32, eye, target, true, 45.0);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto a = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view);
+  std::reverse(m.tetrahedra.begin(), m.tetrahedra.end());
+  const auto b = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view);
+  EXPECT_EQ(compare(a, b).max, 0.0);
+}
+
+TEST(Render, BadInputIsSurvived)
+{
+  auto m = smoothGrid(3, 0.2, 10);
+  const double eye[3] = {1.0, 0.5, 3.0}, target[3] = {0, 0, 0};
+  const auto view = scenes::makeView(32, 32, eye, target, true, 45.0);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto clean = renderWith(cellproj::BackendKind::OpenMP, m.view(), cm, view);
+  // Out-of-range ids, a flat tetrahedron and one with a repeated vertex.
+  const int n = static_cast<int>(m.vertices.size());
+  m.tetrahedra.push_back({{0, 1, n + 5, 2}});
+  m.tetrahedra.push_back({{-3, 1, 2, 3}});
+  m.tetrahedra.push_back({{0, 1, 2, 3}}); // the grid's first row: collinear
+  m.tetrahedra.push_back({{5, 5, 6, 7}});
+  const auto dirty = renderWith(cellproj::BackendKind::OpenMP, m.view(), cm, view);
+  EXPECT_EQ(compare(clean, dirty).max, 0.0);
+  // NaN scalars: no crash, finite pixels.
+  m.vertices[7].s = std::numeric_limits<float>::quiet_NaN();
+  const auto nan = renderWith(cellproj::BackendKind::OpenMP, m.view(), cm, view);
+  for (float v : nan.rgba)
+    ASSERT_TRUE(std::isfinite(v));
+  // An empty mesh renders an empty image.
+  scenes::OwnedMesh empty;
+  const auto none = renderWith(cellproj::BackendKind::Serial, empty.view(), cm, view);
+  EXPECT_EQ(coverage(none), 0.0);
+}

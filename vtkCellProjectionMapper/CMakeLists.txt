@@ -1,0 +1,18 @@
+set(classes
+  vtkCellProjectionMapper)
+# Adapters from VTK to the engine; internal, not wrapped.
+set(private_sources
+  vtkCellProjectionColorMap.cxx
+  vtkCellProjectionMesh.cxx
+  vtkCellProjectionView.cxx)
+set(private_headers
+  vtkCellProjectionColorMap.h
+  vtkCellProjectionMesh.h
+  vtkCellProjectionView.h)
+
+vtk_module_add_module(CellProjection::vtkCellProjectionMapper
+  CLASSES ${classes}
+  SOURCES ${private_sources}
+  PRIVATE_HEADERS ${private_headers})
+# The engine is a static, PIC library folded into the module.
+vtk_module_link(CellProjection::vtkCellProjectionMapper PRIVATE CellProjectionEngine)

@@ -1,0 +1,281 @@
+#include "vtkCellProjectionMapper.h"
+
+#include "vtkCellProjectionColorMap.h"
+#include "vtkCellProjectionMesh.h"
+#include "vtkCellProjectionView.h"
+
+#include "cellproj/Backend.h"
+
+#include "vtkAutoInit.h"
+#include "vtkCommand.h"
+#include "vtkDataSet.h"
+#include "vtkObjectFactory.h"
+#include "vtkRayCastImageDisplayHelper.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSmartPointer.h"
+#include "vtkTimerLog.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+// The OpenGL implementation of vtkRayCastImageDisplayHelper, which draws the
+// image the way the ray-cast mapper does.
+VTK_MODULE_INIT(vtkRenderingVolumeOpenGL2);
+
+vtkStandardNewMacro(vtkCellProjectionMapper);
+
+struct vtkCellProjectionMapper::Internals
+{
+  vtkCellProjection::MeshCache Mesh;
+  vtkCellProjection::ColorMapCache Colors;
+  std::unique_ptr<cellproj::Backend> Engine;
+  int EngineKind = -1;
+  std::unique_ptr<cellproj::Backend> Fallback;
+  std::string LastBackend;
+  std::string EngineProblem; // why the chosen backend is unavailable, said once
+  cellproj::Image Image;
+  std::vector<unsigned char> Texture;
+  std::vector<float> Depth;
+  int MemorySize[2] = {0, 0};
+  std::map<std::pair<vtkRenderer*, vtkVolume*>, double> RenderTimes;
+  vtkSmartPointer<vtkRayCastImageDisplayHelper> Display;
+  vtkNew<vtkTimerLog> Timer;
+};
+
+namespace
+{
+cellproj::BackendKind ToKind(int backend)
+{
+  switch (backend)
+  {
+    case vtkCellProjectionMapper::BACKEND_SERIAL:
+      return cellproj::BackendKind::Serial;
+    case vtkCellProjectionMapper::BACKEND_OPENMP:
+      return cellproj::BackendKind::OpenMP;
+    case vtkCellProjectionMapper::BACKEND_CUDA:
+      return cellproj::BackendKind::Cuda;
+    default:
+      return cellproj::BackendKind::Auto;
+  }
+}
+
+int NextPowerOfTwo(int n)
+{
+  int p = 32;
+  while (p < n)
+    p *= 2;
+  return p;
+}
+
+// Nearest window depth of the volume's bounds, as the ray-cast mapper draws
+// its image there when geometry is intermixed.
+float MinimumBoundsDepth(vtkRenderer* ren, vtkVolume* vol)
+{
+  double b[6];
+  vol->GetBounds(b);
+  double minz = 1.0;
+  for (int k = 0; k < 8; ++k)
+  {
+    ren->SetWorldPoint(b[k & 1], b[2 + ((k >> 1) & 1)], b[4 + ((k >> 2) & 1)], 1.0);
+    ren->WorldToDisplay();
+    minz = std::min(minz, ren->GetDisplayPoint()[2]);
+  }
+  return static_cast<float>(std::max(0.001, minz));
+}
+} // namespace
+
+vtkCellProjectionMapper::vtkCellProjectionMapper()
+  : Impl(new Internals)
+{
+  this->Impl->Display = vtkSmartPointer<vtkRayCastImageDisplayHelper>::Take(
+    vtkRayCastImageDisplayHelper::New());
+  if (this->Impl->Display)
+    this->Impl->Display->PreMultipliedColorsOn();
+}
+
+vtkCellProjectionMapper::~vtkCellProjectionMapper() = default;
+
+const char* vtkCellProjectionMapper::GetBackendAsString()
+{
+  return cellproj::backendName(ToKind(this->Backend));
+}
+
+const char* vtkCellProjectionMapper::GetLastBackendUsed()
+{
+  return this->Impl->LastBackend.c_str();
+}
+
+void vtkCellProjectionMapper::ReleaseGraphicsResources(vtkWindow*)
+{
+  // The image is drawn through the display helper's own texture; the
+  // engine keeps no graphics resources.
+}
+
+void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
+{
+  Internals& I = *this->Impl;
+  if (!this->GetInput())
+  {
+    vtkErrorMacro("No input.");
+    return;
+  }
+  this->GetInputAlgorithm()->UpdateWholeExtent();
+  vtkDataSet* input = vtkDataSet::SafeDownCast(this->GetInputDataObject(0, 0));
+  if (!input)
+  {
+    vtkErrorMacro("The input is not a vtkDataSet.");
+    return;
+  }
+  if (!I.Display)
+  {
+    vtkErrorMacro("No vtkRayCastImageDisplayHelper implementation (is "
+                  "VTK::RenderingVolumeOpenGL2 loaded?); cannot display the image.");
+    return;
+  }
+  if (!vtkCellProjection::UpdateMesh(this, input, I.Mesh))
+    return;
+  if (!vtkCellProjection::UpdateColorMap(this, vol->GetProperty(), I.Colors))
+    return;
+  this->NumberOfTetrahedra = static_cast<vtkIdType>(I.Mesh.tetrahedra.size());
+
+  I.Timer->StartTimer();
+  const float oldSampleDistance = this->ImageSampleDistance;
+  if (this->AutoAdjustSampleDistances)
+  {
+    // As the ray-cast mapper: scale by the square root of the time ratio.
+    const auto it = I.RenderTimes.find({ren, vol});
+    const double allocated = vol->GetAllocatedRenderTime();
+    if (it != I.RenderTimes.end() && it->second > 0 && allocated > 0)
+    {
+      float d = static_cast<float>(this->ImageSampleDistance * std::sqrt(it->second / allocated));
+      d = std::min(this->MaximumImageSampleDistance, std::max(this->MinimumImageSampleDistance, d));
+      this->ImageSampleDistance = d;
+    }
+  }
+
+  int viewport[2];
+  ren->GetTiledSize(&viewport[0], &viewport[1]);
+  int viewportSize[2] = {std::max(1, static_cast<int>(viewport[0] / this->ImageSampleDistance)),
+    std::max(1, static_cast<int>(viewport[1] / this->ImageSampleDistance))};
+  int inUse[2] = {viewportSize[0], viewportSize[1]};
+  int origin[2] = {0, 0};
+
+  cellproj::View view;
+  vtkCellProjection::MakeView(ren, vol, inUse[0], inUse[1], view);
+  float* zbuffer = nullptr;
+  if (this->IntermixIntersectingGeometry && ren->GetNumberOfPropsRendered())
+  {
+    double* vp = ren->GetViewport();
+    int* win = ren->GetRenderWindow()->GetSize();
+    const int x1 = static_cast<int>(vp[0] * win[0]), y1 = static_cast<int>(vp[1] * win[1]);
+    zbuffer = ren->GetRenderWindow()->GetZbufferData(
+      x1, y1, x1 + viewport[0] - 1, y1 + viewport[1] - 1);
+    if (zbuffer)
+    {
+      vtkCellProjection::DepthFromZBuffer(view, zbuffer, viewport[0], viewport[1], I.Depth);
+      view.maxDepth = I.Depth.data();
+    }
+  }
+
+  cellproj::RenderOptions options;
+  options.integration = this->Integration == INTEGRATION_SAMPLED ? cellproj::Integration::Sampled
+                                                                   : cellproj::Integration::Exact;
+  options.samplesPerCell = this->NumberOfSamples;
+  options.numThreads = this->NumberOfThreads;
+  options.terminationAlpha = this->TerminationOpacity;
+
+  if (!I.Engine || I.EngineKind != this->Backend)
+  {
+    std::string why;
+    I.Engine = cellproj::createBackend(ToKind(this->Backend), why);
+    I.EngineKind = this->Backend;
+    if (!why.empty() && why != I.EngineProblem)
+    {
+      vtkWarningMacro("Backend " << this->GetBackendAsString() << ": " << why);
+    }
+    I.EngineProblem = why;
+  }
+  const cellproj::Mesh mesh = I.Mesh.view();
+  cellproj::RenderStats stats;
+  std::string error;
+  bool ok = I.Engine && I.Engine->render(mesh, I.Colors.map, view, options, I.Image, stats, error);
+  I.LastBackend = I.Engine ? I.Engine->name() : "";
+  if (!ok)
+  {
+    vtkWarningMacro("Backend " << (I.Engine ? I.Engine->name() : this->GetBackendAsString())
+                               << " failed (" << error << "); rendering this frame with OpenMP.");
+    std::string why;
+    if (!I.Fallback)
+      I.Fallback = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+    ok = I.Fallback->render(mesh, I.Colors.map, view, options, I.Image, stats, error);
+    I.LastBackend = I.Fallback->name();
+    if (!ok)
+    {
+      vtkErrorMacro("Rendering failed: " << error);
+      delete[] zbuffer;
+      this->ImageSampleDistance = oldSampleDistance;
+      return;
+    }
+  }
+  this->NumberOfIntersectionRecords = static_cast<vtkIdType>(stats.records);
+  this->InvokeEvent(vtkCommand::ProgressEvent, nullptr);
+
+  // The display helper wants a power-of-two RGBA8 texture.
+  const int mw = NextPowerOfTwo(inUse[0]), mh = NextPowerOfTwo(inUse[1]);
+  if (mw != I.MemorySize[0] || mh != I.MemorySize[1])
+  {
+    I.MemorySize[0] = mw;
+    I.MemorySize[1] = mh;
+    I.Texture.assign(static_cast<size_t>(mw) * mh * 4, 0);
+  }
+  for (int j = 0; j < inUse[1]; ++j)
+  {
+    const float* src = &I.Image.rgba[static_cast<size_t>(j) * inUse[0] * 4];
+    unsigned char* dst = &I.Texture[static_cast<size_t>(j) * mw * 4];
+    for (int k = 0; k < inUse[0] * 4; ++k)
+      dst[k] = static_cast<unsigned char>(std::min(255.0f, std::max(0.0f, src[k] * 255.0f + 0.5f)));
+  }
+  delete[] zbuffer;
+
+  if (!ren->GetRenderWindow()->GetAbortRender())
+  {
+    const float depth = this->IntermixIntersectingGeometry ? MinimumBoundsDepth(ren, vol) : -1.0f;
+    I.Display->RenderTexture(vol, ren, I.MemorySize, viewportSize, inUse, origin, depth, I.Texture.data());
+    I.Timer->StopTimer();
+    this->LastRenderTime = I.Timer->GetElapsedTime();
+    this->TimeToDraw = this->LastRenderTime;
+    I.RenderTimes[{ren, vol}] = this->LastRenderTime;
+  }
+  else
+  {
+    this->ImageSampleDistance = oldSampleDistance;
+  }
+  this->UpdateProgress(1.0);
+}
+
+void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Backend: " << this->GetBackendAsString() << "\n";
+  os << indent << "LastBackendUsed: " << this->Impl->LastBackend << "\n";
+  os << indent << "Integration: "
+     << (this->Integration == INTEGRATION_EXACT ? "Exact" : "Sampled") << "\n";
+  os << indent << "NumberOfSamples: " << this->NumberOfSamples << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "TerminationOpacity: " << this->TerminationOpacity << "\n";
+  os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
+  os << indent << "MinimumImageSampleDistance: " << this->MinimumImageSampleDistance << "\n";
+  os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
+  os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
+  os << indent << "IntermixIntersectingGeometry: " << this->IntermixIntersectingGeometry << "\n";
+  os << indent << "LastRenderTime: " << this->LastRenderTime << "\n";
+  os << indent << "NumberOfIntersectionRecords: " << this->NumberOfIntersectionRecords << "\n";
+  os << indent << "NumberOfTetrahedra: " << this->NumberOfTetrahedra << "\n";
+}

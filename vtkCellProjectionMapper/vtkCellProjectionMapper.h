@@ -1,0 +1,187 @@
+/**
+ * @class   vtkCellProjectionMapper
+ * @brief   Cell-projection volume mapper for tetrahedral unstructured grids.
+ *
+ * A drop-in replacement for vtkUnstructuredGridVolumeRayCastMapper and
+ * vtkProjectedTetrahedraMapper. It implements the cell-projection algorithm of
+ * Okuyan & Gudukbay (2013): project the vertices, extract the intersection
+ * records of each tetrahedron's silhouette, compute and sort each pixel's
+ * intersection effects, and composite them front to back. With the default
+ * exact integration, every ray segment is split at the transfer function's
+ * control points and integrated in closed form, so images show no banding at
+ * any zoom; shared faces, edges and vertices are counted exactly once, so
+ * tetrahedralized grids show no cracks.
+ *
+ * It reads the vtkVolumeProperty's colour transfer function (or grey
+ * function), scalar opacity function and ScalarOpacityUnitDistance: extinction
+ * is opacity / unit distance, as in VTK's unstructured-grid ray integrators.
+ * Point scalars are linear inside each tetrahedron; cell scalars are constant.
+ * Cells that are not tetrahedra are tetrahedralized (vtkDataSetTriangleFilter).
+ *
+ * The image is composited over the frame buffer like the ray-cast mapper's
+ * (premultiplied RGBA, no depth written). With IntermixIntersectingGeometry on,
+ * rays stop at opaque geometry already in the z-buffer.
+ *
+ * Backends: Serial (the reference), OpenMP, CUDA; Auto picks CUDA when a device
+ * is present, else OpenMP. A backend that fails falls back to OpenMP for that
+ * frame with a warning.
+ */
+#ifndef vtkCellProjectionMapper_h
+#define vtkCellProjectionMapper_h
+
+#include "vtkCellProjectionMapperModule.h" // For export macro
+#include "vtkUnstructuredGridVolumeMapper.h"
+
+#include <memory> // For std::unique_ptr
+
+class vtkRayCastImageDisplayHelper;
+class vtkRenderer;
+class vtkTimerLog;
+class vtkVolume;
+class vtkWindow;
+
+class VTKCELLPROJECTIONMAPPER_EXPORT vtkCellProjectionMapper
+  : public vtkUnstructuredGridVolumeMapper
+{
+public:
+  static vtkCellProjectionMapper* New();
+  vtkTypeMacro(vtkCellProjectionMapper, vtkUnstructuredGridVolumeMapper);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum BackendType
+  {
+    BACKEND_AUTO = 0,
+    BACKEND_SERIAL = 1,
+    BACKEND_OPENMP = 2,
+    BACKEND_CUDA = 3
+  };
+
+  enum IntegrationType
+  {
+    INTEGRATION_EXACT = 0,
+    INTEGRATION_SAMPLED = 1
+  };
+
+  ///@{
+  /**
+   * Which backend renders. Default: BACKEND_AUTO.
+   */
+  vtkSetClampMacro(Backend, int, BACKEND_AUTO, BACKEND_CUDA);
+  vtkGetMacro(Backend, int);
+  void SetBackendToAuto() { this->SetBackend(BACKEND_AUTO); }
+  void SetBackendToSerial() { this->SetBackend(BACKEND_SERIAL); }
+  void SetBackendToOpenMP() { this->SetBackend(BACKEND_OPENMP); }
+  void SetBackendToCUDA() { this->SetBackend(BACKEND_CUDA); }
+  const char* GetBackendAsString();
+  ///@}
+
+  /**
+   * The backend that rendered the last frame ("Serial", "OpenMP", "CUDA"), or
+   * "" before the first frame.
+   */
+  const char* GetLastBackendUsed();
+
+  ///@{
+  /**
+   * How each ray segment is integrated. INTEGRATION_EXACT (default) is exact
+   * for piecewise-linear transfer functions; INTEGRATION_SAMPLED takes
+   * NumberOfSamples constant pieces per tetrahedron, as the paper does.
+   */
+  vtkSetClampMacro(Integration, int, INTEGRATION_EXACT, INTEGRATION_SAMPLED);
+  vtkGetMacro(Integration, int);
+  void SetIntegrationToExact() { this->SetIntegration(INTEGRATION_EXACT); }
+  void SetIntegrationToSampled() { this->SetIntegration(INTEGRATION_SAMPLED); }
+  vtkSetClampMacro(NumberOfSamples, int, 1, 4096);
+  vtkGetMacro(NumberOfSamples, int);
+  ///@}
+
+  ///@{
+  /**
+   * Threads of the OpenMP backend; 0 (default) uses all cores.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  ///@{
+  /**
+   * Accumulated opacity at which a ray stops (early ray termination).
+   * Default 0.999.
+   */
+  vtkSetClampMacro(TerminationOpacity, float, 0.5f, 1.0f);
+  vtkGetMacro(TerminationOpacity, float);
+  ///@}
+
+  ///@{
+  /**
+   * As in vtkUnstructuredGridVolumeRayCastMapper: the image is rendered at
+   * (viewport size / ImageSampleDistance) and stretched over the viewport;
+   * with AutoAdjustSampleDistances on, the distance adapts to the volume's
+   * allocated render time within [Minimum, Maximum]ImageSampleDistance.
+   */
+  vtkSetClampMacro(ImageSampleDistance, float, 0.1f, 100.0f);
+  vtkGetMacro(ImageSampleDistance, float);
+  vtkSetClampMacro(MinimumImageSampleDistance, float, 0.1f, 100.0f);
+  vtkGetMacro(MinimumImageSampleDistance, float);
+  vtkSetClampMacro(MaximumImageSampleDistance, float, 0.1f, 100.0f);
+  vtkGetMacro(MaximumImageSampleDistance, float);
+  vtkSetClampMacro(AutoAdjustSampleDistances, vtkTypeBool, 0, 1);
+  vtkGetMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  vtkBooleanMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
+   * Stop rays at opaque geometry already rendered (read from the z-buffer).
+   * Default on.
+   */
+  vtkSetClampMacro(IntermixIntersectingGeometry, vtkTypeBool, 0, 1);
+  vtkGetMacro(IntermixIntersectingGeometry, vtkTypeBool);
+  vtkBooleanMacro(IntermixIntersectingGeometry, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
+   * Statistics of the last frame.
+   */
+  vtkGetMacro(LastRenderTime, double);
+  vtkGetMacro(NumberOfIntersectionRecords, vtkIdType);
+  vtkGetMacro(NumberOfTetrahedra, vtkIdType);
+  ///@}
+
+  /**
+   * WARNING: INTERNAL METHOD - NOT INTENDED FOR GENERAL USE.
+   * Renders the volume.
+   */
+  void Render(vtkRenderer* ren, vtkVolume* vol) override;
+
+  void ReleaseGraphicsResources(vtkWindow*) override;
+
+protected:
+  vtkCellProjectionMapper();
+  ~vtkCellProjectionMapper() override;
+
+  int Backend = BACKEND_AUTO;
+  int Integration = INTEGRATION_EXACT;
+  int NumberOfSamples = 8;
+  int NumberOfThreads = 0;
+  float TerminationOpacity = 0.999f;
+  float ImageSampleDistance = 1.0f;
+  float MinimumImageSampleDistance = 1.0f;
+  float MaximumImageSampleDistance = 10.0f;
+  vtkTypeBool AutoAdjustSampleDistances = 1;
+  vtkTypeBool IntermixIntersectingGeometry = 1;
+
+  double LastRenderTime = 0.0;
+  vtkIdType NumberOfIntersectionRecords = 0;
+  vtkIdType NumberOfTetrahedra = 0;
+
+private:
+  vtkCellProjectionMapper(const vtkCellProjectionMapper&) = delete;
+  void operator=(const vtkCellProjectionMapper&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Impl;
+};
+
+#endif
