@@ -1,0 +1,149 @@
+#!/usr/bin/python3
+"""Volume render an unstructured grid to a PNG with vtkCellProjectionMapper.
+
+Run with no arguments to render the bundled MNI152 brain
+(Data/mni152_t1_3mm.vtu). Use --mapper raycast|projected|zsweep to render the
+same scene with VTK's own unstructured-grid volume mappers for comparison.
+
+Needs an X display for the OpenGL context; headless, use
+    xvfb-run -a /usr/bin/python3 apps/cellproj_render.py [options]
+
+Defaults (--scene generic): colour map "Cool to Warm"; opacity a linear
+ramp from 0 at the scalar minimum to 1 at the maximum; camera VTK's default
+view (looking down -z, +y up) turned by --elevation (about the horizontal
+screen axis), then --azimuth (about the new view-up), then --roll. Always:
+scalar-opacity unit distance 1/100 of the mesh's bounding-box diagonal (an
+opacity-1 region that thick absorbs 63% of the light).
+--scene brain (the default when no input is given) is tuned for the
+bundled brain: grey-scale cortex seen from the front left (values below).
+Options given on the command line override the scene's values.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import cellproj_scene as scene  # noqa: E402
+
+
+def _size(text):
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+        return w, h
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WxH, got '{text}'") from None
+
+
+def _rgb(text):
+    try:
+        rgb = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        rgb = ()
+    if len(rgb) != 3:
+        raise argparse.ArgumentTypeError(f"expected r,g,b in 0..1, got '{text}'")
+    return rgb
+
+
+def build_parser():
+    scenes = "\n".join(f"  --scene {name}: {values}" for name, values in scene.SCENES.items())
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                epilog=__doc__.split("\n\n", 1)[1] + "\n" + scenes,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("input", nargs="?", type=Path, default=None,
+                   help=f"mesh file (.vtu .pvtu .vtk .vti .vts .vtr .vtm .ex2 .exo); "
+                        f"default {scene.DEFAULT_DATA.relative_to(scene.REPO)}")
+    g = p.add_argument_group("data and transfer functions")
+    g.add_argument("--array", help="scalar array name (default: active point scalars, "
+                                   "else first numeric point array, else cell array)")
+    g.add_argument("--cell", action="store_true", help="use cell data")
+    g.add_argument("--colormap", help="ParaView preset name or JSON preset file "
+                                      "(see --list-colormaps)")
+    g.add_argument("--opacity", help="'s0:a0,s1:a1,...' in data units, or a JSON file "
+                                     "([[s,a],...], [s,a,...] or ParaView {'Points':...})")
+    g.add_argument("--unit-distance", type=float,
+                   help="ScalarOpacityUnitDistance (default: diagonal / 100)")
+    g.add_argument("--list-colormaps", action="store_true", help="print presets and exit")
+    g = p.add_argument_group("view")
+    g.add_argument("--size", type=_size, default=(800, 800), help="WxH (default 800x800)")
+    g.add_argument("--scene", choices=("auto",) + tuple(scene.SCENES), default="auto",
+                   help="defaults for colour map, opacity and camera (default auto: "
+                        "brain when no input is given, else generic)")
+    g.add_argument("--azimuth", type=float, help="degrees (default: from --scene)")
+    g.add_argument("--elevation", type=float, help="degrees (default: from --scene)")
+    g.add_argument("--roll", type=float, default=0.0, help="degrees (default 0)")
+    g.add_argument("--zoom", type=float, help="zoom factor (default: from --scene)")
+    g.add_argument("--parallel", action="store_true", help="parallel projection")
+    g.add_argument("--background", type=_rgb, default=(0.0, 0.0, 0.0),
+                   help="r,g,b in 0..1 (default 0,0,0)")
+    g = p.add_argument_group("mapper")
+    g.add_argument("--mapper", choices=scene.MAPPERS, default="cellprojection")
+    g.add_argument("--backend", choices=scene.BACKENDS, default="auto",
+                   help="cellprojection backend (default auto)")
+    g.add_argument("--integration", choices=scene.INTEGRATIONS, default="exact",
+                   help="cellprojection ray integration (default exact)")
+    g.add_argument("--samples", type=int, help="samples per cell for --integration sampled")
+    g.add_argument("--threads", type=int, help="CPU threads (cellprojection, raycast)")
+    g = p.add_argument_group("output")
+    g.add_argument("-o", "--output", type=Path, default=Path("cellprojection.png"),
+                   help="PNG file (default cellprojection.png)")
+    g.add_argument("--time", action="store_true", help="print the render time")
+    g.add_argument("--frames", type=int, default=1,
+                   help="render this many frames (first one includes setup); with --time")
+    return p
+
+
+def apply_scene_defaults(args):
+    """Fill in the input and the options left unset from the chosen scene."""
+    if args.scene == "auto":
+        args.scene = "brain" if args.input is None else "generic"
+    args.input = args.input or scene.DEFAULT_DATA
+    for key, value in scene.SCENES[args.scene].items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+
+
+def build_scene(args):
+    """Load the data, set up mapper, property and camera; return the window."""
+    grid = scene.load_grid(args.input)
+    scalars = scene.pick_scalars(grid, args.array, args.cell)
+    unit = args.unit_distance or scene.default_unit_distance(grid)
+    prop = scene.make_property(scene.load_colormap(args.colormap),
+                               scene.parse_opacity(args.opacity, scalars.range),
+                               scalars.range, unit)
+    mapper = scene.make_mapper(args.mapper, scalars, args.backend, args.integration,
+                               args.samples, args.threads)
+    mapper.SetInputData(grid)
+    window, renderer = scene.make_render_window(args.size, args.background)
+    renderer.AddVolume(scene.make_volume(mapper, prop))
+    scene.setup_camera(renderer, args.azimuth, args.elevation, args.roll, args.zoom,
+                       args.parallel)
+    print(f"{args.input}: {grid.GetNumberOfPoints()} points, {grid.GetNumberOfCells()} "
+          f"tetrahedra; {scalars.association} array '{scalars.name}' range "
+          f"[{scalars.range[0]:g}, {scalars.range[1]:g}]; unit distance {unit:g}; "
+          f"mapper {args.mapper}, scene {args.scene}")
+    return window
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    if args.list_colormaps:
+        print("\n".join(scene.preset_names()))
+        return 0
+    apply_scene_defaults(args)
+    try:
+        window = build_scene(args)
+    except scene.SceneError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    times = scene.render_frames(window, args.frames)
+    scene.save_png(window, args.output)
+    if args.time:
+        for i, t in enumerate(times):
+            print(f"render time frame {i}: {t:.4f} s")
+    print(f"wrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
