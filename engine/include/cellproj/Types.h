@@ -99,6 +99,15 @@ struct RenderOptions
   int numThreads = 0;              // 0: all cores (OpenMP backend)
   float terminationAlpha = 0.999f; // early ray termination (paper: 0.9999)
   int tileSize = 64;               // CPU: pixels per tile side
+  // Hash blocks (paper section 4): a pixel's block is the low bits of its x
+  // and y, so every block is a subsampling of the whole image. 0: the backend
+  // chooses (from the memory budget); else 1, 4, 16 or 64.
+  int hashBlocks = 0;
+  // Render only the first blocksToRender blocks in progressive order and fill
+  // the other pixels from their nearest computed one (-1: all blocks).
+  int blocksToRender = -1;
+  // Working memory the backend may use beyond the mesh (bytes; 0: 1 GiB).
+  uint64_t memoryBudget = 0;
 };
 
 struct RenderStats
@@ -109,6 +118,11 @@ struct RenderStats
   uint64_t recordsComposited = 0; // records integrated before termination
   int64_t skippedTetrahedra = 0;  // degenerate / culled
   uint64_t peakWorkBytes = 0;
+  int hashBlocks = 1, blocksRendered = 1, passes = 1;
+  // Backends with device timers fill these (seconds).
+  double extractSeconds = 0, effectSeconds = 0, sortSeconds = 0, compositeSeconds = 0,
+         transferSeconds = 0;
+  uint64_t deviceBytes = 0;
 };
 
 } // namespace cellproj
