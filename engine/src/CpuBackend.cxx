@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <limits>
 
 #ifdef _OPENMP
@@ -32,15 +33,17 @@ double since(Clock::time_point t0)
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// An intersection effect waiting to be composited: sorted by entry depth,
-// ties broken by tetrahedron id so every run composites in the same order.
-struct Effect
+// Sort key of an intersection effect: entry depth (a non-negative float,
+// whose bits order like the number) above the record's index in the pixel's
+// list; tile lists are in tetrahedron-id order, so ties go by id and every
+// run composites in the same order.
+inline uint64_t effectKey(float dIn, uint32_t index)
 {
-  float dIn;
-  uint32_t id;
-  Segment seg;
-  bool operator<(const Effect& o) const { return dIn < o.dIn || (dIn == o.dIn && id < o.id); }
-};
+  uint32_t bits;
+  const float d = dIn > 0.0f ? dIn : 0.0f;
+  std::memcpy(&bits, &d, sizeof bits);
+  return (static_cast<uint64_t>(bits) << 32) | index;
+}
 
 // Per-thread working memory, kept across tiles and frames.
 struct Scratch
@@ -49,14 +52,15 @@ struct Scratch
   std::vector<uint32_t> setupIds;
   std::vector<uint32_t> recPixel, recTet; // intersection records of the tile
   std::vector<uint32_t> counts, lists;
-  std::vector<Effect> effects;
+  std::vector<Segment> segments;
+  std::vector<uint64_t> keys;
   uint64_t records = 0, composited = 0;
   int64_t degenerate = 0;
   size_t bytes() const
   {
     return setups.capacity() * sizeof(TetSetup) + setupIds.capacity() * 4 +
       (recPixel.capacity() + recTet.capacity() + counts.capacity() + lists.capacity()) * 4 +
-      effects.capacity() * sizeof(Effect);
+      segments.capacity() * sizeof(Segment) + keys.capacity() * 8;
   }
 };
 
@@ -277,6 +281,11 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
           fd.tileTets[count[ty * fd.tilesX + tx].fetch_add(1, std::memory_order_relaxed)] =
             static_cast<uint32_t>(id);
   }
+  // The parallel fill leaves each list in any order; id order makes the
+  // composite order (and so the image) the same on every run.
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 4)
+  for (int t = 0; t < nTiles; ++t)
+    std::sort(fd.tileTets.begin() + fd.tileStart[t], fd.tileTets.begin() + fd.tileStart[t + 1]);
 }
 
 // Extract the tile's intersection records: the pixels whose centres lie in a
@@ -314,6 +323,7 @@ void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& r
       const ProjectedVertex& a = v[fv[0]];
       const ProjectedVertex& b = v[fv[1]];
       const ProjectedVertex& c = v[fv[2]];
+      const TriangleTest tri = makeTriangleTest(a, b, c);
       int x0, x1, y0, y1;
       pixelSpan(std::min({a.x, b.x, c.x}), std::max({a.x, b.x, c.x}), fd.frame.width, x0, x1);
       pixelSpan(std::min({a.y, b.y, c.y}), std::max({a.y, b.y, c.y}), fd.frame.height, y0, y1);
@@ -323,7 +333,7 @@ void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& r
       y1 = std::min(y1, rect.y1);
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x)
-          if (insideTriangle(a, b, c, x + 0.5, y + 0.5))
+          if (triangleContains(tri, x + 0.5, y + 0.5))
           {
             s.recPixel.push_back(static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0)));
             s.recTet.push_back(local);
@@ -371,28 +381,29 @@ void CpuBackend::compositeTile(const FrameData& fd, const TileRect& rect, Scratc
       const double px = x + 0.5, py = y + 0.5;
       const double farDepth =
         fd.view->maxDepth ? fd.view->maxDepth[pix] : std::numeric_limits<double>::infinity();
-      s.effects.clear();
+      s.segments.clear();
+      s.keys.clear();
       for (uint32_t r = begin; r < end; ++r)
       {
-        const uint32_t local = s.lists[r];
-        Effect e;
-        e.seg = evaluateRecord(s.setups[local], f.perspective, px, py);
-        if (clipSegment(e.seg, f.nearDepth, farDepth) > 0.0)
+        Segment seg = evaluateRecord(s.setups[s.lists[r]], f.perspective, px, py);
+        if (clipSegment(seg, f.nearDepth, farDepth) > 0.0)
         {
-          e.dIn = e.seg.dIn;
-          e.id = s.setupIds[local];
-          s.effects.push_back(e);
+          // lists[r] grows with r (records were grouped stably), and with
+          // the tetrahedron id: the segment index breaks depth ties by id.
+          s.keys.push_back(effectKey(seg.dIn, static_cast<uint32_t>(s.segments.size())));
+          s.segments.push_back(seg);
         }
       }
-      std::sort(s.effects.begin(), s.effects.end());
+      std::sort(s.keys.begin(), s.keys.end());
       const double scale = rayScale(f, px, py);
-      for (const Effect& e : s.effects)
+      for (const uint64_t key : s.keys)
       {
-        const double len = e.seg.length * scale;
+        const Segment& e = s.segments[static_cast<uint32_t>(key)];
+        const double len = e.length * scale;
         if (exact)
-          integrateExact(fd.cm, e.seg.sIn, e.seg.sOut, len, opaque, acc);
+          integrateExact(fd.cm, e.sIn, e.sOut, len, opaque, acc);
         else
-          integrateSampled(fd.cm, e.seg.sIn, e.seg.sOut, len, samples, opaque, acc);
+          integrateSampled(fd.cm, e.sIn, e.sOut, len, samples, opaque, acc);
         ++s.composited;
         if (acc.a >= opaque)
           break;

@@ -104,16 +104,14 @@ CP_INLINE void faceVertices(int f, int v[3])
   v[2] = t[f][2];
 }
 
-// Signed edge function of the directed edge a->b at point (px, py),
-// positive on its left; exactly antisymmetric in a and b.
-CP_INLINE double edgeFunction(float ax, float ay, float bx, float by, double px, double py)
+// An edge prepared for point tests: its endpoints in canonical order (so two
+// tetrahedra sharing the edge get bit-identical values), which side is inside
+// for the directed edge a->b, and whether points exactly on it belong to it.
+struct EdgeTest
 {
-  const bool swap = (bx < ax) || (bx == ax && by < ay);
-  const double ox = swap ? bx : ax, oy = swap ? by : ay;
-  const double tx = swap ? ax : bx, ty = swap ? ay : by;
-  const double e = (tx - ox) * (py - oy) - (ty - oy) * (px - ox);
-  return swap ? -e : e;
-}
+  double ox, oy, dx, dy, sign;
+  bool owns;
+};
 
 // Top-left rule for a counter-clockwise triangle in y-up pixels: points on
 // an edge belong to it when the edge runs downwards, or leftwards and flat.
@@ -122,10 +120,39 @@ CP_INLINE bool edgeOwnsBoundary(float ax, float ay, float bx, float by)
   return (by < ay) || (by == ay && bx < ax);
 }
 
+CP_INLINE EdgeTest makeEdgeTest(float ax, float ay, float bx, float by)
+{
+  const bool swap = (bx < ax) || (bx == ax && by < ay);
+  EdgeTest e;
+  e.ox = swap ? bx : ax;
+  e.oy = swap ? by : ay;
+  e.dx = (swap ? static_cast<double>(ax) : bx) - e.ox;
+  e.dy = (swap ? static_cast<double>(ay) : by) - e.oy;
+  e.sign = swap ? -1.0 : 1.0;
+  e.owns = edgeOwnsBoundary(ax, ay, bx, by);
+  return e;
+}
+
+// Signed edge function at (px, py): positive on the left of a->b.
+CP_INLINE double edgeValue(const EdgeTest& e, double px, double py)
+{
+  return e.sign * (e.dx * (py - e.oy) - e.dy * (px - e.ox));
+}
+
+CP_INLINE bool edgeContains(const EdgeTest& e, double px, double py)
+{
+  const double v = edgeValue(e, px, py);
+  return v > 0.0 || (v == 0.0 && e.owns);
+}
+
+CP_INLINE double edgeFunction(float ax, float ay, float bx, float by, double px, double py)
+{
+  return edgeValue(makeEdgeTest(ax, ay, bx, by), px, py);
+}
+
 CP_INLINE bool insideEdge(float ax, float ay, float bx, float by, double px, double py)
 {
-  const double e = edgeFunction(ax, ay, bx, by, px, py);
-  return e > 0.0 || (e == 0.0 && edgeOwnsBoundary(ax, ay, bx, by));
+  return edgeContains(makeEdgeTest(ax, ay, bx, by), px, py);
 }
 
 // Twice the signed area of triangle (a, b, c), consistent with insideEdge.
@@ -135,11 +162,32 @@ CP_INLINE double triangleArea2(const ProjectedVertex& a, const ProjectedVertex& 
   return edgeFunction(a.x, a.y, b.x, b.y, c.x, c.y);
 }
 
+// The three edges of a counter-clockwise triangle, prepared once.
+struct TriangleTest
+{
+  EdgeTest e[3];
+};
+
+CP_INLINE TriangleTest makeTriangleTest(
+  const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c)
+{
+  TriangleTest t;
+  t.e[0] = makeEdgeTest(a.x, a.y, b.x, b.y);
+  t.e[1] = makeEdgeTest(b.x, b.y, c.x, c.y);
+  t.e[2] = makeEdgeTest(c.x, c.y, a.x, a.y);
+  return t;
+}
+
+CP_INLINE bool triangleContains(const TriangleTest& t, double px, double py)
+{
+  return edgeContains(t.e[0], px, py) && edgeContains(t.e[1], px, py) &&
+    edgeContains(t.e[2], px, py);
+}
+
 CP_INLINE bool insideTriangle(const ProjectedVertex& a, const ProjectedVertex& b,
   const ProjectedVertex& c, double px, double py)
 {
-  return insideEdge(a.x, a.y, b.x, b.y, px, py) && insideEdge(b.x, b.y, c.x, c.y, px, py) &&
-    insideEdge(c.x, c.y, a.x, a.y, px, py);
+  return triangleContains(makeTriangleTest(a, b, c), px, py);
 }
 
 // Pixels whose centres can lie in [lo, hi]: ceil(lo - 0.5) .. floor(hi - 0.5).
@@ -280,11 +328,14 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, int perspective, double px, 
   zout = zout > zin ? zin : zout;
   const double oz = t.v[0].z;
   Segment s;
+  double rin = 1.0, rout = 1.0; // 1 / zeta at entry and exit (perspective)
   if (perspective)
   {
-    const double din = 1.0 / (oz + zin);
-    s.dIn = static_cast<float>(din);
-    s.length = static_cast<float>((zin - zout) * din / (oz + zout));
+    rin = 1.0 / (oz + zin);
+    rout = 1.0 / (oz + zout);
+    s.dIn = static_cast<float>(rin);
+    // Depth difference from zeta differences, free of cancellation.
+    s.length = static_cast<float>((zin - zout) * rin * rout);
   }
   else
   {
@@ -298,10 +349,8 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, int perspective, double px, 
   else
   {
     const double base = t.grad[0] * X + t.grad[1] * Y + t.grad[3];
-    const double stIn = base + t.grad[2] * zin;
-    const double stOut = base + t.grad[2] * zout;
-    s.sIn = static_cast<float>(perspective ? stIn / (oz + zin) : stIn);
-    s.sOut = static_cast<float>(perspective ? stOut / (oz + zout) : stOut);
+    s.sIn = static_cast<float>((base + t.grad[2] * zin) * rin);
+    s.sOut = static_cast<float>((base + t.grad[2] * zout) * rout);
   }
   return s;
 }

@@ -38,15 +38,31 @@ CP_INLINE void compositeUnder(Rgba& acc, float r, float g, float b, float a)
   acc.a += t * a;
 }
 
+// Psi by its Taylor series: sum over i, j of (-1)^(i+j) A^i B^j /
+// (i! j! (i + 2j + 1)), total degree <= 8. For A + |B| < 1/4 the remainder is
+// below 1e-11, and it needs no exp, erfc or Dawson: most records of a finely
+// meshed volume land here.
+CP_INLINE double psiSeries(double A, double B)
+{
+  // Coefficients generated exactly (fractions) and printed to 17 digits.
+  const double p0 = 1 + A * (-0.5 + A * (0.16666666666666666 + A * (-0.041666666666666664 + A * (0.0083333333333333332 + A * (-0.0013888888888888889 + A * (0.00019841269841269841 + A * (-2.4801587301587302e-05 + A * (2.7557319223985893e-06))))))));
+  const double p1 = -0.33333333333333331 + A * (0.25 + A * (-0.10000000000000001 + A * (0.027777777777777776 + A * (-0.0059523809523809521 + A * (0.0010416666666666667 + A * (-0.00015432098765432098 + A * (1.9841269841269841e-05)))))));
+  const double p2 = 0.10000000000000001 + A * (-0.083333333333333329 + A * (0.035714285714285712 + A * (-0.010416666666666666 + A * (0.0023148148148148147 + A * (-0.00041666666666666669 + A * (6.3131313131313131e-05))))));
+  const double p3 = -0.023809523809523808 + A * (0.020833333333333332 + A * (-0.0092592592592592587 + A * (0.0027777777777777779 + A * (-0.00063131313131313137 + A * (0.00011574074074074075)))));
+  const double p4 = 0.0046296296296296294 + A * (-0.0041666666666666666 + A * (0.001893939393939394 + A * (-0.00057870370370370367 + A * (0.00013354700854700856))));
+  const double p5 = -0.00075757575757575758 + A * (0.00069444444444444447 + A * (-0.00032051282051282051 + A * (9.9206349206349206e-05)));
+  const double p6 = 0.00010683760683760684 + A * (-9.9206349206349206e-05 + A * (4.6296296296296294e-05));
+  const double p7 = -1.3227513227513228e-05 + A * (1.2400793650793651e-05);
+  const double p8 = 1.4589169000933706e-06;
+  return p0 + B * (p1 + B * (p2 + B * (p3 + B * (p4 + B * (p5 + B * (p6 + B * (p7 + B * (p8))))))));
+}
+
 // Mean transmittance over a piece: integral_0^1 exp(-(A u + B u^2)) du,
 // A >= 0, A + B >= 0.
 CP_INLINE double psi(double A, double B)
 {
-  if (A + fabs(B) < 1e-4)
-  {
-    // Second-order series; error below 1e-12.
-    return 1.0 - A / 2.0 - B / 3.0 + 0.5 * (A * A / 3.0 + A * B / 2.0 + B * B / 5.0);
-  }
+  if (A + fabs(B) < 0.25)
+    return psiSeries(A, B);
   if (B == 0.0)
   {
     return -expm1(-A) / A;
