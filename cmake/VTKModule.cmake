@@ -6,6 +6,10 @@ vtk_module_scan(
   PROVIDES_MODULES  cellproj_modules
   ENABLE_TESTS      "${BUILD_TESTING}")
 
+# Where the Python package goes, in the build tree and under the prefix (the
+# tests, added by vtk_module_build below, need it).
+set(CELLPROJ_PYTHON_SITE "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages")
+
 # Baselines live in the source tree as plain files; ExternalData only needs
 # somewhere to look for content links, of which there are none.
 set(ExternalData_OBJECT_STORES "${CMAKE_BINARY_DIR}/ExternalData/Objects")
@@ -30,7 +34,6 @@ endif()
 
 if(CELLPROJ_WRAP_PYTHON)
   find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
-  set(CELLPROJ_PYTHON_SITE "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages")
   vtk_module_wrap_python(
     MODULES             ${cellproj_modules}
     TARGET              CellProjection::Python

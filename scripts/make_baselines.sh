@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Regenerates Testing/Data/Baseline/TestCellProjection*.png: every scene of
+# Testing/Cxx/CellProjectionScenes.cxx rendered by
+# vtkUnstructuredGridVolumeRayCastMapper (vtkUnstructuredGridLinearRayIntegrator;
+# the homogeneous integrator for cell scalars), or by the independent reference
+# renderer where the ray-cast mapper cannot render the scene.
+# Usage: scripts/make_baselines.sh [scene...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+[ -x build/bin/vtkCellProjectionMapperCxxTests ] || bash scripts/build.sh
+xvfb-run -a build/bin/vtkCellProjectionMapperCxxTests MakeCellProjectionBaselines \
+  "$PWD/Testing/Data/Baseline" "$@"

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The test command: installs what is missing, builds, runs every test
+# (engine unit tests, VTK regression tests, Python, bad input, ParaView
+# plugin) under a virtual display.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install_deps.sh
+bash scripts/build.sh
+if [ "${CELLPROJ_WITH_PARAVIEW:-1}" = 1 ] && [ -f cmake/ParaViewPlugin.cmake ]; then
+  bash scripts/build_paraview_plugin.sh
+fi
+cd build
+xvfb-run -a -s "-screen 0 1280x1024x24" ctest --output-on-failure -j"$(nproc)" --timeout 600
+if [ -d ../build-pv ]; then
+  cd ../build-pv
+  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --output-on-failure --timeout 600
+fi
