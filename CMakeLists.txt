@@ -20,8 +20,9 @@ endif()
 
 if(CELLPROJ_ENABLE_CUDA)
   if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
-    # Hopper (the H100/H200 we test on) and Volta, the oldest we promise.
-    set(CMAKE_CUDA_ARCHITECTURES 70 90)
+    # Hopper (the H100/H200 we test on) and Turing, the oldest we promise
+    # (CUDA 13 no longer builds for Volta).
+    set(CMAKE_CUDA_ARCHITECTURES 75 90)
   endif()
   enable_language(CUDA)
 endif()

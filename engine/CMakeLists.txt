@@ -22,7 +22,10 @@ endif()
 if(CELLPROJ_ENABLE_CUDA)
   find_package(CUDAToolkit REQUIRED)
   target_link_libraries(CellProjectionEngine PRIVATE CUDA::cudart_static)
-  set_target_properties(CellProjectionEngine PROPERTIES CUDA_SEPARABLE_COMPILATION OFF)
+  set_target_properties(CellProjectionEngine PROPERTIES CUDA_SEPARABLE_COMPILATION OFF
+    CUDA_STANDARD 17 CUDA_STANDARD_REQUIRED ON)
+  # -lineinfo: compute-sanitizer and ncu reports point at source lines.
+  target_compile_options(CellProjectionEngine PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-lineinfo>)
   target_compile_definitions(CellProjectionEngine PUBLIC CELLPROJ_HAVE_CUDA=1)
 endif()
 

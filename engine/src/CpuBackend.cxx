@@ -9,6 +9,7 @@
 #include "CpuBackend.h"
 
 #include "cellproj/Frame.h"
+#include "cellproj/HashBlocks.h"
 #include "cellproj/Integration.h"
 #include "cellproj/NearClip.h"
 
@@ -122,8 +123,11 @@ private:
   void projectVertices(FrameData& fd, int threads);
   void clipNearTetrahedra(FrameData& fd);
   void binTetrahedra(FrameData& fd, int threads);
-  void extractRecords(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
-  void compositeTile(const FrameData& fd, const TileRect& rect, Scratch& s, Image& image) const;
+  void extractRecords(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
+    Scratch& s) const;
+  void compositeTile(const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s,
+    Image& image) const;
+  void chooseLayout(FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const;
 
   bool Parallel;
   std::unique_ptr<FrameData> Data;
@@ -143,6 +147,10 @@ struct CpuBackend::FrameData
   std::vector<ProjectedVertex> extra; // near-clipped pieces, 4 vertices each
   std::vector<float> extraScalar;
   std::vector<uint32_t> tileStart, tileTets;
+  double bboxPixels = 0; // sum of the tetrahedra's bounding-box areas
+  int blockSide = 1;
+  bool rebin = false;
+  size_t scratchBudget = 0; // bytes of per-thread working memory allowed
 };
 
 CpuBackend::CpuBackend(bool parallel)
@@ -242,12 +250,12 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   std::vector<std::atomic<uint32_t>> count(nTiles + 1);
   for (auto& c : count)
     c.store(0, std::memory_order_relaxed);
-  auto tiles = [&](uint32_t id, int& tx0, int& ty0, int& tx1, int& ty1) {
+  auto tiles = [&](uint32_t id, int& tx0, int& ty0, int& tx1, int& ty1, TileRect& r) {
     ProjectedVertex v[4];
     float cell;
     if (!gather(fd, id, v, cell))
       return false;
-    const TileRect r = pixelBounds(v, fd.frame.width, fd.frame.height);
+    r = pixelBounds(v, fd.frame.width, fd.frame.height);
     if (r.x1 < r.x0 || r.y1 < r.y0)
       return false;
     tx0 = r.x0 / fd.tileSize;
@@ -256,15 +264,21 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
     ty1 = r.y1 / fd.tileSize;
     return true;
   };
-#pragma omp parallel for num_threads(threads) schedule(static)
+  double area = 0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : area)
   for (int64_t id = 0; id < static_cast<int64_t>(total); ++id)
   {
     int tx0, ty0, tx1, ty1;
-    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1))
+    TileRect r;
+    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r))
+    {
+      area += (r.x1 - r.x0 + 1.0) * (r.y1 - r.y0 + 1.0);
       for (int ty = ty0; ty <= ty1; ++ty)
         for (int tx = tx0; tx <= tx1; ++tx)
           count[ty * fd.tilesX + tx].fetch_add(1, std::memory_order_relaxed);
+    }
   }
+  fd.bboxPixels = area;
   fd.tileStart.assign(nTiles + 1, 0);
   for (int i = 0; i < nTiles; ++i)
     fd.tileStart[i + 1] = fd.tileStart[i] + count[i].load(std::memory_order_relaxed);
@@ -275,7 +289,8 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   for (int64_t id = 0; id < static_cast<int64_t>(total); ++id)
   {
     int tx0, ty0, tx1, ty1;
-    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1))
+    TileRect r;
+    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r))
       for (int ty = ty0; ty <= ty1; ++ty)
         for (int tx = tx0; tx <= tx1; ++tx)
           fd.tileTets[count[ty * fd.tilesX + tx].fetch_add(1, std::memory_order_relaxed)] =
@@ -290,8 +305,16 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
 
 // Extract the tile's intersection records: the pixels whose centres lie in a
 // coverage face of each tetrahedron.
-void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
+// First coordinate >= lo that is congruent to offset modulo side.
+int firstInBlock(int lo, int offset, int side)
 {
+  return lo + ((offset - lo) % side + side) % side;
+}
+
+void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& rect,
+  const BlockOffset& block, Scratch& s) const
+{
+  const int S = fd.blockSide;
   s.setups.clear();
   s.setupIds.clear();
   s.recPixel.clear();
@@ -331,8 +354,8 @@ void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& r
       x1 = std::min(x1, rect.x1);
       y0 = std::max(y0, rect.y0);
       y1 = std::min(y1, rect.y1);
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x)
+      for (int y = firstInBlock(y0, block.y, S); y <= y1; y += S)
+        for (int x = firstInBlock(x0, block.x, S); x <= x1; x += S)
           if (triangleContains(tri, x + 0.5, y + 0.5))
           {
             s.recPixel.push_back(static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0)));
@@ -350,8 +373,10 @@ void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& r
 }
 
 // Group records by pixel, then per pixel: effects, sort, composite.
-void CpuBackend::compositeTile(const FrameData& fd, const TileRect& rect, Scratch& s, Image& image) const
+void CpuBackend::compositeTile(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
+  Scratch& s, Image& image) const
 {
+  const int S = fd.blockSide;
   const int tw = rect.x1 - rect.x0 + 1, th = rect.y1 - rect.y0 + 1;
   const int np = tw * th;
   s.counts.assign(np + 1, 0);
@@ -374,6 +399,8 @@ void CpuBackend::compositeTile(const FrameData& fd, const TileRect& rect, Scratc
   {
     const uint32_t end = s.counts[p];
     const int x = rect.x0 + p % tw, y = rect.y0 + p / tw;
+    if ((x - block.x) % S != 0 || (y - block.y) % S != 0)
+      continue; // another block's pixel (it has no records here)
     const size_t pix = static_cast<size_t>(y) * f.width + x;
     Rgba acc = {0.0f, 0.0f, 0.0f, 0.0f};
     if (end > begin)
@@ -418,6 +445,45 @@ void CpuBackend::compositeTile(const FrameData& fd, const TileRect& rect, Scratc
   }
 }
 
+// Tile size and hash blocks from the memory budget: the fixed part (projected
+// vertices, tile lists, the image) plus one tile's records, set-ups and
+// effects per thread. Records per pixel are estimated from the tetrahedra's
+// bounding boxes (half their area is covered on average).
+void CpuBackend::chooseLayout(
+  FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const
+{
+  const uint64_t budget = options.memoryBudget ? options.memoryBudget : (uint64_t(1) << 30);
+  const double pixels = static_cast<double>(fd.frame.width) * fd.frame.height;
+  const double depth = std::max(1.0, 0.5 * fd.bboxPixels / pixels);
+  const double fixed = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) +
+    fd.tileTets.size() * 4.0 + fd.tileStart.size() * 4.0 + pixels * 16.0;
+  const double perThread = (static_cast<double>(budget) - fixed) / threads;
+  // Bytes a record costs while its tile is processed: the record, its list
+  // entry, its effect and key, and a share of a set-up.
+  const double perRecord = 8 + 4 + sizeof(Segment) + 8 + sizeof(TetSetup) / 8.0;
+  int side = options.hashBlocks > 0 ? hashBlockSide(options.hashBlocks) : 1;
+  int tile = std::max(8, options.tileSize);
+  auto fits = [&] { return tile * tile * depth / (side * side) * perRecord + tile * tile * 4.0 <= perThread; };
+  while (!fits() && (tile > 16 || (options.hashBlocks == 0 && side < 8)))
+  {
+    if (tile > 16)
+      tile /= 2;
+    else
+      side *= 2;
+  }
+  stats.budgetExceeded = !fits();
+  fd.blockSide = side;
+  fd.scratchBudget = perThread > 0 ? static_cast<size_t>(perThread) : 0;
+  if (tile != fd.tileSize)
+  {
+    // Re-bin with the smaller tiles.
+    fd.tileSize = tile;
+    fd.tilesX = (fd.frame.width + tile - 1) / tile;
+    fd.tilesY = (fd.frame.height + tile - 1) / tile;
+    fd.rebin = true;
+  }
+}
+
 bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
   const RenderOptions& options, Image& image, RenderStats& stats, std::string& error)
 {
@@ -456,28 +522,54 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   stats.projectSeconds = since(t0);
   const auto t1 = Clock::now();
   binTetrahedra(fd, threads);
+  fd.rebin = false;
+  chooseLayout(fd, options, threads, stats);
+  if (fd.rebin)
+    binTetrahedra(fd, threads);
   stats.binSeconds = since(t1);
 
   const auto t2 = Clock::now();
   if (static_cast<int>(Scratches.size()) < threads)
     Scratches.resize(threads);
   for (auto& sc : Scratches)
-    sc.records = sc.composited = 0, sc.degenerate = 0;
-  const int nTiles = fd.tilesX * fd.tilesY;
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-  for (int tile = 0; tile < nTiles; ++tile)
   {
-    Scratch& s = Scratches[threadId()];
-    const int tx = tile % fd.tilesX, ty = tile / fd.tilesX;
-    TileRect rect;
-    rect.x0 = tx * fd.tileSize;
-    rect.y0 = ty * fd.tileSize;
-    rect.x1 = std::min(rect.x0 + fd.tileSize, view.width) - 1;
-    rect.y1 = std::min(rect.y0 + fd.tileSize, view.height) - 1;
-    extractRecords(fd, tile, rect, s);
-    compositeTile(fd, rect, s, image);
+    // Memory kept from an earlier, larger frame counts against this budget.
+    if (sc.bytes() > fd.scratchBudget)
+      sc = Scratch();
+    sc.records = sc.composited = 0, sc.degenerate = 0;
   }
+  const int nTiles = fd.tilesX * fd.tilesY;
+  const int S = fd.blockSide;
+  const std::vector<BlockOffset> order = hashBlockOrder(S);
+  const int blocks = S * S;
+  const int todo = options.blocksToRender < 0 ? blocks : std::max(1, std::min(blocks, options.blocksToRender));
+  int done = 0;
+  for (; done < todo; ++done)
+  {
+    const BlockOffset block = order[done];
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+    for (int tile = 0; tile < nTiles; ++tile)
+    {
+      Scratch& s = Scratches[threadId()];
+      const int tx = tile % fd.tilesX, ty = tile / fd.tilesX;
+      TileRect rect;
+      rect.x0 = tx * fd.tileSize;
+      rect.y0 = ty * fd.tileSize;
+      rect.x1 = std::min(rect.x0 + fd.tileSize, view.width) - 1;
+      rect.y1 = std::min(rect.y0 + fd.tileSize, view.height) - 1;
+      extractRecords(fd, tile, rect, block, s);
+      compositeTile(fd, rect, block, s, image);
+    }
+    if (options.onBlock && !options.onBlock(done + 1, blocks, image))
+    {
+      ++done;
+      break;
+    }
+  }
+  fillFromRenderedBlocks(image.rgba.data(), view.width, view.height, S, done);
   stats.tileSeconds = since(t2);
+  stats.hashBlocks = blocks;
+  stats.blocksRendered = done;
 
   size_t work = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
     fd.tileTets.capacity() * 4 + fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;

@@ -8,3 +8,7 @@ add_executable(CellProjectionEngineTests
 target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngine GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(CellProjectionEngineTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
+
+add_executable(CellProjectionMemoryTests TestMemoryPeak.cxx)
+target_link_libraries(CellProjectionMemoryTests PRIVATE CellProjectionEngine GTest::gtest_main)
+gtest_discover_tests(CellProjectionMemoryTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)

@@ -261,3 +261,117 @@ TEST(Render, BadInputIsSurvived)
   const auto none = renderWith(cellproj::BackendKind::Serial, empty.view(), cm, view);
   EXPECT_EQ(coverage(none), 0.0);
 }
+
+// Progressive rendering (paper section 4.2): after 1, 2, 4, 8, 16 of 16 hash
+// blocks the image is the full image subsampled 1x1, 2x1, 2x2, 4x2, 4x4 per
+// 4x4 window (each pixel shows its lattice cell's corner); likewise for 64.
+namespace
+{
+cellproj::Image renderBlocks(const scenes::OwnedMesh& m, const cellproj::ColorMap& cm,
+  const cellproj::View& view, int hashBlocks, int blocksToRender, cellproj::RenderStats* out = nullptr)
+{
+  std::string why, error;
+  auto backend = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+  cellproj::RenderOptions opt;
+  opt.tileSize = 16;
+  opt.hashBlocks = hashBlocks;
+  opt.blocksToRender = blocksToRender;
+  cellproj::Image img;
+  cellproj::RenderStats stats;
+  EXPECT_TRUE(backend->render(m.view(), cm, view, opt, img, stats, error)) << error;
+  if (out)
+    *out = stats;
+  return img;
+}
+
+void checkProgressive(int blocks)
+{
+  const auto m = smoothGrid(5, 0.2, 12);
+  const double eye[3] = {1.2, 0.8, 3.0}, target[3] = {0, 0, 0};
+  const auto view = scenes::makeView(64, 56, eye, target, true, 45.0);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto single = renderBlocks(m, cm, view, 1, -1);
+  const auto full = renderBlocks(m, cm, view, blocks, -1);
+  EXPECT_EQ(compare(single, full).max, 0.0) << "blocks change the full image";
+  const int side = blocks == 64 ? 8 : 4;
+  int sx = side, sy = side;
+  bool refineX = true;
+  for (int k = 1; k <= blocks; k *= 2)
+  {
+    cellproj::RenderStats stats;
+    const auto part = renderBlocks(m, cm, view, blocks, k, &stats);
+    EXPECT_EQ(stats.blocksRendered, k);
+    EXPECT_EQ(stats.hashBlocks, blocks);
+    double worst = 0;
+    for (int y = 0; y < view.height; ++y)
+      for (int x = 0; x < view.width; ++x)
+      {
+        const size_t p = 4 * (static_cast<size_t>(y) * view.width + x);
+        const size_t q = 4 * (static_cast<size_t>(y - y % sy) * view.width + (x - x % sx));
+        for (int c = 0; c < 4; ++c)
+          worst = std::max(worst, static_cast<double>(std::fabs(part.rgba[p + c] - full.rgba[q + c])));
+      }
+    EXPECT_EQ(worst, 0.0) << k << " blocks: not the " << side / sx << "x" << side / sy << " subsampling";
+    // The next doubling refines x, then y, alternately.
+    if (refineX && sx > 1)
+      sx /= 2;
+    else if (sy > 1)
+      sy /= 2;
+    refineX = !refineX;
+  }
+}
+} // namespace
+
+TEST(Progressive, SixteenBlocksAreSubsamplings)
+{
+  checkProgressive(16);
+}
+
+TEST(Progressive, SixtyFourBlocksAreSubsamplings)
+{
+  checkProgressive(64);
+}
+
+TEST(Progressive, CallbackStopsAfterABlock)
+{
+  const auto m = smoothGrid(3, 0.2, 13);
+  const double eye[3] = {1.2, 0.8, 3.0}, target[3] = {0, 0, 0};
+  const auto view = scenes::makeView(32, 32, eye, target, true, 45.0);
+  std::string why, error;
+  auto backend = cellproj::createBackend(cellproj::BackendKind::Serial, why);
+  cellproj::RenderOptions opt;
+  opt.hashBlocks = 16;
+  int calls = 0;
+  opt.onBlock = [&calls](int done, int blocks, const cellproj::Image&) {
+    ++calls;
+    EXPECT_EQ(blocks, 16);
+    return done < 3;
+  };
+  cellproj::Image img;
+  cellproj::RenderStats stats;
+  ASSERT_TRUE(backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
+  EXPECT_EQ(calls, 3);
+  EXPECT_EQ(stats.blocksRendered, 3);
+}
+
+TEST(MemoryBudget, SmallBudgetSameImage)
+{
+  const auto m = smoothGrid(6, 0.2, 14);
+  const double eye[3] = {1.2, 0.8, 3.0}, target[3] = {0, 0, 0};
+  const auto view = scenes::makeView(200, 200, eye, target, true, 45.0);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  std::string why, error;
+  auto backend = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+  cellproj::RenderOptions opt;
+  cellproj::Image a, b;
+  cellproj::RenderStats sa, sb;
+  ASSERT_TRUE(backend->render(m.view(), cm, view, opt, a, sa, error));
+  // A little more than the image (640 kB) and the lists: small tiles and blocks.
+  opt.memoryBudget = 800 * 1000;
+  ASSERT_TRUE(backend->render(m.view(), cm, view, opt, b, sb, error));
+  EXPECT_EQ(compare(a, b).max, 0.0);
+  EXPECT_GT(sb.hashBlocks, 1);
+  EXPECT_LE(sb.peakWorkBytes, opt.memoryBudget);
+  std::cout << "budget " << opt.memoryBudget << ": " << sb.hashBlocks << " blocks, work "
+            << sb.peakWorkBytes << " bytes (default layout: " << sa.peakWorkBytes << ")\n";
+}

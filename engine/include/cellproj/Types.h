@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace cellproj
@@ -108,6 +109,11 @@ struct RenderOptions
   int blocksToRender = -1;
   // Working memory the backend may use beyond the mesh (bytes; 0: 1 GiB).
   uint64_t memoryBudget = 0;
+  // Called on the rendering thread after each hash block with the blocks
+  // done, their number and the image so far (its other pixels not yet
+  // filled); return false to stop there (the rest is filled from the blocks
+  // done, as in progressive rendering).
+  std::function<bool(int done, int blocks, const Image& image)> onBlock;
 };
 
 struct RenderStats
@@ -119,10 +125,13 @@ struct RenderStats
   int64_t skippedTetrahedra = 0;  // degenerate / culled
   uint64_t peakWorkBytes = 0;
   int hashBlocks = 1, blocksRendered = 1, passes = 1;
+  bool budgetExceeded = false; // even the smallest layout needs more memory
   // Backends with device timers fill these (seconds).
   double extractSeconds = 0, effectSeconds = 0, sortSeconds = 0, compositeSeconds = 0,
          transferSeconds = 0;
   uint64_t deviceBytes = 0;
+  // Mesh bytes sent to the device this frame (0 while it stays resident).
+  uint64_t meshUploadBytes = 0;
 };
 
 } // namespace cellproj

@@ -1,0 +1,124 @@
+// The CUDA backend: FramePipeline (engine/src/cuda) on the device executor.
+// The mesh stays resident between frames; a failed frame frees the device
+// memory and reports why, so the caller can fall back to the CPU.
+#include "CudaBackend.h"
+
+#include "cuda/DeviceExec.cuh"
+#include "cuda/FramePipeline.cuh"
+
+#include <chrono>
+#include <memory>
+#include <new>
+#include <string>
+
+namespace cellproj
+{
+namespace
+{
+
+class CudaBackend final : public Backend
+{
+public:
+  CudaBackend()
+    : Pipeline(Exec)
+  {
+    Exec.probe();
+  }
+  ~CudaBackend() override { Pipeline.release(); }
+
+  const char* name() const override { return "CUDA"; }
+
+  bool render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+    const RenderOptions& options, Image& image, RenderStats& stats, std::string& error) override
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    stats = RenderStats();
+    if (view.width <= 0 || view.height <= 0)
+    {
+      error = "empty view";
+      return false;
+    }
+    if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
+    {
+      image.width = view.width;
+      image.height = view.height;
+      image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
+      return true;
+    }
+    if (mesh.numTetrahedra >= (int64_t(1) << 31) || mesh.numVertices >= (int64_t(1) << 31))
+    {
+      error = "more than 2^31 tetrahedra or vertices";
+      return false;
+    }
+    try
+    {
+      Pipeline.render(mesh, colorMap, view, options, image, stats);
+    }
+    catch (const std::bad_alloc&)
+    {
+      return fail(error, "host out of memory");
+    }
+    catch (const std::exception& e)
+    {
+      return fail(error, e.what());
+    }
+    catch (...)
+    {
+      return fail(error, "unknown error");
+    }
+    stats.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return true;
+  }
+
+private:
+  bool fail(std::string& error, const std::string& what)
+  {
+    error = "CUDA backend: " + what;
+    Exec.recover();
+    Pipeline.release();
+    return false;
+  }
+
+  gpu::DeviceExec Exec;
+  gpu::FramePipeline<gpu::DeviceExec> Pipeline;
+};
+
+} // namespace
+
+bool cudaDeviceAvailable(std::string* why)
+{
+  int count = 0;
+  const cudaError_t e = cudaGetDeviceCount(&count);
+  if (e != cudaSuccess)
+  {
+    (void)cudaGetLastError();
+    if (why)
+      *why = std::string("no CUDA device: ") + cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")";
+    return false;
+  }
+  if (count == 0)
+  {
+    if (why)
+      *why = "no CUDA device: the runtime found none";
+    return false;
+  }
+  return true;
+}
+
+std::unique_ptr<Backend> makeCudaBackend(std::string& why)
+{
+  if (!cudaDeviceAvailable(&why))
+    return nullptr;
+  try
+  {
+    return std::make_unique<CudaBackend>();
+  }
+  catch (const std::exception& e)
+  {
+    why = std::string("CUDA backend unavailable: ") + e.what();
+    return nullptr;
+  }
+}
+
+} // namespace cellproj

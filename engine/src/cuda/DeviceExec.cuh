@@ -1,0 +1,302 @@
+// The executor FramePipeline runs on in the CUDA backend: device arrays with
+// byte accounting, one generic kernel per item functor (with per-block
+// reduction of its tally), CUB scan and radix sort, copies on one stream,
+// and cudaEvent timers per stage. Every CUDA error becomes a CudaError.
+#pragma once
+
+#include "FramePipeline.cuh"
+
+#include <cub/cub.cuh>
+#include <cuda_runtime.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cellproj
+{
+namespace gpu
+{
+
+class CudaError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+inline void check(cudaError_t e, const char* what)
+{
+  if (e == cudaSuccess)
+    return;
+  (void)cudaGetLastError(); // clear it if it is not sticky
+  throw CudaError(std::string(what) + ": " + cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")");
+}
+
+constexpr int ThreadsPerBlock = 256;
+
+template <class F>
+__global__ void __launch_bounds__(ThreadsPerBlock) forEachKernel(const F f, uint32_t n, Tally* tally)
+{
+  const uint32_t i = blockIdx.x * ThreadsPerBlock + threadIdx.x;
+  Tally t;
+  if (i < n)
+    f(i, t);
+  if (tally)
+  {
+    using Reduce = cub::BlockReduce<unsigned long long, ThreadsPerBlock>;
+    __shared__ typename Reduce::TempStorage scratch;
+    const unsigned long long a = Reduce(scratch).Sum(t.a);
+    __syncthreads();
+    const unsigned long long b = Reduce(scratch).Sum(t.b);
+    if (threadIdx.x == 0)
+    {
+      if (a)
+        atomicAdd(&tally->a, a);
+      if (b)
+        atomicAdd(&tally->b, b);
+    }
+  }
+}
+
+class DeviceExec
+{
+public:
+  template <class T>
+  class Array
+  {
+  public:
+    T* data() const { return Ptr; }
+    size_t capacity() const { return Cap; }
+
+  private:
+    friend class DeviceExec;
+    T* Ptr = nullptr;
+    size_t Cap = 0;
+  };
+
+  DeviceExec()
+  {
+    check(cudaStreamCreateWithFlags(&Stream, cudaStreamNonBlocking), "cudaStreamCreate");
+  }
+
+  ~DeviceExec()
+  {
+    release(Temp);
+    for (cudaEvent_t e : Events)
+      cudaEventDestroy(e);
+    if (Stream)
+      cudaStreamDestroy(Stream);
+  }
+
+  DeviceExec(const DeviceExec&) = delete;
+  DeviceExec& operator=(const DeviceExec&) = delete;
+
+  // A launch and a sync, so a device this build has no code for fails here
+  // (makeCudaBackend) rather than in the first frame.
+  void probe()
+  {
+    Array<Tally> t;
+    reserve(t, 1);
+    zero(t.data(), sizeof(Tally));
+    forEach(CountPixelProbe{}, 1, t.data());
+    Tally h;
+    download(&h, t.data(), sizeof(Tally));
+    release(t);
+    if (h.a != 1)
+      throw CudaError("probe kernel did not run");
+  }
+
+  // Grows (never shrinks) to at least n elements; contents are not kept.
+  template <class T>
+  void reserve(Array<T>& a, size_t n, double slack = 1.0, size_t maxN = SIZE_MAX)
+  {
+    if (n <= a.Cap)
+      return;
+    size_t m = static_cast<size_t>(static_cast<double>(n) * slack);
+    m = std::max(n, std::min(m, maxN));
+    release(a);
+    void* p = nullptr;
+    const size_t bytes = m * sizeof(T);
+    const cudaError_t e = cudaMalloc(&p, bytes);
+    if (e != cudaSuccess)
+      check(e, ("cudaMalloc of " + std::to_string(bytes) + " bytes (" + std::to_string(InUse) +
+                 " already held)")
+                 .c_str());
+    a.Ptr = static_cast<T*>(p);
+    a.Cap = m;
+    InUse += bytes;
+    Peak = std::max(Peak, InUse);
+  }
+
+  template <class T>
+  void reserveExact(Array<T>& a, size_t n)
+  {
+    if (n != a.Cap)
+      release(a);
+    reserve(a, n);
+  }
+
+  template <class T>
+  void release(Array<T>& a)
+  {
+    if (a.Ptr)
+    {
+      cudaFree(a.Ptr);
+      InUse -= a.Cap * sizeof(T);
+    }
+    a.Ptr = nullptr;
+    a.Cap = 0;
+  }
+
+  template <class T>
+  size_t bytes(const Array<T>& a) const
+  {
+    return a.Cap * sizeof(T);
+  }
+  size_t bytesInUse() const { return InUse; }
+  size_t peakBytes() const { return Peak; }
+  size_t scratchBytes() const { return bytes(Temp); }
+
+  template <class F>
+  void forEach(const F& f, uint64_t n, Tally* tally)
+  {
+    if (n == 0)
+      return;
+    if (n > 0xffffffffull)
+      throw CudaError("launch over more than 2^32 items");
+    const unsigned blocks = static_cast<unsigned>((n + ThreadsPerBlock - 1) / ThreadsPerBlock);
+    forEachKernel<F><<<blocks, ThreadsPerBlock, 0, Stream>>>(f, static_cast<uint32_t>(n), tally);
+    check(cudaGetLastError(), "kernel launch");
+  }
+
+  void exclusiveScan(uint32_t* data, size_t n)
+  {
+    size_t need = 0;
+    check(cub::DeviceScan::ExclusiveSum(nullptr, need, data, data, static_cast<int64_t>(n), Stream),
+      "cub::DeviceScan::ExclusiveSum");
+    reserve(Temp, need);
+    check(cub::DeviceScan::ExclusiveSum(Temp.data(), need, data, data, static_cast<int64_t>(n), Stream),
+      "cub::DeviceScan::ExclusiveSum");
+  }
+
+  size_t sortTempBytes(uint64_t n)
+  {
+    cub::DoubleBuffer<uint64_t> k(nullptr, nullptr);
+    cub::DoubleBuffer<uint32_t> v(nullptr, nullptr);
+    size_t need = 0;
+    check(cub::DeviceRadixSort::SortPairs(nullptr, need, k, v, static_cast<uint32_t>(n), 0, 64, Stream),
+      "cub::DeviceRadixSort::SortPairs");
+    return need;
+  }
+
+  // Stable sort on key bits [0, endBit); the result ends in keys[current].
+  void sortPairs(uint64_t* keys[2], uint32_t* values[2], uint32_t n, int endBit, int& current)
+  {
+    cub::DoubleBuffer<uint64_t> k(keys[0], keys[1]);
+    cub::DoubleBuffer<uint32_t> v(values[0], values[1]);
+    size_t need = 0;
+    check(cub::DeviceRadixSort::SortPairs(nullptr, need, k, v, n, 0, endBit, Stream),
+      "cub::DeviceRadixSort::SortPairs");
+    reserve(Temp, need);
+    check(cub::DeviceRadixSort::SortPairs(Temp.data(), need, k, v, n, 0, endBit, Stream),
+      "cub::DeviceRadixSort::SortPairs");
+    keys[0] = k.Current();
+    values[0] = v.Current();
+    current = 0;
+  }
+
+  void zero(void* p, size_t bytes)
+  {
+    if (bytes)
+      check(cudaMemsetAsync(p, 0, bytes, Stream), "cudaMemsetAsync");
+  }
+  void upload(void* dst, const void* src, size_t bytes)
+  {
+    if (bytes)
+      check(cudaMemcpyAsync(dst, src, bytes, cudaMemcpyHostToDevice, Stream), "upload");
+  }
+  // Synchronous: kernel errors of the frame so far surface here.
+  void download(void* dst, const void* src, size_t bytes)
+  {
+    if (bytes)
+      check(cudaMemcpyAsync(dst, src, bytes, cudaMemcpyDeviceToHost, Stream), "download");
+    check(cudaStreamSynchronize(Stream), "frame");
+  }
+
+  void beginFrame()
+  {
+    Marks.clear();
+    NextEvent = 0;
+    Peak = InUse;
+  }
+  void begin(Stage s)
+  {
+    Open = s;
+    OpenEvent = record();
+  }
+  void end(Stage s)
+  {
+    Marks.push_back({s, OpenEvent, record()});
+    (void)Open;
+  }
+  void endFrame(RenderStats& stats)
+  {
+    check(cudaStreamSynchronize(Stream), "frame");
+    for (const Mark& m : Marks)
+    {
+      float ms = 0.0f;
+      check(cudaEventElapsedTime(&ms, Events[m.from], Events[m.to]), "cudaEventElapsedTime");
+      const double s = 1e-3 * ms;
+      switch (m.stage)
+      {
+        case Stage::Transfer: stats.transferSeconds += s; break;
+        case Stage::Project: stats.projectSeconds += s; break;
+        case Stage::Extract: stats.extractSeconds += s; break;
+        case Stage::Effect: stats.effectSeconds += s; break;
+        case Stage::Sort: stats.sortSeconds += s; break;
+        case Stage::Composite: stats.compositeSeconds += s; break;
+      }
+    }
+  }
+  // After a failed frame: let the stream drain and drop a non-sticky error.
+  void recover()
+  {
+    cudaStreamSynchronize(Stream);
+    (void)cudaGetLastError();
+  }
+
+private:
+  struct CountPixelProbe
+  {
+    CP_HD void operator()(uint32_t, Tally& t) const { t.a += 1; }
+  };
+  struct Mark
+  {
+    Stage stage;
+    int from, to;
+  };
+  int record()
+  {
+    if (NextEvent == static_cast<int>(Events.size()))
+    {
+      cudaEvent_t e;
+      check(cudaEventCreate(&e), "cudaEventCreate");
+      Events.push_back(e);
+    }
+    check(cudaEventRecord(Events[NextEvent], Stream), "cudaEventRecord");
+    return NextEvent++;
+  }
+
+  cudaStream_t Stream = nullptr;
+  Array<unsigned char> Temp;
+  size_t InUse = 0, Peak = 0;
+  std::vector<cudaEvent_t> Events;
+  std::vector<Mark> Marks;
+  int NextEvent = 0;
+  Stage Open = Stage::Transfer;
+  int OpenEvent = 0;
+};
+
+} // namespace gpu
+} // namespace cellproj

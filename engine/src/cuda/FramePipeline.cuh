@@ -1,0 +1,485 @@
+// One frame of the CUDA backend, written once over an executor: DeviceExec
+// (kernels, CUB, device memory) in the backend, HostExec (loops,
+// std::stable_sort) in the tests, so the orchestration below is checked
+// against the CPU backend also where there is no GPU.
+//
+// Per frame: upload what changed (mesh, colour map) and the view's depth
+// buffer; project vertices; clip the tetrahedra the near plane cuts; count
+// every tetrahedron's records once for the whole image (the total and a
+// per-row estimate plan the passes). Per pass: count the pass's records per
+// tetrahedron, exclusive scan, emit (key = pixel in pass, entry depth; value
+// = slot; clipped segment beside), one stable radix sort, per-pixel segment
+// bounds, and a composite with one thread per pixel. The host only
+// orchestrates; what it reads back are a few counters and the image.
+#pragma once
+
+#include "Items.cuh"
+#include "PassPlan.cuh"
+
+#include "cellproj/Backend.h"
+#include "cellproj/Frame.h"
+#include "cellproj/HashBlocks.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace cellproj
+{
+namespace gpu
+{
+
+enum class Stage
+{
+  Transfer,
+  Project,
+  Extract,
+  Effect,
+  Sort,
+  Composite
+};
+
+// Which mesh is resident: re-upload when any of it changes.
+struct MeshKey
+{
+  const void* vertices = nullptr;
+  const void* tetrahedra = nullptr;
+  const void* cellScalars = nullptr;
+  int64_t numVertices = -1, numTetrahedra = -1;
+  uint64_t version = 0;
+  bool operator==(const MeshKey& o) const
+  {
+    return vertices == o.vertices && tetrahedra == o.tetrahedra && cellScalars == o.cellScalars &&
+      numVertices == o.numVertices && numTetrahedra == o.numTetrahedra && version == o.version;
+  }
+};
+
+template <class Exec>
+class FramePipeline
+{
+  template <class T>
+  using Array = typename Exec::template Array<T>;
+
+public:
+  explicit FramePipeline(Exec& ex)
+    : Ex(ex)
+  {
+  }
+
+  // Frees every device array (after an error; the next frame re-uploads).
+  void release()
+  {
+    Ex.release(Vertices);
+    Ex.release(Tets);
+    Ex.release(CellScalars);
+    Ex.release(Nodes);
+    releaseWork();
+    Resident = MeshKey();
+    NodesHost.clear();
+    NodesValid = false;
+  }
+
+  // Throws (the executor's errors) instead of returning false; the backend
+  // catches.
+  void render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+    const RenderOptions& options, Image& image, RenderStats& stats);
+
+private:
+  void releaseWork()
+  {
+    Ex.release(Projected);
+    Ex.release(Counts);
+    Ex.release(Candidates);
+    Ex.release(PieceCounts);
+    Ex.release(Pieces);
+    Ex.release(PieceScalar);
+    for (int i = 0; i < 2; ++i)
+    {
+      Ex.release(Keys[i]);
+      Ex.release(Values[i]);
+    }
+    Ex.release(Segments);
+    Ex.release(First);
+    Ex.release(Last);
+    Ex.release(ImageBuf);
+    Ex.release(MaxDepth);
+    Ex.release(RowRecords);
+    Ex.release(Tallies);
+    Ex.release(DepthBits);
+  }
+  size_t residentBytes() const
+  {
+    return Ex.bytes(Vertices) + Ex.bytes(Tets) + Ex.bytes(CellScalars) + Ex.bytes(Nodes);
+  }
+  void uploadMesh(const Mesh& mesh, RenderStats& stats);
+  void uploadColorMap(const ColorMap& colorMap);
+  uint32_t clipNear(const Frame& f, MeshView& mv);
+  void renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm, const Region& r,
+    int constant, uint32_t ids, uint32_t n, uint64_t capacity, const DepthKey& dk, bool maxDepth,
+    const RenderOptions& options);
+  Tally readTally(int slot)
+  {
+    Tally t;
+    Ex.download(&t, Tallies.data() + slot, sizeof(Tally));
+    return t;
+  }
+
+  Exec& Ex;
+  // Resident across frames.
+  Array<Vertex> Vertices;
+  Array<Tetrahedron> Tets;
+  Array<float> CellScalars;
+  Array<ColorMapNode> Nodes;
+  MeshKey Resident;
+  std::vector<ColorMapNode> NodesHost;
+  uint64_t NodesVersion = 0;
+  bool NodesValid = false;
+  // Working set, kept (grown) across frames.
+  Array<ProjectedVertex> Projected;
+  Array<uint32_t> Counts, Candidates, PieceCounts;
+  Array<ProjectedVertex> Pieces;
+  Array<float> PieceScalar;
+  Array<uint64_t> Keys[2];
+  Array<uint32_t> Values[2];
+  Array<Seg4> Segments;
+  Array<uint32_t> First, Last;
+  Array<Pixel4> ImageBuf;
+  Array<float> MaxDepth;
+  Array<unsigned long long> RowRecords;
+  Array<Tally> Tallies;
+  Array<unsigned int> DepthBits;
+};
+
+// Tally slots.
+enum
+{
+  TallyProject,
+  TallyPlan,
+  TallyPass,
+  TallyComposite,
+  TallyCount
+};
+
+template <class Exec>
+void FramePipeline<Exec>::uploadMesh(const Mesh& mesh, RenderStats& stats)
+{
+  MeshKey key;
+  key.vertices = mesh.vertices;
+  key.tetrahedra = mesh.tetrahedra;
+  key.cellScalars = mesh.cellScalars;
+  key.numVertices = mesh.numVertices;
+  key.numTetrahedra = mesh.numTetrahedra;
+  key.version = mesh.version;
+  if (key == Resident)
+    return;
+  Resident = MeshKey();
+  const size_t nv = static_cast<size_t>(mesh.numVertices), nt = static_cast<size_t>(mesh.numTetrahedra);
+  Ex.reserveExact(Vertices, nv);
+  Ex.reserveExact(Tets, nt);
+  Ex.reserveExact(CellScalars, mesh.cellScalars ? nt : 0);
+  Ex.upload(Vertices.data(), mesh.vertices, nv * sizeof(Vertex));
+  Ex.upload(Tets.data(), mesh.tetrahedra, nt * sizeof(Tetrahedron));
+  if (mesh.cellScalars)
+    Ex.upload(CellScalars.data(), mesh.cellScalars, nt * sizeof(float));
+  stats.meshUploadBytes =
+    nv * sizeof(Vertex) + nt * sizeof(Tetrahedron) + (mesh.cellScalars ? nt * sizeof(float) : 0);
+  Resident = key;
+}
+
+template <class Exec>
+void FramePipeline<Exec>::uploadColorMap(const ColorMap& colorMap)
+{
+  const size_t n = colorMap.nodes.size();
+  // Compared by value too: callers that never bump the version still get
+  // their new map (a few dozen bytes).
+  if (NodesValid && colorMap.version == NodesVersion && NodesHost.size() == n &&
+    std::memcmp(NodesHost.data(), colorMap.nodes.data(), n * sizeof(ColorMapNode)) == 0)
+    return;
+  NodesValid = false;
+  Ex.reserve(Nodes, n);
+  Ex.upload(Nodes.data(), colorMap.nodes.data(), n * sizeof(ColorMapNode));
+  NodesHost = colorMap.nodes;
+  NodesVersion = colorMap.version;
+  NodesValid = true;
+}
+
+// Writes the near-clipped pieces; returns how many.
+template <class Exec>
+uint32_t FramePipeline<Exec>::clipNear(const Frame& f, MeshView& mv)
+{
+  const uint32_t nt = static_cast<uint32_t>(mv.numTetrahedra);
+  Ex.reserve(Counts, size_t(nt) + 1, 1.0);
+  Ex.zero(Counts.data() + nt, sizeof(uint32_t));
+  Ex.forEach(ClipFlagItem{f, mv, Counts.data()}, nt, nullptr);
+  Ex.exclusiveScan(Counts.data(), size_t(nt) + 1);
+  uint32_t candidates = 0;
+  Ex.download(&candidates, Counts.data() + nt, sizeof(uint32_t));
+  if (candidates == 0)
+    return 0;
+  Ex.reserve(Candidates, candidates);
+  Ex.forEach(CompactItem{Counts.data(), Candidates.data()}, nt, nullptr);
+  Ex.reserve(PieceCounts, size_t(candidates) + 1);
+  Ex.zero(PieceCounts.data() + candidates, sizeof(uint32_t));
+  ClipPiecesItem item{f, mv, Candidates.data(), PieceCounts.data(), nullptr, nullptr, nullptr, 0};
+  Ex.forEach(item, candidates, nullptr);
+  Ex.exclusiveScan(PieceCounts.data(), size_t(candidates) + 1);
+  uint32_t pieces = 0;
+  Ex.download(&pieces, PieceCounts.data() + candidates, sizeof(uint32_t));
+  if (pieces == 0)
+    return 0;
+  Ex.reserve(Pieces, size_t(pieces) * 4);
+  Ex.reserve(PieceScalar, pieces);
+  item.offsets = PieceCounts.data();
+  item.counts = nullptr;
+  item.pieces = Pieces.data();
+  item.pieceScalar = PieceScalar.data();
+  item.write = 1;
+  Ex.forEach(item, candidates, nullptr);
+  mv.pieces = Pieces.data();
+  mv.pieceScalar = PieceScalar.data();
+  return pieces;
+}
+
+// One pass whose `total` records fit: scan, emit, sort, bounds, composite.
+template <class Exec>
+void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm,
+  const Region& r, int constant, uint32_t ids, uint32_t n, uint64_t capacity, const DepthKey& dk,
+  bool maxDepth, const RenderOptions& options)
+{
+  Ex.begin(Stage::Extract);
+  Ex.zero(Counts.data() + ids, sizeof(uint32_t));
+  Ex.exclusiveScan(Counts.data(), size_t(ids) + 1);
+  Ex.end(Stage::Extract);
+
+  for (int i = 0; i < 2; ++i)
+  {
+    Ex.reserve(Keys[i], n, 1.25, capacity);
+    Ex.reserve(Values[i], n, 1.25, capacity);
+  }
+  Ex.reserve(Segments, n, 1.25, capacity);
+
+  Ex.begin(Stage::Effect);
+  Ex.forEach(EmitItem{f, mv, r, constant, Counts.data(), maxDepth ? MaxDepth.data() : nullptr, dk,
+               Keys[0].data(), Values[0].data(), Segments.data()},
+    ids, nullptr);
+  Ex.end(Stage::Effect);
+
+  Ex.begin(Stage::Sort);
+  const uint32_t pixels = r.pixels();
+  // Pixel bits from `pixels` itself, not pixels - 1: padding keys (all
+  // ones) then sort after every real one.
+  const int endBit = dk.bits + bitWidth(pixels);
+  uint64_t* keys[2] = {Keys[0].data(), Keys[1].data()};
+  uint32_t* values[2] = {Values[0].data(), Values[1].data()};
+  int current = 0;
+  Ex.sortPairs(keys, values, n, endBit, current);
+  Ex.end(Stage::Sort);
+
+  Ex.begin(Stage::Composite);
+  Ex.zero(First.data(), size_t(pixels) * sizeof(uint32_t));
+  Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
+  Ex.forEach(BoundaryItem{keys[current], n, dk.bits, pixels, First.data(), Last.data()}, n, nullptr);
+  Ex.forEach(CompositeItem{f, r, cm, options.integration == Integration::Exact ? 1 : 0,
+               std::max(1, options.samplesPerCell), options.terminationAlpha, dk.mask(),
+               keys[current], values[current], Segments.data(), First.data(), Last.data(),
+               ImageBuf.data()},
+    pixels, Tallies.data() + TallyComposite);
+  Ex.end(Stage::Composite);
+}
+
+template <class Exec>
+void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+  const RenderOptions& options, Image& image, RenderStats& stats)
+{
+  const int W = view.width, H = view.height;
+  const size_t npix = static_cast<size_t>(W) * H;
+  Ex.beginFrame();
+  // If the budget shrank below what earlier frames kept, start over.
+  const uint64_t budget = options.memoryBudget ? options.memoryBudget : (uint64_t(1) << 30);
+  if (Ex.bytesInUse() > residentBytes() + budget)
+    releaseWork();
+
+  Ex.begin(Stage::Transfer);
+  uploadMesh(mesh, stats);
+  uploadColorMap(colorMap);
+  if (view.maxDepth)
+  {
+    Ex.reserve(MaxDepth, npix);
+    Ex.upload(MaxDepth.data(), view.maxDepth, npix * sizeof(float));
+  }
+  Ex.end(Stage::Transfer);
+
+  const Frame f = makeFrame(view);
+  const ColorMapView cm = {Nodes.data(), static_cast<int>(colorMap.nodes.size()),
+    colorMap.clampBelow ? 1 : 0, colorMap.clampAbove ? 1 : 0};
+  const int constant = mesh.cellScalars ? 1 : 0;
+  const uint32_t nv = static_cast<uint32_t>(mesh.numVertices);
+  const uint32_t nt = static_cast<uint32_t>(mesh.numTetrahedra);
+
+  Ex.reserve(Tallies, TallyCount);
+  Ex.zero(Tallies.data(), TallyCount * sizeof(Tally));
+  Ex.reserve(DepthBits, 1);
+  Ex.zero(DepthBits.data(), sizeof(unsigned int));
+  Ex.reserve(ImageBuf, npix);
+  Ex.zero(ImageBuf.data(), npix * sizeof(Pixel4));
+
+  // Projection and near clipping.
+  Ex.begin(Stage::Project);
+  Ex.reserve(Projected, nv);
+  Ex.forEach(ProjectItem{f, Vertices.data(), Projected.data(), DepthBits.data()}, nv,
+    Tallies.data() + TallyProject);
+  MeshView mv = {Vertices.data(), Tets.data(), mesh.cellScalars ? CellScalars.data() : nullptr,
+    mesh.numVertices, mesh.numTetrahedra, Projected.data(), nullptr, nullptr, 0};
+  const Tally projected = readTally(TallyProject);
+  if (f.perspective && projected.a > 0)
+    mv.numPieces = clipNear(f, mv);
+  Ex.end(Stage::Project);
+  const uint32_t ids = nt + mv.numPieces;
+
+  // Entry depths lie in [near, deepest vertex]: key them relative to near,
+  // in as few bits as that range needs (fewer radix passes).
+  unsigned int deepestBits = 0;
+  Ex.download(&deepestBits, DepthBits.data(), sizeof(unsigned int));
+  DepthKey dk = {0u, 32};
+  {
+    float deepest;
+    std::memcpy(&deepest, &deepestBits, 4);
+    const float nearF = static_cast<float>(f.nearDepth);
+    if (deepestBits != 0 && std::isfinite(deepest) && std::isfinite(nearF))
+    {
+      const uint32_t base = depthBits(nearF);
+      const uint32_t top = depthBits(deepest + 0.01f * deepest + 1e-6f);
+      dk.base = base;
+      dk.bits = std::max(1, bitWidth(top > base ? uint64_t(top - base) + 1 : 1));
+    }
+  }
+
+  // Counts for the whole image: the total plans the passes.
+  Ex.begin(Stage::Extract);
+  Ex.reserve(Counts, size_t(ids) + 1, 1.0);
+  Ex.reserve(RowRecords, static_cast<size_t>(H));
+  Ex.zero(RowRecords.data(), static_cast<size_t>(H) * sizeof(unsigned long long));
+  const Region full = fullImageRegion(W, H);
+  Ex.forEach(CountItem{f, mv, full, constant, 1, Counts.data(), RowRecords.data()}, ids,
+    Tallies.data() + TallyPlan);
+  const Tally plan = readTally(TallyPlan);
+  Ex.end(Stage::Extract);
+  stats.skippedTetrahedra = static_cast<int64_t>(plan.b);
+
+  // Hash blocks: as asked (1, 4, 16, 64); 0 lets the budget decide, which
+  // here means screen strips (see PassPlan.cuh).
+  const int side = options.hashBlocks > 1 ? std::min(8, hashBlockSide(options.hashBlocks)) : 1;
+  const int blocks = side * side;
+  int rendered = (options.blocksToRender < 0 || options.blocksToRender >= blocks)
+    ? blocks
+    : std::max(1, options.blocksToRender);
+
+  // Records a pass may hold: the budget less the frame's fixed arrays, at
+  // 40 bytes a record (keys and values double-buffered, segment) plus the
+  // sort's scratch.
+  const uint64_t perRecord = 2 * sizeof(uint64_t) + 2 * sizeof(uint32_t) + sizeof(Seg4);
+  Ex.reserve(First, npix);
+  Ex.reserve(Last, npix);
+  const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - Ex.scratchBytes() -
+    (Ex.bytes(Keys[0]) + Ex.bytes(Keys[1]) + Ex.bytes(Values[0]) + Ex.bytes(Values[1]) +
+      Ex.bytes(Segments));
+  const uint64_t avail = budget > fixedBytes ? budget - fixedBytes : 0;
+  uint64_t capacity = avail / perRecord;
+  const uint64_t sortScratch = Ex.sortTempBytes(std::min<uint64_t>(capacity, 1u << 31));
+  capacity = (avail - std::min(avail, sortScratch)) / perRecord;
+  capacity = std::min<uint64_t>(std::max<uint64_t>(capacity, 1u << 12), uint64_t(1) << 31);
+
+  // All blocks at once when nobody watches them one by one: then strips
+  // (side 1) touch fewer tetrahedra per pass than hash blocks would.
+  const bool merge = !options.onBlock || blocks == 1;
+  const int planSide = (merge && rendered == blocks) ? 1 : side;
+  const int planBlocks = planSide == 1 ? 1 : rendered;
+  std::vector<unsigned long long> rows;
+  if (!(planSide == 1 && plan.a <= capacity))
+  {
+    rows.resize(static_cast<size_t>(H));
+    Ex.download(rows.data(), RowRecords.data(), rows.size() * sizeof(unsigned long long));
+  }
+  std::deque<Region> queue = planPasses(W, H, planSide, planBlocks, plan.a, rows, capacity);
+  bool countsValid = queue.size() == 1 && queue.front().side == 1 && queue.front().ly0 == 0 &&
+    queue.front().ly1 == H;
+
+  image.width = W;
+  image.height = H;
+  image.rgba.resize(npix * 4);
+  uint64_t records = 0;
+  int passes = 0, done = 0;
+  while (!queue.empty())
+  {
+    const Region r = queue.front();
+    queue.pop_front();
+    uint64_t total = plan.a;
+    if (r.pixels() == 0)
+      total = 0;
+    else if (!countsValid)
+    {
+      Ex.begin(Stage::Extract);
+      Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
+      Ex.forEach(CountItem{f, mv, r, constant, 0, Counts.data(), nullptr}, ids,
+        Tallies.data() + TallyPass);
+      total = readTally(TallyPass).a;
+      Ex.end(Stage::Extract);
+    }
+    countsValid = false;
+    if (total > capacity)
+    {
+      Region a, b;
+      if (!splitRegion(r, a, b))
+        throw std::runtime_error("memory budget too small: one image row of a pass has " +
+          std::to_string(total) + " records, room for " + std::to_string(capacity));
+      queue.push_front(b);
+      queue.push_front(a);
+      continue;
+    }
+    ++passes;
+    records += total;
+    if (total > 0)
+      renderPass(f, mv, cm, r, constant, ids, static_cast<uint32_t>(total), capacity, dk,
+        view.maxDepth != nullptr, options);
+
+    // A block is done when the next pass belongs to another one.
+    const bool blockDone = queue.empty() || queue.front().bx != r.bx || queue.front().by != r.by;
+    if (!merge && blockDone)
+    {
+      ++done;
+      Ex.begin(Stage::Transfer);
+      Ex.download(image.rgba.data(), ImageBuf.data(), npix * sizeof(Pixel4));
+      Ex.end(Stage::Transfer);
+      if (!options.onBlock(done, blocks, image))
+        break;
+    }
+  }
+  if (!merge)
+    rendered = done;
+  else
+  {
+    Ex.begin(Stage::Transfer);
+    Ex.download(image.rgba.data(), ImageBuf.data(), npix * sizeof(Pixel4));
+    Ex.end(Stage::Transfer);
+    if (options.onBlock) // one block: the CPU backends call it once too
+      options.onBlock(1, 1, image);
+  }
+  const Tally composited = readTally(TallyComposite);
+  if (rendered < blocks)
+    fillFromRenderedBlocks(image.rgba.data(), W, H, side, rendered);
+
+  stats.records = records;
+  stats.recordsComposited = composited.a;
+  stats.passes = passes;
+  stats.hashBlocks = blocks;
+  stats.blocksRendered = rendered;
+  Ex.endFrame(stats);
+  stats.deviceBytes = Ex.peakBytes();
+  stats.peakWorkBytes = stats.deviceBytes - std::min<uint64_t>(stats.deviceBytes, residentBytes());
+}
+
+} // namespace gpu
+} // namespace cellproj
