@@ -36,7 +36,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}"
 add_subdirectory(engine)
 
 if(CELLPROJ_BUILD_PARAVIEW_PLUGIN)
-  find_package(ParaView REQUIRED)
+  # Finds ParaView itself (Debian's paraview-dev needs some help there).
   include(cmake/ParaViewPlugin.cmake)
 else()
   set(cellproj_vtk_components

@@ -12,6 +12,7 @@ fi
 cd build
 xvfb-run -a -s "-screen 0 1280x1024x24" ctest --output-on-failure -j"$(nproc)" --timeout 600
 if [ -d ../build-pv ]; then
+  # The plugin's tests start their own Xvfb (Testing/ParaView/with_xvfb.sh).
   cd ../build-pv
-  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --output-on-failure --timeout 600
+  ctest --output-on-failure -L paraview --timeout 600
 fi

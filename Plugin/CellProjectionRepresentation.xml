@@ -1,0 +1,117 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="representations">
+    <!-- ParaView's UnstructuredGridVolumeRepresentation (same properties,
+         same sub-mappers, same SI class) with the VTK class swapped for one
+         that always draws with vtkCellProjectionMapper. -->
+    <RepresentationProxy name="CellProjectionVolumeRepresentation"
+                         class="vtkCellProjectionVolumeRepresentation"
+                         processes="client|renderserver|dataserver"
+                         base_proxygroup="representations"
+                         base_proxyname="UnstructuredGridVolumeRepresentation">
+      <Documentation short_help="Volume rendering with vtkCellProjectionMapper.">
+        Renders an unstructured grid (tetrahedralized on the fly) by
+        projecting and integrating its cells with vtkCellProjectionMapper.
+        Colour, opacity, unit distance and the scalar array are shared with
+        the Volume representation.
+      </Documentation>
+
+      <IntVectorProperty name="Backend"
+                         command="SetBackend"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Auto" />
+          <Entry value="1" text="Serial" />
+          <Entry value="2" text="OpenMP" />
+          <Entry value="3" text="CUDA" />
+        </EnumerationDomain>
+        <Documentation>
+          Where cells are integrated. Auto picks CUDA when available, then
+          OpenMP, then serial.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="Integration"
+                         command="SetIntegration"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Exact" />
+          <Entry value="1" text="Sampled" />
+        </EnumerationDomain>
+        <Documentation>
+          Exact: closed-form integration of the linear transfer function
+          segments through each cell. Sampled: NumberOfSamples midpoint
+          samples per cell.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="NumberOfSamples"
+                         command="SetNumberOfSamples"
+                         number_of_elements="1"
+                         default_values="8">
+        <IntRangeDomain name="range" min="1" max="256" />
+        <Documentation>Samples per cell for Sampled integration.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Integration"
+                                   value="1" />
+        </Hints>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="NumberOfThreads"
+                         command="SetNumberOfThreads"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="256" />
+        <Documentation>CPU threads for the OpenMP backend; 0 uses all cores.</Documentation>
+      </IntVectorProperty>
+      <!-- Values read back from the mapper (tests, GUI "information"). -->
+      <IntVectorProperty name="BackendInfo" command="GetBackend" information_only="1" />
+      <IntVectorProperty name="IntegrationInfo" command="GetIntegration" information_only="1" />
+      <IntVectorProperty name="NumberOfSamplesInfo" command="GetNumberOfSamples" information_only="1" />
+      <IntVectorProperty name="NumberOfThreadsInfo" command="GetNumberOfThreads" information_only="1" />
+      <!-- end of CellProjectionVolumeRepresentation -->
+    </RepresentationProxy>
+
+    <!-- Adds "Cell Projection Volume" to the Representation list of every
+         unstructured grid. -->
+    <Extension name="UnstructuredGridRepresentation">
+      <RepresentationType subproxy="CellProjectionVolumeRepresentation"
+                          text="Cell Projection Volume" />
+      <SubProxy>
+        <Proxy name="CellProjectionVolumeRepresentation"
+               proxygroup="representations"
+               proxyname="CellProjectionVolumeRepresentation" />
+        <ShareProperties subproxy="VolumeRepresentation">
+          <Exception name="Input" />
+          <Exception name="Visibility" />
+          <Exception name="SelectMapper" />
+        </ShareProperties>
+        <ExposedProperties>
+          <PropertyGroup label="Cell Projection">
+            <Property name="Backend" />
+            <Property name="Integration" />
+            <Property name="NumberOfSamples" />
+            <Property name="NumberOfThreads" />
+            <Property name="ScalarOpacityUnitDistance"
+                      exposed_name="CellProjectionUnitDistance"
+                      panel_visibility="advanced" />
+            <Hints>
+              <PropertyWidgetDecorator type="GenericDecorator"
+                                       mode="visibility"
+                                       property="Representation"
+                                       value="Cell Projection Volume" />
+            </Hints>
+          </PropertyGroup>
+          <Property name="BackendInfo" />
+          <Property name="IntegrationInfo" />
+          <Property name="NumberOfSamplesInfo" />
+          <Property name="NumberOfThreadsInfo" />
+        </ExposedProperties>
+      </SubProxy>
+    </Extension>
+  </ProxyGroup>
+</ServerManagerConfiguration>

@@ -1,0 +1,4 @@
+# The ParaView side of the plugin: a vtkUnstructuredGridVolumeRepresentation
+# whose volume is drawn by vtkCellProjectionMapper.
+vtk_module_add_module(CellProjection::vtkCellProjectionRepresentation
+  CLASSES vtkCellProjectionVolumeRepresentation)

@@ -1,0 +1,80 @@
+#include "vtkCellProjectionVolumeRepresentation.h"
+
+#include "vtkCellProjectionMapper.h"
+#include "vtkObjectFactory.h"
+
+vtkStandardNewMacro(vtkCellProjectionVolumeRepresentation);
+
+//----------------------------------------------------------------------------
+vtkCellProjectionVolumeRepresentation::vtkCellProjectionVolumeRepresentation()
+{
+  this->AddVolumeMapper(GetCellProjectionMapperName(), this->CellProjectionMapper);
+  this->Superclass::SetActiveVolumeMapper(GetCellProjectionMapperName());
+}
+
+//----------------------------------------------------------------------------
+vtkCellProjectionVolumeRepresentation::~vtkCellProjectionVolumeRepresentation() = default;
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetActiveVolumeMapper(const char*)
+{
+  // The inherited "SelectMapper" property pushes ParaView's default
+  // ("Projected tetra") here; this representation exists to use our mapper.
+  this->Superclass::SetActiveVolumeMapper(GetCellProjectionMapperName());
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetBackend(int backend)
+{
+  this->CellProjectionMapper->SetBackend(backend);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetBackend()
+{
+  return this->CellProjectionMapper->GetBackend();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetIntegration(int integration)
+{
+  this->CellProjectionMapper->SetIntegration(integration);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetIntegration()
+{
+  return this->CellProjectionMapper->GetIntegration();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetNumberOfSamples(int samples)
+{
+  this->CellProjectionMapper->SetNumberOfSamples(samples);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetNumberOfSamples()
+{
+  return this->CellProjectionMapper->GetNumberOfSamples();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetNumberOfThreads(int threads)
+{
+  this->CellProjectionMapper->SetNumberOfThreads(threads);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetNumberOfThreads()
+{
+  return this->CellProjectionMapper->GetNumberOfThreads();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "CellProjectionMapper:\n";
+  this->CellProjectionMapper->PrintSelf(os, indent.GetNextIndent());
+}

@@ -1,0 +1,105 @@
+# Workarounds for building against Debian 12's paraview-dev without
+# python3-paraview installed.
+#
+# python3-paraview conflicts with python3-vtk9 (which the plain VTK build
+# uses), so scripts/setup_paraview.sh unpacks it under
+# CELLPROJ_PARAVIEW_DEPS_PREFIX instead of installing it. But paraview-dev's
+# CMake package refers to files that only python3-paraview ships:
+#  1. the Python-module and pvpython targets, whose missing files make
+#     find_package(ParaView) fail;
+#  2. the VTK/ParaView wrapping hierarchy files, which the ClientServer
+#     wrapping of the plugin's modules reads.
+# cellproj_paraview_prefind() handles 1 (call before find_package(ParaView)),
+# cellproj_paraview_postfind() handles 2 (call after).
+
+set(CELLPROJ_PARAVIEW_DEPS_PREFIX
+  "${CMAKE_SOURCE_DIR}/build-deps/paraview-python"
+  CACHE PATH "Where scripts/setup_paraview.sh unpacked python3-paraview")
+
+# The plugin uses none of the Python-module or tool targets, so stand-ins are
+# declared for each such export set whose files are missing, which makes its
+# targets file return early instead of failing.
+function (cellproj_paraview_prefind)
+  set(_dir "${ParaView_DIR}")
+  if (NOT EXISTS "${_dir}/paraview-config.cmake")
+    set(_dir "")
+    foreach (_prefix IN LISTS CMAKE_PREFIX_PATH CMAKE_SYSTEM_PREFIX_PATH)
+      foreach (_sub IN ITEMS "lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/paraview-5.11"
+                             "lib/cmake/paraview-5.11")
+        if (NOT _dir AND EXISTS "${_prefix}/${_sub}/paraview-config.cmake")
+          set(_dir "${_prefix}/${_sub}")
+        endif ()
+      endforeach ()
+    endforeach ()
+  endif ()
+  if (NOT _dir)
+    return ()  # let find_package(ParaView) report it
+  endif ()
+  # <prefix> is four levels above vtk/VTKPython-targets.cmake.
+  get_filename_component(_prefix "${_dir}/../../../.." ABSOLUTE)
+  foreach (_export IN ITEMS "vtk/VTKPython" "ParaViewPython" "ParaViewTools")
+    set(_missing FALSE)
+    file(GLOB _configs "${_dir}/${_export}-targets-*.cmake")
+    foreach (_config IN LISTS _configs)
+      file(STRINGS "${_config}" _checks REGEX "_cmake_import_check_files_for_")
+      foreach (_check IN LISTS _checks)
+        if (_check MATCHES "\"\\\${_IMPORT_PREFIX}([^\"]*)\"")
+          if (NOT EXISTS "${_prefix}${CMAKE_MATCH_1}")
+            set(_missing TRUE)
+          endif ()
+        endif ()
+      endforeach ()
+    endforeach ()
+    if (NOT _missing OR NOT EXISTS "${_dir}/${_export}-targets.cmake")
+      continue ()
+    endif ()
+    file(STRINGS "${_dir}/${_export}-targets.cmake" _line
+      REGEX "foreach\\(_cmake_expected_target IN ITEMS")
+    string(REGEX REPLACE ".*IN ITEMS ([^)]*)\\).*" "\\1" _targets "${_line}")
+    separate_arguments(_targets UNIX_COMMAND "${_targets}")
+    message(STATUS "CellProjection: files of ${_export} targets missing "
+      "(python3-paraview not installed); using stand-in targets.")
+    file(STRINGS "${_dir}/${_export}-targets.cmake" _executables
+      REGEX "^add_executable\\(")
+    foreach (_target IN LISTS _targets)
+      if (TARGET "${_target}")
+        continue ()
+      endif ()
+      if (_executables MATCHES "add_executable\\(${_target} ")
+        add_executable("${_target}" IMPORTED GLOBAL)
+        string(REGEX REPLACE ".*::" "" _name "${_target}")
+        if (EXISTS "${_prefix}/bin/${_name}")
+          set_target_properties("${_target}" PROPERTIES
+            IMPORTED_LOCATION "${_prefix}/bin/${_name}")
+        endif ()
+      else ()
+        add_library("${_target}" INTERFACE IMPORTED GLOBAL)
+      endif ()
+    endforeach ()
+  endforeach ()
+endfunction ()
+
+# Points module targets whose wrapping hierarchy file is missing at the copy
+# unpacked under CELLPROJ_PARAVIEW_DEPS_PREFIX.
+function (cellproj_paraview_postfind)
+  get_directory_property(_targets IMPORTED_TARGETS)
+  set(_unresolved)
+  foreach (_target IN LISTS _targets)
+    get_target_property(_hierarchy "${_target}" INTERFACE_vtk_module_hierarchy)
+    if (NOT _hierarchy OR EXISTS "${_hierarchy}")
+      continue ()
+    endif ()
+    set(_aside "${CELLPROJ_PARAVIEW_DEPS_PREFIX}${_hierarchy}")
+    if (EXISTS "${_aside}")
+      set_target_properties("${_target}" PROPERTIES
+        INTERFACE_vtk_module_hierarchy "${_aside}")
+    else ()
+      list(APPEND _unresolved "${_target}")
+    endif ()
+  endforeach ()
+  if (_unresolved)
+    message(WARNING "CellProjection: no wrapping hierarchy file for "
+      "${_unresolved}; run scripts/setup_paraview.sh (or install "
+      "python3-paraview) or set CELLPROJ_PARAVIEW_DEPS_PREFIX.")
+  endif ()
+endfunction ()
