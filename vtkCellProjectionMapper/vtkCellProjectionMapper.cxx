@@ -9,6 +9,9 @@
 #include "vtkAutoInit.h"
 #include "vtkCommand.h"
 #include "vtkDataSet.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkPointData.h"
 #include "vtkObjectFactory.h"
 #include "vtkRayCastImageDisplayHelper.h"
 #include "vtkRenderWindow.h"
@@ -40,6 +43,7 @@ struct vtkCellProjectionMapper::Internals
   std::unique_ptr<cellproj::Backend> Fallback;
   std::string LastBackend;
   std::string EngineProblem; // why the chosen backend is unavailable, said once
+  const cellproj::Image* Partial = nullptr; // the image being rendered, during ProgressEvent
   cellproj::Image Image;
   std::vector<unsigned char> Texture;
   std::vector<float> Depth;
@@ -47,6 +51,9 @@ struct vtkCellProjectionMapper::Internals
   std::map<std::pair<vtkRenderer*, vtkVolume*>, double> RenderTimes;
   vtkSmartPointer<vtkRayCastImageDisplayHelper> Display;
   vtkNew<vtkTimerLog> Timer;
+  vtkNew<vtkImageData> Result;
+  double FullFrameSeconds = 0; // the last frame that rendered every block
+  int FullFrameBlocks = 1;
 };
 
 namespace
@@ -147,7 +154,7 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 
   I.Timer->StartTimer();
   const float oldSampleDistance = this->ImageSampleDistance;
-  if (this->AutoAdjustSampleDistances)
+  if (this->AutoAdjustSampleDistances && !this->ProgressiveRendering)
   {
     // As the ray-cast mapper: scale by the square root of the time ratio.
     const auto it = I.RenderTimes.find({ren, vol});
@@ -190,6 +197,22 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   options.samplesPerCell = this->NumberOfSamples;
   options.numThreads = this->NumberOfThreads;
   options.terminationAlpha = this->TerminationOpacity;
+  options.memoryBudget = static_cast<uint64_t>(this->MemoryBudget);
+  options.hashBlocks = this->NumberOfHashBlocks;
+  options.blocksToRender = this->BlocksForThisFrame(ren, vol);
+  if (options.blocksToRender > 0 && options.hashBlocks == 0)
+    options.hashBlocks = 16;
+  options.onBlock = [this, ren](int done, int blocks, const cellproj::Image& image) {
+    this->NumberOfBlocks = blocks;
+    this->NumberOfBlocksRendered = done;
+    if (this->HasObserver(vtkCommand::ProgressEvent))
+    {
+      this->Impl->Partial = &image;
+      this->UpdateProgress(static_cast<double>(done) / blocks);
+      this->Impl->Partial = nullptr;
+    }
+    return !ren->GetRenderWindow()->GetAbortRender();
+  };
 
   if (!I.Engine || I.EngineKind != this->Backend)
   {
@@ -225,7 +248,8 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     }
   }
   this->NumberOfIntersectionRecords = static_cast<vtkIdType>(stats.records);
-  this->InvokeEvent(vtkCommand::ProgressEvent, nullptr);
+  this->NumberOfBlocks = stats.hashBlocks;
+  this->NumberOfBlocksRendered = stats.blocksRendered;
 
   // The display helper wants a power-of-two RGBA8 texture.
   const int mw = NextPowerOfTwo(inUse[0]), mh = NextPowerOfTwo(inUse[1]);
@@ -252,12 +276,47 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     this->LastRenderTime = I.Timer->GetElapsedTime();
     this->TimeToDraw = this->LastRenderTime;
     I.RenderTimes[{ren, vol}] = this->LastRenderTime;
+    if (stats.blocksRendered == stats.hashBlocks)
+    {
+      I.FullFrameSeconds = this->LastRenderTime;
+      I.FullFrameBlocks = stats.hashBlocks;
+    }
   }
   else
   {
     this->ImageSampleDistance = oldSampleDistance;
   }
   this->UpdateProgress(1.0);
+}
+
+int vtkCellProjectionMapper::BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol)
+{
+  // All blocks unless interaction leaves less time than a full frame took.
+  const Internals& I = *this->Impl;
+  if (!this->ProgressiveRendering || I.FullFrameSeconds <= 0)
+    return -1;
+  const double allocated = vol->GetAllocatedRenderTime();
+  (void)ren;
+  if (!(allocated > 0) || allocated >= I.FullFrameSeconds)
+    return -1;
+  const int blocks = this->NumberOfHashBlocks > 0 ? this->NumberOfHashBlocks : 16;
+  // A full frame's time, spread over the blocks it would have had.
+  const double perBlock = I.FullFrameSeconds / blocks;
+  return std::max(1, std::min(blocks, static_cast<int>(allocated / perBlock)));
+}
+
+vtkImageData* vtkCellProjectionMapper::GetImage()
+{
+  Internals& I = *this->Impl;
+  const cellproj::Image& img = I.Partial ? *I.Partial : I.Image;
+  I.Result->SetDimensions(img.width, img.height, 1);
+  vtkNew<vtkFloatArray> rgba;
+  rgba->SetName("RGBA");
+  rgba->SetNumberOfComponents(4);
+  rgba->SetNumberOfTuples(static_cast<vtkIdType>(img.width) * img.height);
+  std::copy(img.rgba.begin(), img.rgba.end(), rgba->GetPointer(0));
+  I.Result->GetPointData()->SetScalars(rgba);
+  return I.Result;
 }
 
 void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
@@ -278,4 +337,9 @@ void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LastRenderTime: " << this->LastRenderTime << "\n";
   os << indent << "NumberOfIntersectionRecords: " << this->NumberOfIntersectionRecords << "\n";
   os << indent << "NumberOfTetrahedra: " << this->NumberOfTetrahedra << "\n";
+  os << indent << "NumberOfHashBlocks: " << this->NumberOfHashBlocks << "\n";
+  os << indent << "MemoryBudget: " << this->MemoryBudget << "\n";
+  os << indent << "ProgressiveRendering: " << this->ProgressiveRendering << "\n";
+  os << indent << "NumberOfBlocksRendered: " << this->NumberOfBlocksRendered << " of "
+     << this->NumberOfBlocks << "\n";
 }

@@ -34,6 +34,7 @@
 
 #include <memory> // For std::unique_ptr
 
+class vtkImageData;
 class vtkRayCastImageDisplayHelper;
 class vtkRenderer;
 class vtkTimerLog;
@@ -142,11 +143,54 @@ public:
 
   ///@{
   /**
+   * Hash blocks (paper section 4): pixel (x, y) belongs to block
+   * (x mod S, y mod S), so each block is a subsampling of the image. 0 (default)
+   * lets the renderer choose from the memory budget; else 1, 4, 16 or 64.
+   */
+  vtkSetClampMacro(NumberOfHashBlocks, int, 0, 64);
+  vtkGetMacro(NumberOfHashBlocks, int);
+  ///@}
+
+  ///@{
+  /**
+   * Working memory (bytes) the renderer keeps to beyond the mesh, whatever
+   * the image size, by choosing tile sizes, hash blocks and passes itself.
+   * 0 (default) means 1 GiB.
+   */
+  vtkSetClampMacro(MemoryBudget, vtkTypeInt64, 0, VTK_TYPE_INT64_MAX);
+  vtkGetMacro(MemoryBudget, vtkTypeInt64);
+  ///@}
+
+  ///@{
+  /**
+   * Progressive rendering (paper section 4.2). On (default): during
+   * interaction, when the volume's allocated render time is shorter than a
+   * full frame takes, only as many hash blocks as fit that time are rendered
+   * (in the order that doubles resolution alternately in x and y) and the other
+   * pixels show their nearest rendered one; the still render draws them all.
+   * It replaces AutoAdjustSampleDistances while on. ProgressEvent reports the
+   * fraction of blocks done; GetImage() holds the image so far.
+   */
+  vtkSetMacro(ProgressiveRendering, vtkTypeBool);
+  vtkGetMacro(ProgressiveRendering, vtkTypeBool);
+  vtkBooleanMacro(ProgressiveRendering, vtkTypeBool);
+  ///@}
+
+  /**
+   * The last (or, during ProgressEvent, the current) image: float RGBA,
+   * premultiplied, at the rendered size.
+   */
+  vtkImageData* GetImage();
+
+  ///@{
+  /**
    * Statistics of the last frame.
    */
   vtkGetMacro(LastRenderTime, double);
   vtkGetMacro(NumberOfIntersectionRecords, vtkIdType);
   vtkGetMacro(NumberOfTetrahedra, vtkIdType);
+  vtkGetMacro(NumberOfBlocksRendered, int);
+  vtkGetMacro(NumberOfBlocks, int);
   ///@}
 
   /**
@@ -171,6 +215,11 @@ protected:
   float MaximumImageSampleDistance = 10.0f;
   vtkTypeBool AutoAdjustSampleDistances = 1;
   vtkTypeBool IntermixIntersectingGeometry = 1;
+  int NumberOfHashBlocks = 0;
+  vtkTypeInt64 MemoryBudget = 0;
+  vtkTypeBool ProgressiveRendering = 1;
+  int NumberOfBlocksRendered = 0;
+  int NumberOfBlocks = 0;
 
   double LastRenderTime = 0.0;
   vtkIdType NumberOfIntersectionRecords = 0;
@@ -179,6 +228,9 @@ protected:
 private:
   vtkCellProjectionMapper(const vtkCellProjectionMapper&) = delete;
   void operator=(const vtkCellProjectionMapper&) = delete;
+
+  // Blocks to render this frame (-1: all), from the allocated render time.
+  int BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol);
 
   struct Internals;
   std::unique_ptr<Internals> Impl;

@@ -9,7 +9,8 @@ vtk_add_test_cxx(vtkCellProjectionMapperCxxTests tests
   TestCellProjectionOpaqueSphere.cxx
   TestCellProjectionCellScalars.cxx
   TestCellProjectionNoCracks.cxx,NO_VALID
-  TestCellProjectionProperties.cxx,NO_VALID)
+  TestCellProjectionProperties.cxx,NO_VALID
+  TestCellProjectionProgressive.cxx,NO_VALID)
 # Entries of the same driver that are not image tests: the baseline generator
 # and the bad-input cases (one CTest test each, below).
 set(driver_entries ${tests}

@@ -1,0 +1,112 @@
+// Progressive rendering as a VTK user sees it: ProgressEvent reports the
+// fraction of hash blocks done and GetImage() shows the image so far; during
+// interaction (a high desired update rate) only the blocks that fit the
+// allocated time are rendered; the still render draws them all.
+#include "CellProjectionSceneTest.h"
+
+#include "vtkCallbackCommand.h"
+#include "vtkCamera.h"
+#include "vtkCellProjectionMapper.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataSetTriangleFilter.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkRTAnalyticSource.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include <iostream>
+#include <vector>
+
+namespace
+{
+struct Progress
+{
+  std::vector<double> fractions;
+  int imageWidth = 0;
+};
+
+void OnProgress(vtkObject* caller, unsigned long, void* cd, void* data)
+{
+  auto* p = static_cast<Progress*>(cd);
+  p->fractions.push_back(*static_cast<double*>(data));
+  p->imageWidth = static_cast<vtkCellProjectionMapper*>(caller)->GetImage()->GetDimensions()[0];
+}
+} // namespace
+
+int TestCellProjectionProgressive(int, char*[])
+{
+  vtkNew<vtkRTAnalyticSource> src;
+  src->SetWholeExtent(-12, 12, -12, 12, -12, 12);
+  vtkNew<vtkDataSetTriangleFilter> tet;
+  tet->SetInputConnection(src->GetOutputPort());
+  vtkNew<vtkCellProjectionMapper> mapper;
+  CellProjectionScenes::ApplyTestBackend(mapper);
+  mapper->SetInputConnection(tet->GetOutputPort());
+  vtkNew<vtkColorTransferFunction> ctf;
+  ctf->AddRGBPoint(37, 0.2, 0.3, 0.8);
+  ctf->AddRGBPoint(277, 0.9, 0.3, 0.1);
+  vtkNew<vtkPiecewiseFunction> otf;
+  otf->AddPoint(37, 0.0);
+  otf->AddPoint(277, 0.2);
+  vtkNew<vtkVolumeProperty> prop;
+  prop->SetColor(ctf);
+  prop->SetScalarOpacity(otf);
+  vtkNew<vtkVolume> vol;
+  vol->SetMapper(mapper);
+  vol->SetProperty(prop);
+  vtkNew<vtkRenderer> ren;
+  ren->AddVolume(vol);
+  vtkNew<vtkRenderWindow> win;
+  win->SetSize(256, 256);
+  win->AddRenderer(ren);
+  ren->ResetCamera();
+  ren->GetActiveCamera()->Azimuth(20);
+
+  int failures = 0;
+  auto check = [&failures](bool ok, const char* what) {
+    std::cout << (ok ? "ok: " : "FAILED: ") << what << "\n";
+    failures += !ok;
+  };
+
+  // A still render with 16 blocks: progress after each, image available.
+  mapper->SetNumberOfHashBlocks(16);
+  Progress progress;
+  vtkNew<vtkCallbackCommand> cb;
+  cb->SetCallback(OnProgress);
+  cb->SetClientData(&progress);
+  mapper->AddObserver(vtkCommand::ProgressEvent, cb);
+  win->SetDesiredUpdateRate(0.0001);
+  win->Render();
+  check(mapper->GetNumberOfBlocks() == 16 && mapper->GetNumberOfBlocksRendered() == 16,
+    "still render draws all 16 blocks");
+  // The pipeline's own update of the mapper adds 0 and 1 before the blocks.
+  size_t next = 1;
+  for (double f : progress.fractions)
+  {
+    std::cout << f << " ";
+    next += (next <= 16 && f == next / 16.0);
+  }
+  std::cout << "\n";
+  check(next == 17, "ProgressEvent reports 1/16, 2/16 .. 16/16 in order");
+  check(progress.imageWidth == 256, "GetImage() during ProgressEvent has the frame's size");
+  const double full = mapper->GetLastRenderTime();
+
+  // Interaction: allow a quarter of a full frame.
+  win->SetDesiredUpdateRate(4.0 / full);
+  ren->GetActiveCamera()->Azimuth(5);
+  win->Render();
+  const int partial = mapper->GetNumberOfBlocksRendered();
+  std::cout << "full frame " << full << " s; interactive frame " << mapper->GetLastRenderTime()
+            << " s with " << partial << " of 16 blocks\n";
+  check(partial >= 1 && partial < 16, "interactive render draws only some blocks");
+
+  // Still again: every block.
+  win->SetDesiredUpdateRate(0.0001);
+  win->Render();
+  check(mapper->GetNumberOfBlocksRendered() == 16, "the still render after interaction is full");
+  return failures ? EXIT_FAILURE : EXIT_SUCCESS;
+}
