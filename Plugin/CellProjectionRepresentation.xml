@@ -68,11 +68,46 @@
         <IntRangeDomain name="range" min="0" max="256" />
         <Documentation>CPU threads for the OpenMP backend; 0 uses all cores.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="NumberOfHashBlocks"
+                         command="SetNumberOfHashBlocks"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Auto" />
+          <Entry value="1" text="1" />
+          <Entry value="4" text="4" />
+          <Entry value="16" text="16" />
+          <Entry value="64" text="64" />
+        </EnumerationDomain>
+        <Documentation>Hash blocks (pixel (x, y) in block (x mod S, y mod S)); Auto
+        chooses from the memory budget.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="MemoryBudget"
+                         command="SetMemoryBudgetMiB"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1048576" />
+        <Documentation>Working memory in MiB the renderer keeps to beyond the mesh;
+        0 means 1 GiB.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ProgressiveRendering"
+                         command="SetProgressiveRendering"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>During interaction render only the hash blocks that fit the
+        allotted time; the still render draws them all.</Documentation>
+      </IntVectorProperty>
       <!-- Values read back from the mapper (tests, GUI "information"). -->
       <IntVectorProperty name="BackendInfo" command="GetBackend" information_only="1" />
       <IntVectorProperty name="IntegrationInfo" command="GetIntegration" information_only="1" />
       <IntVectorProperty name="NumberOfSamplesInfo" command="GetNumberOfSamples" information_only="1" />
       <IntVectorProperty name="NumberOfThreadsInfo" command="GetNumberOfThreads" information_only="1" />
+      <IntVectorProperty name="NumberOfHashBlocksInfo" command="GetNumberOfHashBlocks" information_only="1" />
+      <IntVectorProperty name="MemoryBudgetInfo" command="GetMemoryBudgetMiB" information_only="1" />
+      <IntVectorProperty name="ProgressiveRenderingInfo" command="GetProgressiveRendering" information_only="1" />
       <!-- end of CellProjectionVolumeRepresentation -->
     </RepresentationProxy>
 
@@ -96,6 +131,9 @@
             <Property name="Integration" />
             <Property name="NumberOfSamples" />
             <Property name="NumberOfThreads" />
+            <Property name="NumberOfHashBlocks" />
+            <Property name="MemoryBudget" />
+            <Property name="ProgressiveRendering" />
             <Property name="ScalarOpacityUnitDistance"
                       exposed_name="CellProjectionUnitDistance"
                       panel_visibility="advanced" />
@@ -110,6 +148,9 @@
           <Property name="IntegrationInfo" />
           <Property name="NumberOfSamplesInfo" />
           <Property name="NumberOfThreadsInfo" />
+          <Property name="NumberOfHashBlocksInfo" />
+          <Property name="MemoryBudgetInfo" />
+          <Property name="ProgressiveRenderingInfo" />
         </ExposedProperties>
       </SubProxy>
     </Extension>

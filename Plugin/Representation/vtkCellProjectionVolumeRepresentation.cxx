@@ -72,6 +72,42 @@ int vtkCellProjectionVolumeRepresentation::GetNumberOfThreads()
 }
 
 //----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetNumberOfHashBlocks(int blocks)
+{
+  this->CellProjectionMapper->SetNumberOfHashBlocks(blocks);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetNumberOfHashBlocks()
+{
+  return this->CellProjectionMapper->GetNumberOfHashBlocks();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetMemoryBudgetMiB(int mib)
+{
+  this->CellProjectionMapper->SetMemoryBudget(static_cast<vtkTypeInt64>(mib) << 20);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetMemoryBudgetMiB()
+{
+  return static_cast<int>(this->CellProjectionMapper->GetMemoryBudget() >> 20);
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetProgressiveRendering(int on)
+{
+  this->CellProjectionMapper->SetProgressiveRendering(on);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetProgressiveRendering()
+{
+  return this->CellProjectionMapper->GetProgressiveRendering();
+}
+
+//----------------------------------------------------------------------------
 void vtkCellProjectionVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);

@@ -58,6 +58,13 @@ public:
   int GetNumberOfSamples();
   void SetNumberOfThreads(int threads);
   int GetNumberOfThreads();
+  void SetNumberOfHashBlocks(int blocks);
+  int GetNumberOfHashBlocks();
+  // In MiB here (ParaView's int properties); the mapper takes bytes.
+  void SetMemoryBudgetMiB(int mib);
+  int GetMemoryBudgetMiB();
+  void SetProgressiveRendering(int on);
+  int GetProgressiveRendering();
   ///@}
 
 protected:

@@ -137,13 +137,15 @@ def cell_projection_object(rep):
 
 
 def mapper_settings(rep):
-    """Backend, Integration, NumberOfSamples, NumberOfThreads as the mapper
+    """Backend, Integration, NumberOfSamples, NumberOfThreads,
+    NumberOfHashBlocks, MemoryBudget (MiB), ProgressiveRendering as the mapper
     reports them (information-only properties, via ClientServer)."""
     proxy = rep.SMProxy
     proxy.UpdatePropertyInformation()
     return [proxy.GetProperty(name).GetElement(0) for name in
             ("BackendInfo", "IntegrationInfo", "NumberOfSamplesInfo",
-             "NumberOfThreadsInfo")]
+             "NumberOfThreadsInfo", "NumberOfHashBlocksInfo", "MemoryBudgetInfo",
+             "ProgressiveRenderingInfo")]
 
 
 def image_error(test_png, baseline_png):

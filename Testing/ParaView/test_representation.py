@@ -60,12 +60,18 @@ def main():
     rep.Integration = "Sampled"
     rep.NumberOfSamples = 5
     rep.NumberOfThreads = 1
+    rep.NumberOfHashBlocks = "16"
+    rep.MemoryBudget = 256
+    rep.ProgressiveRendering = 0
     got = cp.mapper_settings(rep)
-    if got != [1, 1, 5, 1]:
+    if got != [1, 1, 5, 1, 16, 256, 0]:
         failures.append("mapper settings not forwarded: %s" % got)
     rep.Backend = "Auto"
     rep.Integration = "Exact"
     rep.NumberOfThreads = 0
+    rep.NumberOfHashBlocks = "Auto"
+    rep.MemoryBudget = 0
+    rep.ProgressiveRendering = 1
 
     checks += 1
     cp.compare(test_png, os.path.join(args.baselines, "cp_rtdata.png"),
