@@ -13,6 +13,7 @@
 #include "vtkPoints.h"
 #include "vtkSmartPointer.h"
 #include "vtkUnstructuredGrid.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGridVolumeMapper.h"
 
 #include <cmath>
@@ -71,6 +72,34 @@ int CellDimension(int type)
   }
 }
 
+// Calls f(cell, type, npts, pts) for every cell; straight from the cell
+// array for unstructured grids (no per-cell copies), else through the
+// generic interface.
+template <class F>
+void ForEachCell(vtkDataSet* ds, F&& f)
+{
+  auto* ug = vtkUnstructuredGrid::SafeDownCast(ds);
+  if (ug && ug->GetCells() && ug->GetCellTypesArray())
+  {
+    vtkCellArray* cells = ug->GetCells();
+    vtkUnsignedCharArray* types = ug->GetCellTypesArray();
+    for (vtkIdType i = 0; i < cells->GetNumberOfCells(); ++i)
+    {
+      vtkIdType n;
+      const vtkIdType* pts;
+      cells->GetCellAtId(i, n, pts);
+      f(i, static_cast<int>(types->GetValue(i)), n, pts);
+    }
+    return;
+  }
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType i = 0; i < ds->GetNumberOfCells(); ++i)
+  {
+    ds->GetCellPoints(i, ids);
+    f(i, ds->GetCellType(i), ids->GetNumberOfIds(), ids->GetPointer(0));
+  }
+}
+
 struct CellCensus
 {
   vtkIdType badIds = 0, nonTetra3D = 0, lowerDimensional = 0;
@@ -81,14 +110,10 @@ CellCensus TakeCensus(vtkDataSet* ds)
 {
   CellCensus c;
   const vtkIdType np = ds->GetNumberOfPoints();
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType i = 0; i < ds->GetNumberOfCells(); ++i)
-  {
-    const int type = ds->GetCellType(i);
-    ds->GetCellPoints(i, ids);
+  ForEachCell(ds, [&](vtkIdType, int type, vtkIdType n, const vtkIdType* ids) {
     bool bad = false;
-    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
-      bad = bad || ids->GetId(k) < 0 || ids->GetId(k) >= np;
+    for (vtkIdType k = 0; k < n; ++k)
+      bad = bad || ids[k] < 0 || ids[k] >= np;
     if (bad)
       ++c.badIds;
     else if (type != VTK_TETRA)
@@ -98,7 +123,7 @@ CellCensus TakeCensus(vtkDataSet* ds)
       else
         ++c.lowerDimensional;
     }
-  }
+  });
   return c;
 }
 
@@ -263,16 +288,13 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
 
   vtkIdType nonFinite = 0, degenerate = 0, inverted = 0;
   double range[2] = {VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX};
-  vtkNew<vtkIdList> ids;
   cache.tetrahedra.reserve(ds->GetNumberOfCells());
-  for (vtkIdType c = 0; c < ds->GetNumberOfCells(); ++c)
-  {
-    if (ds->GetCellType(c) != VTK_TETRA)
-      continue;
-    ds->GetCellPoints(c, ids);
+  ForEachCell(ds, [&](vtkIdType c, int type, vtkIdType n, const vtkIdType* ids) {
+    if (type != VTK_TETRA || n != 4)
+      return;
     cellproj::Tetrahedron t;
     for (int k = 0; k < 4; ++k)
-      t.v[k] = static_cast<int32_t>(ids->GetId(k));
+      t.v[k] = static_cast<int32_t>(ids[k]);
     bool finite = true;
     float cs = 0.0f;
     if (cellFlag)
@@ -288,14 +310,14 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
     if (!finite)
     {
       ++nonFinite;
-      continue;
+      return;
     }
     const double v6 = SignedVolume6(cache.vertices.data(), t);
     const double l = LongestEdge(cache.vertices.data(), t);
     if (!(std::fabs(v6) > 1e-12 * l * l * l))
     {
       ++degenerate;
-      continue;
+      return;
     }
     inverted += v6 < 0;
     cache.tetrahedra.push_back(t);
@@ -311,7 +333,7 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
         range[0] = std::min(range[0], static_cast<double>(cache.vertices[t.v[k]].s));
         range[1] = std::max(range[1], static_cast<double>(cache.vertices[t.v[k]].s));
       }
-  }
+  });
   cache.scalarRange[0] = range[0];
   cache.scalarRange[1] = range[1];
   if (nonFinite)
