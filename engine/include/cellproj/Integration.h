@@ -39,12 +39,12 @@ CP_INLINE void compositeUnder(Rgba& acc, float r, float g, float b, float a)
 }
 
 // Psi by its Taylor series: sum over i, j of (-1)^(i+j) A^i B^j /
-// (i! j! (i + 2j + 1)), total degree <= 8. For A + |B| < 1/4 the remainder is
-// below 1e-11, and it needs no exp, erfc or Dawson: most records of a finely
-// meshed volume land here.
-CP_INLINE double psiSeries(double A, double B)
+// (i! j! (i + 2j + 1)). Total degree 8 leaves a remainder below 1e-11 for
+// A + |B| < 1/4, degree 4 the same for A + |B| < 1/50; neither needs exp,
+// erfc or Dawson, and most records of a finely meshed volume land here.
+// Coefficients generated exactly (as fractions) and printed to 17 digits.
+CP_INLINE double psiSeries8(double A, double B)
 {
-  // Coefficients generated exactly (fractions) and printed to 17 digits.
   const double p0 = 1 + A * (-0.5 + A * (0.16666666666666666 + A * (-0.041666666666666664 + A * (0.0083333333333333332 + A * (-0.0013888888888888889 + A * (0.00019841269841269841 + A * (-2.4801587301587302e-05 + A * (2.7557319223985893e-06))))))));
   const double p1 = -0.33333333333333331 + A * (0.25 + A * (-0.10000000000000001 + A * (0.027777777777777776 + A * (-0.0059523809523809521 + A * (0.0010416666666666667 + A * (-0.00015432098765432098 + A * (1.9841269841269841e-05)))))));
   const double p2 = 0.10000000000000001 + A * (-0.083333333333333329 + A * (0.035714285714285712 + A * (-0.010416666666666666 + A * (0.0023148148148148147 + A * (-0.00041666666666666669 + A * (6.3131313131313131e-05))))));
@@ -57,12 +57,37 @@ CP_INLINE double psiSeries(double A, double B)
   return p0 + B * (p1 + B * (p2 + B * (p3 + B * (p4 + B * (p5 + B * (p6 + B * (p7 + B * (p8))))))));
 }
 
+CP_INLINE double psiSeries4(double A, double B)
+{
+  const double p0 = 1 + A * (-0.5 + A * (0.16666666666666666 + A * (-0.041666666666666664 + A * (0.0083333333333333332))));
+  const double p1 = -0.33333333333333331 + A * (0.25 + A * (-0.10000000000000001 + A * (0.027777777777777776)));
+  const double p2 = 0.10000000000000001 + A * (-0.083333333333333329 + A * (0.035714285714285712));
+  const double p3 = -0.023809523809523808 + A * (0.020833333333333332);
+  const double p4 = 0.0046296296296296294;
+  return p0 + B * (p1 + B * (p2 + B * (p3 + B * (p4))));
+}
+
+// exp(-x) by its Taylor series: degree 9 for x < 1/4, degree 5 for x < 1/50
+// (remainders below 3e-13).
+CP_INLINE double expNegSeries9(double x)
+{
+  return 1 + x * (-1 + x * (0.5 + x * (-0.16666666666666666 + x * (0.041666666666666664 + x * (-0.0083333333333333332 + x * (0.0013888888888888889 + x * (-0.00019841269841269841 + x * (2.4801587301587302e-05 + x * (-2.7557319223985893e-06)))))))));
+}
+
+CP_INLINE double expNegSeries5(double x)
+{
+  return 1 + x * (-1 + x * (0.5 + x * (-0.16666666666666666 + x * (0.041666666666666664 + x * (-0.0083333333333333332)))));
+}
+
 // Mean transmittance over a piece: integral_0^1 exp(-(A u + B u^2)) du,
 // A >= 0, A + B >= 0.
 CP_INLINE double psi(double A, double B)
 {
-  if (A + fabs(B) < 0.25)
-    return psiSeries(A, B);
+  const double x = A + fabs(B);
+  if (x < 0.02)
+    return psiSeries4(A, B);
+  if (x < 0.25)
+    return psiSeries8(A, B);
   if (B == 0.0)
   {
     return -expm1(-A) / A;
@@ -125,12 +150,40 @@ CP_INLINE void compositePiece(Rgba& acc, const float f[4], const float b[4], dou
 {
   const double A = f[3] * length;
   const double B = (static_cast<double>(b[3]) - f[3]) * length * 0.5;
-  const double zeta = exp(-(A + B));
+  const double depth = A + B;
+  const double zeta = depth < 0.02 ? expNegSeries5(depth)
+    : depth < 0.25                 ? expNegSeries9(depth)
+                                   : exp(-depth);
   const double p = psi(A, B);
   const double wf = 1.0 - p, wb = p - zeta;
   compositeUnder(acc, static_cast<float>(f[0] * wf + b[0] * wb),
     static_cast<float>(f[1] * wf + b[1] * wb), static_cast<float>(f[2] * wf + b[2] * wb),
     static_cast<float>(1.0 - zeta));
+}
+
+// Colour and tau at the two ends [sa, sb] of a piece lying in interval k:
+// one division for both.
+CP_INLINE void pieceValues(const ColorMapView& cm, int k, double sa, double sb, float f[4], float b[4])
+{
+  if (k <= 0 || k >= cm.count)
+  {
+    colorMapValue(cm, k, sa, f);
+    for (int i = 0; i < 4; ++i)
+      b[i] = f[i];
+    return;
+  }
+  const ColorMapNode& n0 = cm.nodes[k - 1];
+  const ColorMapNode& n1 = cm.nodes[k];
+  const double span = n1.s - n0.s;
+  const double inv = span > 0 ? 1.0 / span : 0.0;
+  const float wa = static_cast<float>((sa - n0.s) * inv), wb = static_cast<float>((sb - n0.s) * inv);
+  const float d[4] = {n1.r - n0.r, n1.g - n0.g, n1.b - n0.b, n1.tau - n0.tau};
+  const float o[4] = {n0.r, n0.g, n0.b, n0.tau};
+  for (int i = 0; i < 4; ++i)
+  {
+    f[i] = o[i] + wa * d[i];
+    b[i] = o[i] + wb * d[i];
+  }
 }
 
 // Exact integral of a segment whose scalar runs linearly from s0 to s1 over
@@ -142,33 +195,28 @@ CP_INLINE void integrateExact(
     return;
   const bool up = s1 >= s0;
   const double ds = s1 - s0;
-  // Node indices crossed in ray order: (k0, k1] going up, [k1, k0) going down.
-  const int k0 = colorMapInterval(cm, s0);
-  const int k1 = colorMapInterval(cm, s1);
+  const double lengthPerScalar = ds != 0.0 ? length / ds : 0.0;
+  // s0 lies in interval k (between nodes k-1 and k); the pieces end where
+  // the scalar crosses a node, in ray order.
+  int k = colorMapInterval(cm, s0);
   double sa = s0;
-  int k = k0;
   for (;;)
   {
-    // The end of this piece: the next node crossed, or s1.
     double sb = s1;
     bool last = true;
-    if (up && k < k1)
+    if (up && k < cm.count && cm.nodes[k].s < s1)
     {
       sb = cm.nodes[k].s;
       last = false;
     }
-    else if (!up && k > k1)
+    else if (!up && k > 0 && cm.nodes[k - 1].s > s1)
     {
       sb = cm.nodes[k - 1].s;
       last = false;
     }
-    // On this piece the scalar stays in interval k (going up) or k (down);
-    // evaluate both ends with that interval's linear function.
-    const int iv = k;
     float f[4], b[4];
-    colorMapValue(cm, iv, sa, f);
-    colorMapValue(cm, iv, sb, b);
-    const double l = (ds != 0.0) ? length * (sb - sa) / ds : length;
+    pieceValues(cm, k, sa, sb, f, b);
+    const double l = ds != 0.0 ? (sb - sa) * lengthPerScalar : length;
     if (l > 0.0)
       compositePiece(acc, f, b, l);
     if (last || acc.a >= opaque)
