@@ -3,10 +3,12 @@ set(classes
 # Adapters from VTK to the engine; internal, not wrapped.
 set(private_sources
   vtkCellProjectionColorMap.cxx
+  vtkCellProjectionDevice.cxx
   vtkCellProjectionMesh.cxx
   vtkCellProjectionView.cxx)
 set(private_headers
   vtkCellProjectionColorMap.h
+  vtkCellProjectionDevice.h
   vtkCellProjectionMesh.h
   vtkCellProjectionView.h)
 

@@ -1,6 +1,7 @@
 #include "vtkCellProjectionMapper.h"
 
 #include "vtkCellProjectionColorMap.h"
+#include "vtkCellProjectionDevice.h"
 #include "vtkCellProjectionMesh.h"
 #include "vtkCellProjectionView.h"
 
@@ -198,6 +199,8 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   options.numThreads = this->NumberOfThreads;
   options.terminationAlpha = this->TerminationOpacity;
   options.memoryBudget = static_cast<uint64_t>(this->MemoryBudget);
+  options.device = vtkCellProjection::SelectDevice(
+    this->CUDADevice, vtkCellProjection::LocalRank(), cellproj::cudaDeviceCount());
   options.hashBlocks = this->NumberOfHashBlocks;
   options.blocksToRender = this->BlocksForThisFrame(ren, vol);
   if (options.blocksToRender > 0 && options.hashBlocks == 0)
@@ -230,10 +233,16 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   std::string error;
   bool ok = I.Engine && I.Engine->render(mesh, I.Colors.map, view, options, I.Image, stats, error);
   I.LastBackend = I.Engine ? I.Engine->name() : "";
+  this->CUDADeviceUsed = (ok && I.LastBackend == "CUDA") ? options.device : -1;
   if (!ok)
   {
-    vtkWarningMacro("Backend " << (I.Engine ? I.Engine->name() : this->GetBackendAsString())
-                               << " failed (" << error << "); rendering this frame with OpenMP.");
+    // An unavailable backend was reported when it was chosen; a failing one
+    // is reported every frame it fails.
+    if (I.Engine)
+    {
+      vtkWarningMacro("Backend " << I.Engine->name() << " failed (" << error
+                                 << "); rendering this frame with OpenMP.");
+    }
     std::string why;
     if (!I.Fallback)
       I.Fallback = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
@@ -340,6 +349,7 @@ void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfHashBlocks: " << this->NumberOfHashBlocks << "\n";
   os << indent << "MemoryBudget: " << this->MemoryBudget << "\n";
   os << indent << "ProgressiveRendering: " << this->ProgressiveRendering << "\n";
+  os << indent << "CUDADevice: " << this->CUDADevice << " (used: " << this->CUDADeviceUsed << ")\n";
   os << indent << "NumberOfBlocksRendered: " << this->NumberOfBlocksRendered << " of "
      << this->NumberOfBlocks << "\n";
 }

@@ -176,6 +176,18 @@ public:
   vtkBooleanMacro(ProgressiveRendering, vtkTypeBool);
   ///@}
 
+  ///@{
+  /**
+   * The CUDA device to render on. -1 (default): in an MPI run, the rank's
+   * local rank modulo the visible devices (so the ranks of a node spread over
+   * its GPUs), else device 0. GetCUDADeviceUsed() says which one the last
+   * CUDA frame used (-1: none).
+   */
+  vtkSetClampMacro(CUDADevice, int, -1, 1024);
+  vtkGetMacro(CUDADevice, int);
+  vtkGetMacro(CUDADeviceUsed, int);
+  ///@}
+
   /**
    * The last (or, during ProgressEvent, the current) image: float RGBA,
    * premultiplied, at the rendered size.
@@ -218,6 +230,8 @@ protected:
   int NumberOfHashBlocks = 0;
   vtkTypeInt64 MemoryBudget = 0;
   vtkTypeBool ProgressiveRendering = 1;
+  int CUDADevice = -1;
+  int CUDADeviceUsed = -1;
   int NumberOfBlocksRendered = 0;
   int NumberOfBlocks = 0;
 

@@ -10,7 +10,8 @@ vtk_add_test_cxx(vtkCellProjectionMapperCxxTests tests
   TestCellProjectionCellScalars.cxx
   TestCellProjectionNoCracks.cxx,NO_VALID
   TestCellProjectionProperties.cxx,NO_VALID
-  TestCellProjectionProgressive.cxx,NO_VALID)
+  TestCellProjectionProgressive.cxx,NO_VALID
+  TestCellProjectionDevices.cxx,NO_VALID)
 # Entries of the same driver that are not image tests: the baseline generator
 # and the bad-input cases (one CTest test each, below).
 set(driver_entries ${tests}
@@ -19,10 +20,13 @@ set(driver_entries ${tests}
 vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING_FACTORY
   CellProjectionScenes.cxx
   CellProjectionSceneTest.cxx
-  CellProjectionReferenceBaseline.cxx)
+  CellProjectionReferenceBaseline.cxx
+  # The device-selection rule is internal to the module (and VTK-free).
+  "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionDevice.cxx")
 # The independent reference renderer of the engine's tests.
 target_include_directories(vtkCellProjectionMapperCxxTests PRIVATE
-  "${CMAKE_SOURCE_DIR}/engine/tests" "${CMAKE_SOURCE_DIR}/engine/include")
+  "${CMAKE_SOURCE_DIR}/engine/tests" "${CMAKE_SOURCE_DIR}/engine/include"
+  "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper")
 
 foreach(case empty nontetra missing nonnumeric nan degenerate inverted badids nogpu)
   add_test(NAME CellProjection-BadInput-${case}

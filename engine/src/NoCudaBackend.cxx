@@ -17,4 +17,9 @@ bool cudaDeviceAvailable(std::string* why)
   return false;
 }
 
+int cudaDeviceCount()
+{
+  return 0;
+}
+
 } // namespace cellproj

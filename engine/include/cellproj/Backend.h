@@ -35,6 +35,9 @@ std::unique_ptr<Backend> createBackend(BackendKind kind, std::string& why);
 // True when this build has CUDA and a device is present.
 bool cudaDeviceAvailable(std::string* why = nullptr);
 
+// Visible CUDA devices (0 without CUDA or a device).
+int cudaDeviceCount();
+
 const char* backendName(BackendKind kind);
 
 } // namespace cellproj

@@ -109,6 +109,8 @@ struct RenderOptions
   int blocksToRender = -1;
   // Working memory the backend may use beyond the mesh (bytes; 0: 1 GiB).
   uint64_t memoryBudget = 0;
+  // CUDA device ordinal (the mapper picks one per MPI rank); -1: device 0.
+  int device = -1;
   // Called on the rendering thread after each hash block with the blocks
   // done, their number and the image so far (its other pixels not yet
   // filled); return false to stop there (the rest is filled from the blocks
