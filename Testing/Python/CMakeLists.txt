@@ -13,3 +13,10 @@ add_test(NAME CellProjection-CLI-Default
 set_tests_properties(CellProjection-CLI-Default PROPERTIES
   ENVIRONMENT "PYTHONPATH=${cellproj_pythonpath}" LABELS "CellProjection;python" TIMEOUT 300
   PASS_REGULAR_EXPRESSION "wrote .*cellprojection-default.png")
+
+# Importable from an install prefix too, not just the build tree.
+set(cellproj_test_prefix "${CMAKE_BINARY_DIR}/Testing/Temporary/install-prefix")
+add_test(NAME CellProjection-Python-InstallPrefix
+  COMMAND sh -c "rm -rf '${cellproj_test_prefix}' && '${CMAKE_COMMAND}' --install '${CMAKE_BINARY_DIR}' --prefix '${cellproj_test_prefix}' > /dev/null && PYTHONPATH='${cellproj_test_prefix}/${CELLPROJ_PYTHON_SITE}' '${Python3_EXECUTABLE}' -c 'from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper as M; import sys; m = M(); print(m.GetClassName(), m.GetBackendAsString()); sys.exit(m.GetClassName() != \"vtkCellProjectionMapper\")'")
+set_tests_properties(CellProjection-Python-InstallPrefix PROPERTIES
+  LABELS "CellProjection;python" TIMEOUT 120 PASS_REGULAR_EXPRESSION "vtkCellProjectionMapper Auto")
