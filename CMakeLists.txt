@@ -34,6 +34,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
 
 add_subdirectory(engine)
+set(CELLPROJ_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
+add_subdirectory(bench/multigpu)
 
 if(CELLPROJ_BUILD_PARAVIEW_PLUGIN)
   # Finds ParaView itself (Debian's paraview-dev needs some help there).
