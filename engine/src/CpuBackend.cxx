@@ -35,9 +35,9 @@ double since(Clock::time_point t0)
 }
 
 // Sort key of an intersection effect: entry depth (a non-negative float,
-// whose bits order like the number) above the record's index in the pixel's
-// list; tile lists are in tetrahedron-id order, so ties go by id and every
-// run composites in the same order.
+// whose bits order like the number) above the effect's index in the tile,
+// which follows the tetrahedra's deterministic front-to-back order: every run
+// composites in the same order.
 inline uint64_t effectKey(float dIn, uint32_t index)
 {
   uint32_t bits;
@@ -46,22 +46,33 @@ inline uint64_t effectKey(float dIn, uint32_t index)
   return (static_cast<uint64_t>(bits) << 32) | index;
 }
 
+// An intersection effect waiting in a tile: its pixel and segment.
+struct Item
+{
+  uint32_t pixel;
+  Segment seg;
+};
+
 // Per-thread working memory, kept across tiles and frames.
 struct Scratch
 {
   std::vector<TetSetup> setups;
-  std::vector<uint32_t> setupIds;
-  std::vector<uint32_t> recPixel, recTet; // intersection records of the tile
+  std::vector<uint32_t> setupIds, order;
+  std::vector<float> nearest;      // nearest vertex depth per set-up
+  std::vector<Item> items, carry;  // effects of the current chunk, and left for the next
   std::vector<uint32_t> counts, lists;
-  std::vector<Segment> segments;
   std::vector<uint64_t> keys;
+  std::vector<Rgba> acc;           // each pixel's colour so far
+  std::vector<uint8_t> done;       // opaque, or not in this block
   uint64_t records = 0, composited = 0;
   int64_t degenerate = 0;
   size_t bytes() const
   {
-    return setups.capacity() * sizeof(TetSetup) + setupIds.capacity() * 4 +
-      (recPixel.capacity() + recTet.capacity() + counts.capacity() + lists.capacity()) * 4 +
-      segments.capacity() * sizeof(Segment) + keys.capacity() * 8;
+    return setups.capacity() * sizeof(TetSetup) +
+      (setupIds.capacity() + order.capacity() + nearest.capacity() + counts.capacity() +
+        lists.capacity()) * 4 +
+      (items.capacity() + carry.capacity()) * sizeof(Item) + keys.capacity() * 8 +
+      acc.capacity() * sizeof(Rgba) + done.capacity();
   }
 };
 
@@ -123,10 +134,12 @@ private:
   void projectVertices(FrameData& fd, int threads);
   void clipNearTetrahedra(FrameData& fd);
   void binTetrahedra(FrameData& fd, int threads);
-  void extractRecords(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
-    Scratch& s) const;
-  void compositeTile(const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s,
-    Image& image) const;
+  void setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
+  void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block, size_t begin,
+    size_t end, Scratch& s) const;
+  int compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const;
+  void processTile(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
+    Scratch& s, Image& image) const;
   void chooseLayout(FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const;
 
   bool Parallel;
@@ -311,15 +324,21 @@ int firstInBlock(int lo, int offset, int side)
   return lo + ((offset - lo) % side + side) % side;
 }
 
-void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& rect,
-  const BlockOffset& block, Scratch& s) const
+// Depth of a tetrahedron's nearest vertex: no record of it starts closer.
+double nearestDepth(const TetSetup& t, int perspective)
 {
-  const int S = fd.blockSide;
+  const double z = static_cast<double>(t.v[0].z) + t.zmax;
+  return perspective ? 1.0 / z : -z;
+}
+
+// Set up the tile's tetrahedra and order them front to back by their nearest
+// vertex (ties by id, so every run is the same).
+void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
+{
   s.setups.clear();
   s.setupIds.clear();
-  s.recPixel.clear();
-  s.recTet.clear();
-  const int tw = rect.x1 - rect.x0 + 1;
+  s.nearest.clear();
+  const bool constant = fd.mesh->cellScalars != nullptr;
   for (uint32_t k = fd.tileStart[tile]; k < fd.tileStart[tile + 1]; ++k)
   {
     const uint32_t id = fd.tileTets[k];
@@ -327,7 +346,6 @@ void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& r
     float cell;
     gather(fd, id, v, cell);
     TetSetup t;
-    const bool constant = fd.mesh->cellScalars != nullptr;
     if (setupTetrahedron(v, fd.frame.perspective, constant, cell, t) != SetupOk)
     {
       // Count each degenerate tetrahedron once: in the tile of its first pixel.
@@ -335,113 +353,168 @@ void CpuBackend::extractRecords(const FrameData& fd, int tile, const TileRect& r
       s.degenerate += (r.x0 >= rect.x0 && r.x0 <= rect.x1 && r.y0 >= rect.y0 && r.y0 <= rect.y1);
       continue;
     }
-    const uint32_t local = static_cast<uint32_t>(s.setups.size());
-    bool any = false;
-    for (int f = 0; f < 4; ++f)
+    s.setups.push_back(t);
+    s.setupIds.push_back(id);
+    s.nearest.push_back(static_cast<float>(nearestDepth(t, fd.frame.perspective)));
+  }
+  s.order.resize(s.setups.size());
+  for (uint32_t i = 0; i < s.order.size(); ++i)
+    s.order[i] = i;
+  std::sort(s.order.begin(), s.order.end(), [&s](uint32_t a, uint32_t b) {
+    return s.nearest[a] < s.nearest[b] || (s.nearest[a] == s.nearest[b] && s.setupIds[a] < s.setupIds[b]);
+  });
+}
+
+// The intersection records of tetrahedra order[begin, end) in the tile's
+// block pixels that are not yet opaque, evaluated into effects.
+void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
+  size_t begin, size_t end, Scratch& s) const
+{
+  const int S = fd.blockSide;
+  const int tw = rect.x1 - rect.x0 + 1;
+  const Frame& f = fd.frame;
+  const size_t before = s.items.size();
+  for (size_t k = begin; k < end; ++k)
+  {
+    const TetSetup& t = s.setups[s.order[k]];
+    for (int fc = 0; fc < 4; ++fc)
     {
-      if (!(t.cover & (1u << f)))
+      if (!(t.cover & (1u << fc)))
         continue;
       int fv[3];
-      faceVertices(f, fv);
-      const ProjectedVertex& a = v[fv[0]];
-      const ProjectedVertex& b = v[fv[1]];
-      const ProjectedVertex& c = v[fv[2]];
+      faceVertices(fc, fv);
+      const ProjectedVertex& a = t.v[fv[0]];
+      const ProjectedVertex& b = t.v[fv[1]];
+      const ProjectedVertex& c = t.v[fv[2]];
       const TriangleTest tri = makeTriangleTest(a, b, c);
       int x0, x1, y0, y1;
-      pixelSpan(std::min({a.x, b.x, c.x}), std::max({a.x, b.x, c.x}), fd.frame.width, x0, x1);
-      pixelSpan(std::min({a.y, b.y, c.y}), std::max({a.y, b.y, c.y}), fd.frame.height, y0, y1);
+      pixelSpan(std::min({a.x, b.x, c.x}), std::max({a.x, b.x, c.x}), f.width, x0, x1);
+      pixelSpan(std::min({a.y, b.y, c.y}), std::max({a.y, b.y, c.y}), f.height, y0, y1);
       x0 = std::max(x0, rect.x0);
       x1 = std::min(x1, rect.x1);
       y0 = std::max(y0, rect.y0);
       y1 = std::min(y1, rect.y1);
       for (int y = firstInBlock(y0, block.y, S); y <= y1; y += S)
         for (int x = firstInBlock(x0, block.x, S); x <= x1; x += S)
-          if (triangleContains(tri, x + 0.5, y + 0.5))
-          {
-            s.recPixel.push_back(static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0)));
-            s.recTet.push_back(local);
-            any = true;
-          }
-    }
-    if (any)
-    {
-      s.setups.push_back(t);
-      s.setupIds.push_back(id);
+        {
+          const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
+          if (s.done[p] || !triangleContains(tri, x + 0.5, y + 0.5))
+            continue;
+          Item item;
+          item.pixel = p;
+          item.seg = evaluateRecord(t, f.perspective, x + 0.5, y + 0.5);
+          const double farDepth = fd.view->maxDepth
+            ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
+            : std::numeric_limits<double>::infinity();
+          if (clipSegment(item.seg, f.nearDepth, farDepth) > 0.0)
+            s.items.push_back(item);
+        }
     }
   }
-  s.records += s.recPixel.size();
+  s.records += s.items.size() - before;
 }
 
-// Group records by pixel, then per pixel: effects, sort, composite.
-void CpuBackend::compositeTile(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
-  Scratch& s, Image& image) const
+// Composite, per pixel and in depth order, the effects that start before
+// `boundary` (no later tetrahedron has a record that starts closer); keep
+// the rest for the next chunk. Returns the pixels that became opaque.
+int CpuBackend::compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const
 {
-  const int S = fd.blockSide;
-  const int tw = rect.x1 - rect.x0 + 1, th = rect.y1 - rect.y0 + 1;
-  const int np = tw * th;
+  const int tw = rect.x1 - rect.x0 + 1;
+  const int np = tw * (rect.y1 - rect.y0 + 1);
   s.counts.assign(np + 1, 0);
-  for (uint32_t p : s.recPixel)
-    ++s.counts[p + 1];
+  for (const Item& it : s.items)
+    ++s.counts[it.pixel + 1];
   for (int i = 0; i < np; ++i)
     s.counts[i + 1] += s.counts[i];
-  s.lists.resize(s.recPixel.size());
-  {
-    // counts[p] becomes the fill cursor of pixel p, then its end.
-    for (size_t r = 0; r < s.recPixel.size(); ++r)
-      s.lists[s.counts[s.recPixel[r]]++] = s.recTet[r];
-  }
+  s.lists.resize(s.items.size());
+  for (uint32_t r = 0; r < s.items.size(); ++r)
+    s.lists[s.counts[s.items[r].pixel]++] = r; // counts[p] ends as pixel p's end
   const Frame& f = fd.frame;
   const bool exact = fd.options.integration == Integration::Exact;
   const int samples = std::max(1, fd.options.samplesPerCell);
   const float opaque = fd.options.terminationAlpha;
+  s.carry.clear();
+  int finished = 0;
   uint32_t begin = 0;
   for (int p = 0; p < np; ++p)
   {
     const uint32_t end = s.counts[p];
-    const int x = rect.x0 + p % tw, y = rect.y0 + p / tw;
-    if ((x - block.x) % S != 0 || (y - block.y) % S != 0)
-      continue; // another block's pixel (it has no records here)
-    const size_t pix = static_cast<size_t>(y) * f.width + x;
-    Rgba acc = {0.0f, 0.0f, 0.0f, 0.0f};
-    if (end > begin)
+    if (end == begin)
+      continue;
+    s.keys.clear();
+    for (uint32_t r = begin; r < end; ++r)
+      s.keys.push_back(effectKey(s.items[s.lists[r]].seg.dIn, s.lists[r]));
+    begin = end;
+    std::sort(s.keys.begin(), s.keys.end());
+    const double px = rect.x0 + p % tw + 0.5, py = rect.y0 + p / tw + 0.5;
+    const double scale = rayScale(f, px, py);
+    Rgba& acc = s.acc[p];
+    size_t k = 0;
+    for (; k < s.keys.size(); ++k)
     {
-      const double px = x + 0.5, py = y + 0.5;
-      const double farDepth =
-        fd.view->maxDepth ? fd.view->maxDepth[pix] : std::numeric_limits<double>::infinity();
-      s.segments.clear();
-      s.keys.clear();
-      for (uint32_t r = begin; r < end; ++r)
+      const Segment& e = s.items[static_cast<uint32_t>(s.keys[k])].seg;
+      if (e.dIn >= boundary)
+        break;
+      const double len = e.length * scale;
+      if (exact)
+        integrateExact(fd.cm, e.sIn, e.sOut, len, opaque, acc);
+      else
+        integrateSampled(fd.cm, e.sIn, e.sOut, len, samples, opaque, acc);
+      ++s.composited;
+      if (acc.a >= opaque)
       {
-        Segment seg = evaluateRecord(s.setups[s.lists[r]], f.perspective, px, py);
-        if (clipSegment(seg, f.nearDepth, farDepth) > 0.0)
-        {
-          // lists[r] grows with r (records were grouped stably), and with
-          // the tetrahedron id: the segment index breaks depth ties by id.
-          s.keys.push_back(effectKey(seg.dIn, static_cast<uint32_t>(s.segments.size())));
-          s.segments.push_back(seg);
-        }
-      }
-      std::sort(s.keys.begin(), s.keys.end());
-      const double scale = rayScale(f, px, py);
-      for (const uint64_t key : s.keys)
-      {
-        const Segment& e = s.segments[static_cast<uint32_t>(key)];
-        const double len = e.length * scale;
-        if (exact)
-          integrateExact(fd.cm, e.sIn, e.sOut, len, opaque, acc);
-        else
-          integrateSampled(fd.cm, e.sIn, e.sOut, len, samples, opaque, acc);
-        ++s.composited;
-        if (acc.a >= opaque)
-          break;
+        s.done[p] = 1;
+        ++finished;
+        break;
       }
     }
-    float* out = &image.rgba[4 * pix];
-    out[0] = acc.r;
-    out[1] = acc.g;
-    out[2] = acc.b;
-    out[3] = acc.a;
-    begin = end;
+    if (!s.done[p])
+      for (; k < s.keys.size(); ++k)
+        s.carry.push_back(s.items[static_cast<uint32_t>(s.keys[k])]);
+  }
+  s.items.swap(s.carry);
+  return finished;
+}
+
+// One tile, one hash block: tetrahedra in chunks from front to back, so a
+// pixel that turns opaque gets no more records and a tile whose pixels are
+// all opaque stops (early ray termination that saves the work).
+void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect,
+  const BlockOffset& block, Scratch& s, Image& image) const
+{
+  setupTile(fd, tile, rect, s);
+  const int S = fd.blockSide;
+  const int tw = rect.x1 - rect.x0 + 1;
+  const int np = tw * (rect.y1 - rect.y0 + 1);
+  s.acc.assign(np, Rgba{0.0f, 0.0f, 0.0f, 0.0f});
+  s.done.assign(np, 1);
+  int live = 0;
+  for (int p = 0; p < np; ++p)
+  {
+    const int x = rect.x0 + p % tw, y = rect.y0 + p / tw;
+    if ((x - block.x) % S == 0 && (y - block.y) % S == 0)
+      s.done[p] = 0, ++live;
+  }
+  s.items.clear();
+  const size_t n = s.order.size();
+  const size_t chunk = std::max<size_t>(256, (n + 7) / 8);
+  for (size_t c = 0; c < n && live > 0; c += chunk)
+  {
+    const size_t end = std::min(n, c + chunk);
+    const double boundary = end < n ? s.nearest[s.order[end]] : std::numeric_limits<double>::infinity();
+    extractChunk(fd, rect, block, c, end, s);
+    live -= compositeChunk(fd, rect, boundary, s);
+  }
+  for (int p = 0; p < np; ++p)
+  {
+    const int x = rect.x0 + p % tw, y = rect.y0 + p / tw;
+    if ((x - block.x) % S != 0 || (y - block.y) % S != 0)
+      continue;
+    float* out = &image.rgba[4 * (static_cast<size_t>(y) * fd.frame.width + x)];
+    out[0] = s.acc[p].r;
+    out[1] = s.acc[p].g;
+    out[2] = s.acc[p].b;
+    out[3] = s.acc[p].a;
   }
 }
 
@@ -458,12 +531,22 @@ void CpuBackend::chooseLayout(
   const double fixed = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) +
     fd.tileTets.size() * 4.0 + fd.tileStart.size() * 4.0 + pixels * 16.0;
   const double perThread = (static_cast<double>(budget) - fixed) / threads;
-  // Bytes a record costs while its tile is processed: the record, its list
-  // entry, its effect and key, and a share of a set-up.
-  const double perRecord = 8 + 4 + sizeof(Segment) + 8 + sizeof(TetSetup) / 8.0;
+  // One tile's working set: effects in flight (and their carry, list entry
+  // and key), the set-ups of the tetrahedra overlapping it (a tetrahedron of
+  // bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2 tiles of side t),
+  // and per-pixel state.
+  const double perRecord = 2 * sizeof(Item) + 4 + 8;
+  const double tets = static_cast<double>(fd.tileStart.empty() ? 0 : fd.mesh->numTetrahedra);
+  const double meanSide = tets > 0 ? std::sqrt(fd.bboxPixels / tets) : 0;
   int side = options.hashBlocks > 0 ? hashBlockSide(options.hashBlocks) : 1;
   int tile = std::max(8, options.tileSize);
-  auto fits = [&] { return tile * tile * depth / (side * side) * perRecord + tile * tile * 4.0 <= perThread; };
+  auto fits = [&] {
+    const double t = tile;
+    const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
+    // Twice the estimate: vectors grow by doubling.
+    return 2.0 * (t * t * depth / (side * side) * perRecord + overlapping * (sizeof(TetSetup) + 12.0) +
+             t * t * 25.0) <= perThread;
+  };
   while (!fits() && (tile > 16 || (options.hashBlocks == 0 && side < 8)))
   {
     if (tile > 16)
@@ -557,8 +640,7 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
       rect.y0 = ty * fd.tileSize;
       rect.x1 = std::min(rect.x0 + fd.tileSize, view.width) - 1;
       rect.y1 = std::min(rect.y0 + fd.tileSize, view.height) - 1;
-      extractRecords(fd, tile, rect, block, s);
-      compositeTile(fd, rect, block, s, image);
+      processTile(fd, tile, rect, block, s, image);
     }
     if (options.onBlock && !options.onBlock(done + 1, blocks, image))
     {
