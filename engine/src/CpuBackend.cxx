@@ -497,7 +497,7 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
   }
   s.items.clear();
   const size_t n = s.order.size();
-  const size_t chunk = std::max<size_t>(256, (n + 7) / 8);
+  const size_t chunk = std::max<size_t>(128, (n + 31) / 32);
   for (size_t c = 0; c < n && live > 0; c += chunk)
   {
     const size_t end = std::min(n, c + chunk);

@@ -63,7 +63,7 @@ TEST(SpecialFunctions, PsiMatchesQuadrature)
 {
   // A >= 0 and A + B >= 0: every physical case, including rising and falling
   // extinction, tiny and huge optical depths.
-  const double as[] = {0.0, 1e-7, 1e-5, 1e-3, 0.05, 0.12, 0.2, 0.249, 0.251, 0.6, 2.0, 9.0, 40.0, 150.0};
+  const double as[] = {0.0, 1e-7, 1e-5, 1e-3, 0.05, 0.12, 0.2, 0.249, 0.251, 0.6, 0.99, 1.01, 2.0, 9.0, 40.0, 150.0};
   for (double A : as)
     for (double frac : {-1.0, -0.7, -0.3, -1e-4, -1e-9, 0.0, 1e-9, 1e-4, 0.4, 1.0, 3.0, 50.0})
     {

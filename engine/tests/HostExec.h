@@ -1,0 +1,185 @@
+// A host stand-in for the CUDA backend's DeviceExec: the same interface,
+// with loops for launches and std::stable_sort for the radix sort. The tests
+// run FramePipeline on it, so the GPU orchestration (passes, hash blocks,
+// keys, clipping) is checked against the CPU backend on machines without a
+// GPU. New arrays are poisoned, so a read of memory nothing wrote shows up.
+#pragma once
+
+#include "../src/cuda/FramePipeline.cuh"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <memory>
+#include <numeric>
+#include <vector>
+
+namespace hostexec
+{
+using cellproj::gpu::Stage;
+using cellproj::gpu::Tally;
+
+class HostExec
+{
+public:
+  template <class T>
+  class Array
+  {
+  public:
+    T* data() const { return Ptr.get(); }
+    size_t capacity() const { return Cap; }
+
+  private:
+    friend class HostExec;
+    std::unique_ptr<T[]> Ptr;
+    size_t Cap = 0;
+  };
+
+  template <class T>
+  void reserve(Array<T>& a, size_t n, double slack = 1.0, size_t maxN = SIZE_MAX)
+  {
+    if (n <= a.Cap)
+      return;
+    size_t m = static_cast<size_t>(static_cast<double>(n) * slack);
+    m = std::max(n, std::min(m, maxN));
+    release(a);
+    a.Ptr.reset(new T[m]);
+    std::memset(static_cast<void*>(a.Ptr.get()), 0xA5, m * sizeof(T));
+    a.Cap = m;
+    InUse += m * sizeof(T);
+    Peak = std::max(Peak, InUse);
+  }
+  template <class T>
+  void reserveExact(Array<T>& a, size_t n)
+  {
+    if (n != a.Cap)
+      release(a);
+    reserve(a, n);
+  }
+  template <class T>
+  void release(Array<T>& a)
+  {
+    InUse -= a.Cap * sizeof(T);
+    a.Ptr.reset();
+    a.Cap = 0;
+  }
+  template <class T>
+  size_t bytes(const Array<T>& a) const
+  {
+    return a.Cap * sizeof(T);
+  }
+  size_t bytesInUse() const { return InUse; }
+  size_t peakBytes() const { return Peak; }
+  size_t scratchBytes() const { return 0; }
+
+  template <class F>
+  void forEach(const F& f, uint64_t n, Tally* tally)
+  {
+    Tally t;
+    for (uint64_t i = 0; i < n; ++i)
+      f(static_cast<uint32_t>(i), t);
+    if (tally)
+    {
+      tally->a += t.a;
+      tally->b += t.b;
+      tally->max = std::max(tally->max, t.max);
+    }
+    ++Launches;
+  }
+  void exclusiveScan(uint32_t* data, size_t n)
+  {
+    uint32_t sum = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      const uint32_t v = data[i];
+      data[i] = sum;
+      sum += v;
+    }
+  }
+  size_t sortTempBytes(uint64_t) { return 0; }
+  // Like CUB's double buffer: the result lands in the other half.
+  void sortPairs(uint64_t* keys[2], uint32_t* values[2], uint32_t n, int endBit, int& current)
+  {
+    const uint64_t mask = endBit >= 64 ? ~uint64_t(0) : (uint64_t(1) << endBit) - 1;
+    std::vector<uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    const uint64_t* k = keys[0];
+    std::stable_sort(order.begin(), order.end(),
+      [&](uint32_t a, uint32_t b) { return (k[a] & mask) < (k[b] & mask); });
+    for (uint32_t i = 0; i < n; ++i)
+    {
+      keys[1][i] = keys[0][order[i]];
+      values[1][i] = values[0][order[i]];
+    }
+    current = 1;
+    SortedBits = std::max(SortedBits, endBit);
+  }
+  void zero(void* p, size_t bytes)
+  {
+    if (bytes)
+      std::memset(p, 0, bytes);
+  }
+  void upload(void* dst, const void* src, size_t bytes)
+  {
+    if (bytes)
+      std::memcpy(dst, src, bytes);
+  }
+  void download(void* dst, const void* src, size_t bytes)
+  {
+    if (bytes)
+      std::memcpy(dst, src, bytes);
+  }
+  void beginFrame() { Peak = InUse; }
+  void begin(Stage) {}
+  void end(Stage) {}
+  void endFrame(cellproj::RenderStats&) {}
+  void recover() {}
+
+  int Launches = 0;
+  int SortedBits = 0;
+
+private:
+  size_t InUse = 0, Peak = 0;
+};
+
+// FramePipeline<HostExec> behind the Backend interface, so tests can run the
+// same scenes through it as through the real CUDA backend.
+class HostPipelineBackend final : public cellproj::Backend
+{
+public:
+  HostPipelineBackend()
+    : Pipeline(Exec)
+  {
+  }
+  const char* name() const override { return "CUDA pipeline on the host"; }
+  bool render(const cellproj::Mesh& mesh, const cellproj::ColorMap& colorMap,
+    const cellproj::View& view, const cellproj::RenderOptions& options, cellproj::Image& image,
+    cellproj::RenderStats& stats, std::string& error) override
+  {
+    stats = cellproj::RenderStats();
+    if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
+    {
+      image.width = view.width;
+      image.height = view.height;
+      image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
+      return true;
+    }
+    try
+    {
+      Pipeline.render(mesh, colorMap, view, options, image, stats);
+    }
+    catch (const std::exception& e)
+    {
+      error = e.what();
+      Pipeline.release();
+      return false;
+    }
+    return true;
+  }
+  HostExec Exec;
+
+private:
+  cellproj::gpu::FramePipeline<HostExec> Pipeline;
+};
+
+} // namespace hostexec

@@ -1,0 +1,394 @@
+// The CUDA backend against the Serial one, scene by scene. Each test runs
+// twice: on the GPU ("cuda"; skipped without a device) and as the same
+// pipeline on the host ("host", HostExec.h), which checks the GPU
+// orchestration everywhere, CI included.
+#include "HostExec.h"
+#include "Scenes.h"
+#include "cellproj/Backend.h"
+#include "cellproj/HashBlocks.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <array>
+#include <random>
+
+namespace
+{
+using cellproj::BackendKind;
+using cellproj::Image;
+using cellproj::RenderOptions;
+using cellproj::RenderStats;
+
+scenes::OwnedMesh smoothGrid(int n, double jitter, unsigned seed = 1)
+{
+  const double origin[3] = {-1.0, -1.0, -1.0};
+  return scenes::grid(n, 2.0 / n, origin, jitter,
+    [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; }, seed);
+}
+
+double maxDiff(const Image& a, const Image& b)
+{
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.rgba.size(), b.rgba.size());
+  double d = 0;
+  for (size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i)
+  {
+    const double e = std::fabs(static_cast<double>(a.rgba[i]) - b.rgba[i]);
+    d = std::isnan(e) ? 1e30 : std::max(d, e);
+  }
+  return d;
+}
+
+double alphaSum(const Image& a)
+{
+  double s = 0;
+  for (size_t i = 3; i < a.rgba.size(); i += 4)
+    s += a.rgba[i];
+  return s;
+}
+
+RenderOptions baseOptions(float opaque = 0.999f)
+{
+  RenderOptions o;
+  o.terminationAlpha = opaque;
+  o.tileSize = 16;
+  return o;
+}
+
+Image renderSerial(const cellproj::Mesh& m, const cellproj::ColorMap& cm, const cellproj::View& v,
+  const RenderOptions& o, RenderStats* stats = nullptr)
+{
+  std::string why, error;
+  auto serial = cellproj::createBackend(BackendKind::Serial, why);
+  Image img;
+  RenderStats s;
+  EXPECT_TRUE(serial->render(m, cm, v, o, img, s, error)) << error;
+  if (stats)
+    *stats = s;
+  return img;
+}
+
+class CudaBackendTest : public ::testing::TestWithParam<std::string>
+{
+protected:
+  void SetUp() override
+  {
+    if (GetParam() == "cuda")
+    {
+      std::string why;
+      if (!cellproj::cudaDeviceAvailable(&why))
+        GTEST_SKIP() << why;
+      Backend = cellproj::createBackend(BackendKind::Cuda, why);
+      ASSERT_TRUE(Backend) << why;
+    }
+    else
+      Backend = std::make_unique<hostexec::HostPipelineBackend>();
+  }
+
+  Image render(const cellproj::Mesh& m, const cellproj::ColorMap& cm, const cellproj::View& v,
+    const RenderOptions& o, RenderStats* stats = nullptr)
+  {
+    Image img;
+    RenderStats s;
+    std::string error;
+    EXPECT_TRUE(Backend->render(m, cm, v, o, img, s, error)) << error;
+    if (stats)
+      *stats = s;
+    return img;
+  }
+
+  // Renders with this backend and Serial; they must agree to 1/255 (in
+  // practice to float rounding: the host pipeline exactly).
+  double expectMatchesSerial(const cellproj::Mesh& m, const cellproj::ColorMap& cm,
+    const cellproj::View& v, const RenderOptions& o, RenderStats* stats = nullptr)
+  {
+    RenderStats cs, ss;
+    const Image a = render(m, cm, v, o, &cs);
+    const Image b = renderSerial(m, cm, v, o, &ss);
+    const double d = maxDiff(a, b);
+    EXPECT_LE(d, 1.0 / 255.0);
+    if (GetParam() == "host")
+      EXPECT_LE(d, 1e-6);
+    EXPECT_GT(alphaSum(b), 1.0);
+    if (cs.blocksRendered == cs.hashBlocks)
+      EXPECT_EQ(cs.records, ss.records);
+    std::cout << "[" << GetParam() << "] max |diff| " << d << ", records " << cs.records
+              << ", passes " << cs.passes << ", blocks " << cs.blocksRendered << "/" << cs.hashBlocks
+              << "\n";
+    if (stats)
+      *stats = cs;
+    return d;
+  }
+
+  std::unique_ptr<cellproj::Backend> Backend;
+};
+
+const double Eye[3] = {1.4, 0.9, 3.2}, Origin[3] = {0, 0, 0};
+} // namespace
+
+TEST_P(CudaBackendTest, Perspective)
+{
+  const auto m = smoothGrid(5, 0.25, 8);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto v = scenes::makeView(64, 60, Eye, Origin, true, 45.0);
+  expectMatchesSerial(m.view(), cm, v, baseOptions());
+  expectMatchesSerial(m.view(), cm, v, baseOptions(2.0f)); // no early termination
+}
+
+TEST_P(CudaBackendTest, Parallel)
+{
+  const auto m = smoothGrid(4, 0.25, 2);
+  const double eye[3] = {-2.0, 1.1, 2.7};
+  expectMatchesSerial(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f),
+    scenes::makeView(58, 61, eye, Origin, false, 1.9), baseOptions());
+}
+
+TEST_P(CudaBackendTest, Sampled)
+{
+  const auto m = smoothGrid(4, 0.2, 3);
+  auto o = baseOptions();
+  o.integration = cellproj::Integration::Sampled;
+  o.samplesPerCell = 5;
+  expectMatchesSerial(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f),
+    scenes::makeView(48, 48, Eye, Origin, true, 45.0), o);
+}
+
+TEST_P(CudaBackendTest, CellScalars)
+{
+  auto m = smoothGrid(4, 0.2, 3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.5f, 1.6f);
+  for (size_t i = 0; i < m.tetrahedra.size(); ++i)
+    m.cellScalars.push_back(u(rng));
+  const double eye[3] = {1.0, -1.3, 3.0};
+  expectMatchesSerial(m.view(), scenes::rampColorMap(-0.5, 1.6, 2.0f),
+    scenes::makeView(50, 44, eye, Origin, true, 45.0), baseOptions());
+}
+
+TEST_P(CudaBackendTest, CameraInsideMesh)
+{
+  const auto m = smoothGrid(6, 0.2, 4);
+  const double eye[3] = {0.12, 0.07, 0.31}, target[3] = {-0.3, 0.1, -1.0};
+  expectMatchesSerial(m.view(), scenes::rampColorMap(-0.5, 1.6, 2.0f),
+    scenes::makeView(64, 64, eye, target, true, 70.0, 0.05, 10.0), baseOptions(2.0f));
+  // Cell scalars through the clipped pieces too.
+  auto c = m;
+  for (size_t i = 0; i < c.tetrahedra.size(); ++i)
+    c.cellScalars.push_back(static_cast<float>(-0.5 + 2.1 * ((i * 37) % 101) / 100.0));
+  expectMatchesSerial(c.view(), scenes::rampColorMap(-0.5, 1.6, 2.0f),
+    scenes::makeView(64, 64, eye, target, true, 70.0, 0.05, 10.0), baseOptions(2.0f));
+}
+
+TEST_P(CudaBackendTest, OpaqueGeometryStopsRays)
+{
+  const auto m = smoothGrid(4, 0.2, 6);
+  const double eye[3] = {0.5, 0.5, 3.5};
+  cellproj::View v = scenes::makeView(40, 40, eye, Origin, true, 45.0);
+  std::vector<float> depth(40 * 40);
+  for (int j = 0; j < 40; ++j)
+    for (int i = 0; i < 40; ++i)
+      depth[j * 40 + i] = (i < 10) ? std::numeric_limits<float>::infinity() : 2.6f + 0.04f * j;
+  v.maxDepth = depth.data();
+  expectMatchesSerial(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), v, baseOptions());
+}
+
+TEST_P(CudaBackendTest, HashBlocksAndProgressive)
+{
+  const auto m = smoothGrid(5, 0.25, 8);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto v = scenes::makeView(67, 61, Eye, Origin, true, 45.0);
+  for (int blocks : {4, 16, 64})
+    for (int k : {1, 2, 3, 5, 16, -1})
+    {
+      auto o = baseOptions();
+      o.hashBlocks = blocks;
+      o.blocksToRender = k;
+      RenderStats s;
+      expectMatchesSerial(m.view(), cm, v, o, &s);
+      EXPECT_EQ(s.hashBlocks, blocks);
+      EXPECT_EQ(s.blocksRendered, k < 0 ? blocks : std::min(k, blocks));
+    }
+}
+
+TEST_P(CudaBackendTest, SmallBudgetForcesPasses)
+{
+  const auto m = smoothGrid(8, 0.25, 9);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto v = scenes::makeView(96, 90, Eye, Origin, true, 40.0);
+  auto o = baseOptions();
+  o.memoryBudget = 1; // below any frame: passes of the smallest size
+  RenderStats s;
+  expectMatchesSerial(m.view(), cm, v, o, &s);
+  EXPECT_GT(s.passes, 4);
+  // With hash blocks, some drawn in several bands.
+  o.hashBlocks = 4;
+  o.blocksToRender = 3;
+  expectMatchesSerial(m.view(), cm, v, o, &s);
+  EXPECT_GT(s.passes, 3);
+  EXPECT_EQ(s.blocksRendered, 3);
+}
+
+TEST_P(CudaBackendTest, OnBlockCanStop)
+{
+  const auto m = smoothGrid(5, 0.25, 8);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto v = scenes::makeView(64, 64, Eye, Origin, true, 45.0);
+  auto o = baseOptions();
+  o.hashBlocks = 16;
+  int calls = 0;
+  o.onBlock = [&](int done, int blocks, const Image& img) {
+    ++calls;
+    EXPECT_EQ(done, calls);
+    EXPECT_EQ(blocks, 16);
+    EXPECT_EQ(img.width, 64);
+    return done < 3;
+  };
+  RenderStats s;
+  const Image a = render(m.view(), cm, v, o, &s);
+  EXPECT_EQ(calls, 3);
+  EXPECT_EQ(s.blocksRendered, 3);
+  auto ref = baseOptions();
+  ref.hashBlocks = 16;
+  ref.blocksToRender = 3;
+  EXPECT_LE(maxDiff(a, renderSerial(m.view(), cm, v, ref)), 1.0 / 255.0);
+}
+
+TEST_P(CudaBackendTest, ManyRecords)
+{
+  const auto m = smoothGrid(14, 0.3, 11);
+  const double eye[3] = {2.2, 1.5, 2.9};
+  expectMatchesSerial(m.view(), scenes::rampColorMap(-0.5, 1.6, 1.5f),
+    scenes::makeView(256, 240, eye, Origin, true, 40.0), baseOptions());
+}
+
+TEST_P(CudaBackendTest, NoCracksInBox)
+{
+  // Vertices on pixel centres, seen along an axis and along the cubes'
+  // diagonal: the top-left rule decides many records.
+  const int W = 64;
+  const double half = 8.0, pix = 2 * half / W;
+  const double origin[3] = {-4 + pix / 2, -4 + pix / 2, -4 + pix / 2};
+  const auto m = scenes::grid(8, 1.0, origin, 0.0, [](double, double, double) { return 0.0; });
+  const auto cm = scenes::constantColorMap(1.0f, 0.5f, 0.25f, 0.3f);
+  const double target[3] = {origin[0] + 4, origin[1] + 4, origin[2] + 4};
+  for (const auto& dir : {std::array<double, 3>{0, 0, 30}, std::array<double, 3>{20, 20, 20}})
+  {
+    const double at[3] = {target[0] + dir[0], target[1] + dir[1], target[2] + dir[2]};
+    expectMatchesSerial(m.view(), cm, scenes::makeView(W, W, at, target, false, half, 0.1, 100.0),
+      baseOptions(2.0f));
+  }
+}
+
+TEST_P(CudaBackendTest, MeshStaysResident)
+{
+  auto m = smoothGrid(5, 0.25, 8);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  auto v = scenes::makeView(64, 60, Eye, Origin, true, 45.0);
+  RenderStats s1, s2, s3, s4;
+  const Image a = render(m.view(), cm, v, baseOptions(), &s1);
+  const Image b = render(m.view(), cm, v, baseOptions(), &s2);
+  EXPECT_GT(s1.meshUploadBytes, 0u);
+  EXPECT_EQ(s2.meshUploadBytes, 0u);
+  EXPECT_EQ(maxDiff(a, b), 0.0);
+  const double eye2[3] = {-1.0, 0.7, 3.1};
+  v = scenes::makeView(64, 60, eye2, Origin, true, 45.0);
+  render(m.view(), cm, v, baseOptions(), &s3);
+  EXPECT_EQ(s3.meshUploadBytes, 0u);
+  // Changed in place: the version says so.
+  for (auto& x : m.vertices)
+    x.s = 1.1f - x.s;
+  cellproj::Mesh changed = m.view();
+  changed.version = 1;
+  const Image c = render(changed, cm, v, baseOptions(), &s4);
+  EXPECT_GT(s4.meshUploadBytes, 0u);
+  EXPECT_LE(maxDiff(c, renderSerial(changed, cm, v, baseOptions())), 1.0 / 255.0);
+  std::cout << "[" << GetParam() << "] first frame transfer " << s1.transferSeconds
+            << " s, second " << s2.transferSeconds << " s, device bytes " << s2.deviceBytes << "\n";
+}
+
+TEST_P(CudaBackendTest, ColorMapChangeIsSeen)
+{
+  const auto m = smoothGrid(4, 0.25, 8);
+  const auto v = scenes::makeView(48, 48, Eye, Origin, true, 45.0);
+  render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), v, baseOptions());
+  // Same version (0), other nodes: must not reuse the old map.
+  expectMatchesSerial(m.view(), scenes::rampColorMap(-0.2, 1.2, 1.0f), v, baseOptions());
+  auto clamped = scenes::rampColorMap(0.2, 1.0, 2.0f);
+  clamped.clampBelow = false;
+  expectMatchesSerial(m.view(), clamped, v, baseOptions());
+}
+
+TEST_P(CudaBackendTest, BadInputIsSurvived)
+{
+  auto m = smoothGrid(3, 0.2, 10);
+  const double eye[3] = {1.0, 0.5, 3.0};
+  const auto v = scenes::makeView(32, 32, eye, Origin, true, 45.0);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const Image clean = render(m.view(), cm, v, baseOptions(2.0f));
+  const int n = static_cast<int>(m.vertices.size());
+  m.tetrahedra.push_back({{0, 1, n + 5, 2}});
+  m.tetrahedra.push_back({{-3, 1, 2, 3}});
+  m.tetrahedra.push_back({{0, 1, 2, 3}});
+  m.tetrahedra.push_back({{5, 5, 6, 7}});
+  const Image dirty = render(m.view(), cm, v, baseOptions(2.0f));
+  EXPECT_EQ(maxDiff(clean, dirty), 0.0);
+  m.vertices[7].s = std::numeric_limits<float>::quiet_NaN();
+  const Image nan = render(m.view(), cm, v, baseOptions(2.0f));
+  for (float x : nan.rgba)
+    ASSERT_TRUE(std::isfinite(x));
+  scenes::OwnedMesh empty;
+  EXPECT_EQ(alphaSum(render(empty.view(), cm, v, baseOptions())), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Pipelines, CudaBackendTest, ::testing::Values("host", "cuda"),
+  [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
+// Without a device the factory says why, and never crashes.
+TEST(CudaBackendAvailability, FactoryReportsWhy)
+{
+  std::string why;
+  const bool available = cellproj::cudaDeviceAvailable(&why);
+  std::string why2;
+  auto b = cellproj::createBackend(BackendKind::Cuda, why2);
+  if (!available)
+  {
+    EXPECT_FALSE(b);
+    EXPECT_NE(why.find("no CUDA device"), std::string::npos) << why;
+    EXPECT_FALSE(why2.empty());
+    GTEST_SKIP() << why;
+  }
+  ASSERT_TRUE(b) << why2;
+  EXPECT_STREQ(b->name(), "CUDA");
+}
+
+// RenderOptions::device: an ordinal past the visible devices fails cleanly
+// (the caller falls back), and the backend then renders on device 0 again.
+TEST(CudaBackendDevice, BadOrdinalFailsCleanly)
+{
+  std::string why;
+  if (!cellproj::cudaDeviceAvailable(&why))
+    GTEST_SKIP() << why;
+  auto b = cellproj::createBackend(BackendKind::Cuda, why);
+  ASSERT_TRUE(b) << why;
+  const auto m = smoothGrid(4, 0.25, 8);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto v = scenes::makeView(40, 40, Eye, Origin, true, 45.0);
+  RenderOptions o = baseOptions();
+  Image img;
+  RenderStats s;
+  std::string error;
+  o.device = cellproj::cudaDeviceCount();
+  EXPECT_FALSE(b->render(m.view(), cm, v, o, img, s, error));
+  EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
+  for (int d = 0; d < std::min(2, cellproj::cudaDeviceCount()); ++d)
+  {
+    o.device = d;
+    error.clear();
+    ASSERT_TRUE(b->render(m.view(), cm, v, o, img, s, error)) << error;
+    EXPECT_LE(maxDiff(img, renderSerial(m.view(), cm, v, o)), 1.0 / 255.0);
+  }
+}
