@@ -24,7 +24,11 @@ public:
   {
     Exec.probe();
   }
-  ~CudaBackend() override { Pipeline.release(); }
+  ~CudaBackend() override
+  {
+    cudaSetDevice(Exec.device());
+    Pipeline.release();
+  }
 
   const char* name() const override { return "CUDA"; }
 
@@ -52,6 +56,20 @@ public:
     }
     try
     {
+      // RenderOptions::device (-1: 0). Moving frees everything on the old
+      // device, the resident mesh included (it is uploaded again).
+      const int device = options.device < 0 ? 0 : options.device;
+      const int count = cudaDeviceCount();
+      if (device >= count)
+        return fail(error, "no CUDA device " + std::to_string(device) + " (" + std::to_string(count) +
+            " visible)");
+      Exec.makeCurrent();
+      if (device != Exec.device())
+      {
+        Pipeline.release();
+        Exec.moveTo(device);
+        Exec.probe();
+      }
       Pipeline.render(mesh, colorMap, view, options, image, stats);
     }
     catch (const std::bad_alloc&)
@@ -104,6 +122,17 @@ bool cudaDeviceAvailable(std::string* why)
     return false;
   }
   return true;
+}
+
+int cudaDeviceCount()
+{
+  int count = 0;
+  if (cudaGetDeviceCount(&count) != cudaSuccess)
+  {
+    (void)cudaGetLastError();
+    return 0;
+  }
+  return count;
 }
 
 std::unique_ptr<Backend> makeCudaBackend(std::string& why)

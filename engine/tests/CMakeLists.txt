@@ -6,6 +6,9 @@ add_executable(CellProjectionEngineTests
   TestGeometry.cxx
   TestRender.cxx)
 target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngine GTest::gtest_main)
+# The CUDA backend's tests: its pipeline on a host stand-in everywhere, on the
+# GPU where there is one (skipped, with a message, where there is none).
+include(${CMAKE_CURRENT_SOURCE_DIR}/CudaTests.cmake)
 include(GoogleTest)
 gtest_discover_tests(CellProjectionEngineTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
 

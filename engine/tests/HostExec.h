@@ -3,9 +3,13 @@
 // run FramePipeline on it, so the GPU orchestration (passes, hash blocks,
 // keys, clipping) is checked against the CPU backend on machines without a
 // GPU. New arrays are poisoned, so a read of memory nothing wrote shows up.
+// Records are counted and emitted as the GPU's warp kernels do
+// (WarpWork.cuh, 32 tetrahedra at a time), or with WarpRaster = false as the
+// per-thread functors do.
 #pragma once
 
 #include "../src/cuda/FramePipeline.cuh"
+#include "../src/cuda/WarpWork.cuh"
 
 #include <algorithm>
 #include <chrono>
@@ -86,6 +90,70 @@ public:
     }
     ++Launches;
   }
+  // The warp kernels of WarpRaster.cuh, one warp after another: lane by
+  // lane for the set-up, item by item for the walk. A tetrahedron's hits take
+  // its slots in item order, as on the GPU.
+  void forEach(const cellproj::gpu::CountItem& c, uint64_t n, Tally* tally)
+  {
+    if (!WarpRaster)
+      return forEach<cellproj::gpu::CountItem>(c, n, tally);
+    using namespace cellproj::gpu;
+    for (uint64_t base = 0; base < n; base += 32)
+    {
+      PixelBox pbox[32];
+      bool degenerate[32] = {};
+      const uint32_t total = prepareWarp(c.f, c.m, c.r, c.constant, base, n, pbox, degenerate);
+      for (int lane = 0; lane < 32; ++lane)
+        Warp->cursor[lane] = 0;
+      walk(c.r, total, [&](int owner, int, int, uint32_t) { ++Warp->cursor[owner]; });
+      for (int lane = 0; lane < 32 && base + lane < n; ++lane)
+      {
+        const uint32_t hits = Warp->cursor[lane];
+        c.counts[base + lane] = hits;
+        if (tally)
+        {
+          tally->a += hits;
+          tally->b += (degenerate[lane] && c.countDegenerate) ? 1 : 0;
+        }
+        if (c.rowRecords && hits)
+          c.rowRecords[(pbox[lane].y0 + pbox[lane].y1) / 2] += hits;
+      }
+    }
+  }
+  void forEach(const cellproj::gpu::EmitItem& e, uint64_t n, Tally* tally)
+  {
+    if (!WarpRaster)
+      return forEach<cellproj::gpu::EmitItem>(e, n, tally);
+    using namespace cellproj::gpu;
+    for (uint64_t base = 0; base < n; base += 32)
+    {
+      PixelBox pbox[32];
+      bool degenerate[32] = {};
+      uint32_t begin[32] = {}, end[32] = {};
+      for (int lane = 0; lane < 32 && base + lane < n; ++lane)
+      {
+        begin[lane] = e.offsets[base + lane];
+        end[lane] = e.offsets[base + lane + 1];
+      }
+      const uint32_t total =
+        prepareWarp(e.f, e.m, e.r, e.constant, base, n, pbox, degenerate, begin, end);
+      for (int lane = 0; lane < 32; ++lane)
+      {
+        Warp->cursor[lane] = begin[lane];
+        Warp->end[lane] = end[lane];
+      }
+      walk(e.r, total, [&](int owner, int x, int y, uint32_t pixel) {
+        const uint32_t slot = Warp->cursor[owner]++;
+        if (slot < Warp->end[owner])
+          emitRecord(Warp->tet[owner].t, e.f.perspective, e.f.width, e.f.nearDepth, e.maxDepth, e.dk, x, y,
+            pixel, slot, e.keys, e.values, e.segments);
+      });
+      for (int lane = 0; lane < 32; ++lane)
+        for (uint32_t s = Warp->cursor[lane]; s < end[lane]; ++s)
+          padRecord(s, e.keys, e.values);
+    }
+  }
+
   void exclusiveScan(uint32_t* data, size_t n)
   {
     uint32_t sum = 0;
@@ -137,8 +205,46 @@ public:
 
   int Launches = 0;
   int SortedBits = 0;
+  bool WarpRaster = true;
 
 private:
+  // Lanes' set-up and work prefix; emit passes the lanes' slot ranges (a
+  // lane with none does no work, as in emitKernel).
+  uint32_t prepareWarp(const cellproj::Frame& f, const cellproj::gpu::MeshView& m,
+    const cellproj::gpu::Region& r, int constant, uint64_t base, uint64_t n,
+    cellproj::gpu::PixelBox* pbox, bool* degenerate, const uint32_t* begin = nullptr,
+    const uint32_t* end = nullptr)
+  {
+    if (!Warp)
+      Warp.reset(new cellproj::gpu::RasterShared);
+    std::memset(static_cast<void*>(Warp.get()), 0xA5, sizeof(*Warp));
+    uint32_t total = 0;
+    for (int lane = 0; lane < 32; ++lane)
+    {
+      const uint64_t id = base + lane;
+      uint32_t work = 0;
+      pbox[lane] = cellproj::gpu::PixelBox{0, -1, 0, -1};
+      if (id < n && (!begin || end[lane] > begin[lane]))
+        work = cellproj::gpu::prepareLane(
+          f, m, r, constant, static_cast<uint32_t>(id), Warp->tet[lane], pbox[lane], degenerate[lane]);
+      Warp->start[lane] = total;
+      total += work;
+    }
+    return total;
+  }
+  template <class F>
+  void walk(const cellproj::gpu::Region& r, uint32_t total, F&& onHit)
+  {
+    for (uint32_t item = 0; item < total; ++item)
+    {
+      int owner, x, y;
+      uint32_t pixel;
+      if (cellproj::gpu::locateItem(*Warp, r, item, owner, x, y, pixel))
+        onHit(owner, x, y, pixel);
+    }
+  }
+  std::unique_ptr<cellproj::gpu::RasterShared> Warp;
+
   size_t InUse = 0, Peak = 0;
 };
 

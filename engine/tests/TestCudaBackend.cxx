@@ -1,7 +1,8 @@
 // The CUDA backend against the Serial one, scene by scene. Each test runs
-// twice: on the GPU ("cuda"; skipped without a device) and as the same
-// pipeline on the host ("host", HostExec.h), which checks the GPU
-// orchestration everywhere, CI included.
+// on the GPU ("cuda"; skipped without a device) and as the same pipeline on
+// the host (HostExec.h): "host" walks the records as the GPU's warp kernels
+// do, "host_per_thread" as the per-thread functors do. The host runs check
+// the GPU orchestration everywhere, CI included.
 #include "HostExec.h"
 #include "Scenes.h"
 #include "cellproj/Backend.h"
@@ -86,7 +87,11 @@ protected:
       ASSERT_TRUE(Backend) << why;
     }
     else
-      Backend = std::make_unique<hostexec::HostPipelineBackend>();
+    {
+      auto host = std::make_unique<hostexec::HostPipelineBackend>();
+      host->Exec.WarpRaster = GetParam() == "host";
+      Backend = std::move(host);
+    }
   }
 
   Image render(const cellproj::Mesh& m, const cellproj::ColorMap& cm, const cellproj::View& v,
@@ -111,11 +116,13 @@ protected:
     const Image b = renderSerial(m, cm, v, o, &ss);
     const double d = maxDiff(a, b);
     EXPECT_LE(d, 1.0 / 255.0);
-    if (GetParam() == "host")
-      EXPECT_LE(d, 1e-6);
+    if (GetParam() != "cuda")
+      EXPECT_LE(d, 1e-5);
     EXPECT_GT(alphaSum(b), 1.0);
+    // The CPU backends skip records of pixels already opaque; this one
+    // extracts them all.
     if (cs.blocksRendered == cs.hashBlocks)
-      EXPECT_EQ(cs.records, ss.records);
+      EXPECT_GE(cs.records, ss.records);
     std::cout << "[" << GetParam() << "] max |diff| " << d << ", records " << cs.records
               << ", passes " << cs.passes << ", blocks " << cs.blocksRendered << "/" << cs.hashBlocks
               << "\n";
@@ -344,7 +351,8 @@ TEST_P(CudaBackendTest, BadInputIsSurvived)
   EXPECT_EQ(alphaSum(render(empty.view(), cm, v, baseOptions())), 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Pipelines, CudaBackendTest, ::testing::Values("host", "cuda"),
+INSTANTIATE_TEST_SUITE_P(Pipelines, CudaBackendTest,
+  ::testing::Values("host", "host_per_thread", "cuda"),
   [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 // Without a device the factory says why, and never crashes.

@@ -5,8 +5,10 @@
 #pragma once
 
 #include "FramePipeline.cuh"
+#include "WarpRaster.cuh"
 
 #include <cub/cub.cuh>
+#include <cuda/functional>
 #include <cuda_runtime.h>
 
 #include <cstdint>
@@ -35,8 +37,29 @@ inline void check(cudaError_t e, const char* what)
 
 constexpr int ThreadsPerBlock = 256;
 
+// What DeviceExec::probe launches: one item that counts itself.
+struct ProbeItem
+{
+  CP_HD void operator()(uint32_t, Tally& t) const { t.a += 1; }
+};
+
+// Blocks per multiprocessor a generic kernel must fit (caps its registers):
+// the per-thread emit (only built with CELLPROJ_PER_THREAD_RASTER, the
+// reference the warp kernels are timed against) would take 152 registers.
 template <class F>
-__global__ void __launch_bounds__(ThreadsPerBlock) forEachKernel(const F f, uint32_t n, Tally* tally)
+struct MinBlocks
+{
+  static constexpr int value = 1;
+};
+template <>
+struct MinBlocks<EmitItem>
+{
+  static constexpr int value = 2;
+};
+
+template <class F>
+__global__ void __launch_bounds__(ThreadsPerBlock, MinBlocks<F>::value)
+  forEachKernel(const F f, uint32_t n, Tally* tally)
 {
   const uint32_t i = blockIdx.x * ThreadsPerBlock + threadIdx.x;
   Tally t;
@@ -49,12 +72,16 @@ __global__ void __launch_bounds__(ThreadsPerBlock) forEachKernel(const F f, uint
     const unsigned long long a = Reduce(scratch).Sum(t.a);
     __syncthreads();
     const unsigned long long b = Reduce(scratch).Sum(t.b);
+    __syncthreads();
+    const unsigned long long m = Reduce(scratch).Reduce(static_cast<unsigned long long>(t.max), ::cuda::maximum<>{});
     if (threadIdx.x == 0)
     {
       if (a)
         atomicAdd(&tally->a, a);
       if (b)
         atomicAdd(&tally->b, b);
+      if (m)
+        atomicMax(&tally->max, static_cast<unsigned int>(m));
     }
   }
 }
@@ -75,18 +102,24 @@ public:
     size_t Cap = 0;
   };
 
-  DeviceExec()
-  {
-    check(cudaStreamCreateWithFlags(&Stream, cudaStreamNonBlocking), "cudaStreamCreate");
-  }
+  explicit DeviceExec(int device = 0) { open(device); }
 
-  ~DeviceExec()
+  ~DeviceExec() { close(); }
+
+  int device() const { return Device; }
+
+  // Makes this executor's device current on the calling thread (CUDA's
+  // current device is per thread, and callers may render from several).
+  void makeCurrent() { check(cudaSetDevice(Device), "cudaSetDevice"); }
+
+  // Moves to another device. The caller has released its arrays (they
+  // belong to the old one).
+  void moveTo(int device)
   {
-    release(Temp);
-    for (cudaEvent_t e : Events)
-      cudaEventDestroy(e);
-    if (Stream)
-      cudaStreamDestroy(Stream);
+    if (device == Device)
+      return;
+    close();
+    open(device);
   }
 
   DeviceExec(const DeviceExec&) = delete;
@@ -99,7 +132,7 @@ public:
     Array<Tally> t;
     reserve(t, 1);
     zero(t.data(), sizeof(Tally));
-    forEach(CountPixelProbe{}, 1, t.data());
+    forEach(ProbeItem{}, 1, t.data());
     Tally h;
     download(&h, t.data(), sizeof(Tally));
     release(t);
@@ -169,6 +202,26 @@ public:
     forEachKernel<F><<<blocks, ThreadsPerBlock, 0, Stream>>>(f, static_cast<uint32_t>(n), tally);
     check(cudaGetLastError(), "kernel launch");
   }
+
+#ifndef CELLPROJ_PER_THREAD_RASTER
+  // Records are counted and emitted a warp at a time (WarpRaster.cuh).
+  void forEach(const CountItem& c, uint64_t n, Tally* tally)
+  {
+    if (n == 0)
+      return;
+    const unsigned blocks = static_cast<unsigned>((n + RasterWarps * 32 - 1) / (RasterWarps * 32));
+    countKernel<<<blocks, RasterWarps * 32, 0, Stream>>>(c, static_cast<uint32_t>(n), tally);
+    check(cudaGetLastError(), "count kernel launch");
+  }
+  void forEach(const EmitItem& e, uint64_t n, Tally*)
+  {
+    if (n == 0)
+      return;
+    const unsigned blocks = static_cast<unsigned>((n + RasterWarps * 32 - 1) / (RasterWarps * 32));
+    emitKernel<<<blocks, RasterWarps * 32, 0, Stream>>>(e, static_cast<uint32_t>(n));
+    check(cudaGetLastError(), "emit kernel launch");
+  }
+#endif
 
   void exclusiveScan(uint32_t* data, size_t n)
   {
@@ -267,10 +320,26 @@ public:
   }
 
 private:
-  struct CountPixelProbe
+  void open(int device)
   {
-    CP_HD void operator()(uint32_t, Tally& t) const { t.a += 1; }
-  };
+    Device = device;
+    check(cudaSetDevice(device), "cudaSetDevice");
+    check(cudaStreamCreateWithFlags(&Stream, cudaStreamNonBlocking), "cudaStreamCreate");
+  }
+  void close()
+  {
+    if (Device >= 0)
+      cudaSetDevice(Device);
+    release(Temp);
+    for (cudaEvent_t e : Events)
+      cudaEventDestroy(e);
+    Events.clear();
+    NextEvent = 0;
+    if (Stream)
+      cudaStreamDestroy(Stream);
+    Stream = nullptr;
+  }
+
   struct Mark
   {
     Stage stage;
@@ -288,6 +357,7 @@ private:
     return NextEvent++;
   }
 
+  int Device = -1;
   cudaStream_t Stream = nullptr;
   Array<unsigned char> Temp;
   size_t InUse = 0, Peak = 0;

@@ -24,6 +24,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -108,7 +110,6 @@ private:
     Ex.release(MaxDepth);
     Ex.release(RowRecords);
     Ex.release(Tallies);
-    Ex.release(DepthBits);
   }
   size_t residentBytes() const
   {
@@ -150,7 +151,6 @@ private:
   Array<float> MaxDepth;
   Array<unsigned long long> RowRecords;
   Array<Tally> Tallies;
-  Array<unsigned int> DepthBits;
 };
 
 // Tally slots.
@@ -279,6 +279,8 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.end(Stage::Sort);
 
   Ex.begin(Stage::Composite);
+  Ex.reserve(First, pixels);
+  Ex.reserve(Last, pixels);
   Ex.zero(First.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.forEach(BoundaryItem{keys[current], n, dk.bits, pixels, First.data(), Last.data()}, n, nullptr);
@@ -321,15 +323,13 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   Ex.reserve(Tallies, TallyCount);
   Ex.zero(Tallies.data(), TallyCount * sizeof(Tally));
-  Ex.reserve(DepthBits, 1);
-  Ex.zero(DepthBits.data(), sizeof(unsigned int));
   Ex.reserve(ImageBuf, npix);
   Ex.zero(ImageBuf.data(), npix * sizeof(Pixel4));
 
   // Projection and near clipping.
   Ex.begin(Stage::Project);
   Ex.reserve(Projected, nv);
-  Ex.forEach(ProjectItem{f, Vertices.data(), Projected.data(), DepthBits.data()}, nv,
+  Ex.forEach(ProjectItem{f, Vertices.data(), Projected.data()}, nv,
     Tallies.data() + TallyProject);
   MeshView mv = {Vertices.data(), Tets.data(), mesh.cellScalars ? CellScalars.data() : nullptr,
     mesh.numVertices, mesh.numTetrahedra, Projected.data(), nullptr, nullptr, 0};
@@ -341,8 +341,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   // Entry depths lie in [near, deepest vertex]: key them relative to near,
   // in as few bits as that range needs (fewer radix passes).
-  unsigned int deepestBits = 0;
-  Ex.download(&deepestBits, DepthBits.data(), sizeof(unsigned int));
+  const unsigned int deepestBits = projected.max;
   DepthKey dk = {0u, 32};
   {
     float deepest;
@@ -378,18 +377,18 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
     : std::max(1, options.blocksToRender);
 
   // Records a pass may hold: the budget less the frame's fixed arrays, at
-  // 40 bytes a record (keys and values double-buffered, segment) plus the
-  // sort's scratch.
-  const uint64_t perRecord = 2 * sizeof(uint64_t) + 2 * sizeof(uint32_t) + sizeof(Seg4);
-  Ex.reserve(First, npix);
-  Ex.reserve(Last, npix);
+  // 40 bytes a record (keys and values double-buffered, segment), plus the
+  // pass's pixel bounds (8 bytes a pixel; a pass's share of the pixels is
+  // about its share of the records) and the sort's scratch.
   const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - Ex.scratchBytes() -
     (Ex.bytes(Keys[0]) + Ex.bytes(Keys[1]) + Ex.bytes(Values[0]) + Ex.bytes(Values[1]) +
-      Ex.bytes(Segments));
+      Ex.bytes(Segments) + Ex.bytes(First) + Ex.bytes(Last));
+  const double perRecord = 2 * sizeof(uint64_t) + 2 * sizeof(uint32_t) + sizeof(Seg4) +
+    2 * sizeof(uint32_t) * std::min(1.0, static_cast<double>(npix) / std::max<uint64_t>(1, plan.a));
   const uint64_t avail = budget > fixedBytes ? budget - fixedBytes : 0;
-  uint64_t capacity = avail / perRecord;
+  uint64_t capacity = static_cast<uint64_t>(avail / perRecord);
   const uint64_t sortScratch = Ex.sortTempBytes(std::min<uint64_t>(capacity, 1u << 31));
-  capacity = (avail - std::min(avail, sortScratch)) / perRecord;
+  capacity = static_cast<uint64_t>((avail - std::min(avail, sortScratch)) / perRecord);
   capacity = std::min<uint64_t>(std::max<uint64_t>(capacity, 1u << 12), uint64_t(1) << 31);
 
   // All blocks at once when nobody watches them one by one: then strips

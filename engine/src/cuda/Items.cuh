@@ -17,11 +17,12 @@ namespace cellproj
 namespace gpu
 {
 
-// Two counters a launch may add up over its items (summed per block on the
-// device, then one atomic per block).
+// What a launch adds up over its items: two sums and a maximum (reduced per
+// block on the device, then one atomic per block and field).
 struct Tally
 {
   unsigned long long a = 0, b = 0;
+  unsigned int max = 0;
 };
 
 CP_INLINE void atomicAddU64(unsigned long long* p, unsigned long long v)
@@ -149,9 +150,36 @@ CP_INLINE PixelBox pixelBox(const ProjectedVertex v[4], int width, int height)
   return b;
 }
 
+// The lattice pixels of region r that can hold face (a, b, c): its pixel
+// span (pixelSpan, as the CPU) cut to the region. False when none.
+struct FaceBox
+{
+  int lx0, ly0, nx, ny;
+};
+
+CP_INLINE bool faceBox(const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c,
+  int width, int height, const Region& r, FaceBox& box)
+{
+  int x0, x1, y0, y1;
+  pixelSpan(min3(a.x, b.x, c.x), max3(a.x, b.x, c.x), width, x0, x1);
+  pixelSpan(min3(a.y, b.y, c.y), max3(a.y, b.y, c.y), height, y0, y1);
+  int ly0 = latticeCeil(y0, r.by, r.side), ly1 = latticeFloor(y1, r.by, r.side);
+  ly0 = ly0 > r.ly0 ? ly0 : r.ly0;
+  ly1 = ly1 < r.ly1 - 1 ? ly1 : r.ly1 - 1;
+  const int lx0 = latticeCeil(x0, r.bx, r.side);
+  int lx1 = latticeFloor(x1, r.bx, r.side);
+  lx1 = lx1 < r.lw - 1 ? lx1 : r.lw - 1;
+  box.lx0 = lx0;
+  box.ly0 = ly0;
+  box.nx = lx1 - lx0 + 1;
+  box.ny = ly1 - ly0 + 1;
+  return box.nx > 0 && box.ny > 0;
+}
+
 // Calls f(x, y, pixelInPass) for every pixel of the region whose centre lies
 // in a coverage face (the CPU's test, pixel by pixel); returns how many.
-// The count and emit launches both go through here so they agree.
+// The count and emit functors both go through here (and the GPU's warp
+// kernels through faceBox and the same test) so they agree.
 template <class F>
 CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const Region& r, F& f)
 {
@@ -165,21 +193,15 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
     const ProjectedVertex& a = t.v[fv[0]];
     const ProjectedVertex& b = t.v[fv[1]];
     const ProjectedVertex& c = t.v[fv[2]];
+    FaceBox box;
+    if (!faceBox(a, b, c, width, height, r, box))
+      continue;
     const TriangleTest tri = makeTriangleTest(a, b, c);
-    int x0, x1, y0, y1;
-    pixelSpan(min3(a.x, b.x, c.x), max3(a.x, b.x, c.x), width, x0, x1);
-    pixelSpan(min3(a.y, b.y, c.y), max3(a.y, b.y, c.y), height, y0, y1);
-    int ly0 = latticeCeil(y0, r.by, r.side), ly1 = latticeFloor(y1, r.by, r.side);
-    ly0 = ly0 > r.ly0 ? ly0 : r.ly0;
-    ly1 = ly1 < r.ly1 - 1 ? ly1 : r.ly1 - 1;
-    const int lx0 = latticeCeil(x0, r.bx, r.side);
-    int lx1 = latticeFloor(x1, r.bx, r.side);
-    lx1 = lx1 < r.lw - 1 ? lx1 : r.lw - 1;
-    for (int ly = ly0; ly <= ly1; ++ly)
+    for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
     {
       const int y = r.by + ly * r.side;
       const uint32_t row = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw);
-      for (int lx = lx0; lx <= lx1; ++lx)
+      for (int lx = box.lx0; lx < box.lx0 + box.nx; ++lx)
       {
         const int x = r.bx + lx * r.side;
         if (triangleContains(tri, x + 0.5, y + 0.5))
@@ -194,15 +216,14 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
 }
 
 // ---------------------------------------------------------------------------
-// Vertex projection. Tally a: vertices not in front (perspective); the
-// largest in-front eye depth goes to maxDepthBits (as depthBits).
+// Vertex projection. Tally a: vertices not in front (perspective); max: the
+// largest in-front eye depth (as depthBits).
 
 struct ProjectItem
 {
   Frame f;
   const Vertex* vertices;
   ProjectedVertex* out;
-  unsigned int* maxDepthBits;
   CP_HD void operator()(uint32_t i, Tally& tally) const
   {
     const Vertex v = vertices[i];
@@ -213,11 +234,7 @@ struct ProjectItem
     if (ok && (!f.perspective || -e[2] > f.nearDepth))
     {
       const unsigned int bits = depthBits(static_cast<float>(-e[2]));
-#if defined(__CUDA_ARCH__)
-      atomicMax(maxDepthBits, bits);
-#else
-      *maxDepthBits = bits > *maxDepthBits ? bits : *maxDepthBits;
-#endif
+      tally.max = bits > tally.max ? bits : tally.max;
     }
     else
     {
@@ -388,6 +405,37 @@ struct DepthKey
   }
 };
 
+// One record of tetrahedron t at pixel (x, y), written to `slot`: key
+// (pixel in pass, entry depth), value (the slot itself: the stable sort then
+// keeps tetrahedron order among equal keys) and the clipped segment.
+CP_INLINE void emitRecord(const TetSetup& t, int perspective, int width, double nearDepth,
+  const float* maxDepth, const DepthKey& dk, int x, int y, uint32_t pixel, uint32_t slot,
+  uint64_t* keys, uint32_t* values, Seg4* segments)
+{
+  Segment s = evaluateRecord(t, perspective, x + 0.5, y + 0.5);
+  const double farDepth = maxDepth ? static_cast<double>(maxDepth[static_cast<size_t>(y) * width + x])
+                                   : static_cast<double>(INFINITY);
+  uint64_t key = static_cast<uint64_t>(pixel) << dk.bits;
+  if (clipSegment(s, nearDepth, farDepth) > 0.0)
+  {
+    key |= dk.of(s.dIn);
+    segments[slot] = Seg4{s.dIn, s.length, s.sIn, s.sOut};
+  }
+  else
+    key |= dk.mask();
+  keys[slot] = key;
+  values[slot] = slot;
+}
+
+// Never reached when count and emit agree (they do by construction): keeps
+// the slots a tetrahedron was given but did not fill harmless, sorting after
+// every real record.
+CP_INLINE void padRecord(uint32_t slot, uint64_t* keys, uint32_t* values)
+{
+  keys[slot] = ~uint64_t(0);
+  values[slot] = slot;
+}
+
 struct EmitPixel
 {
   const TetSetup* t;
@@ -402,27 +450,13 @@ struct EmitPixel
   CP_HD void operator()(int x, int y, uint32_t pixel)
   {
     if (next >= end)
-      return; // count and emit disagree (cannot by construction): never overrun
-    Segment s = evaluateRecord(*t, perspective, x + 0.5, y + 0.5);
-    const double farDepth = maxDepth ? static_cast<double>(maxDepth[static_cast<size_t>(y) * width + x])
-                                     : static_cast<double>(INFINITY);
-    uint64_t key = static_cast<uint64_t>(pixel) << dk.bits;
-    if (clipSegment(s, nearDepth, farDepth) > 0.0)
-    {
-      key |= dk.of(s.dIn);
-      segments[next] = Seg4{s.dIn, s.length, s.sIn, s.sOut};
-    }
-    else
-      key |= dk.mask();
-    keys[next] = key;
-    values[next] = next;
+      return;
+    emitRecord(*t, perspective, width, nearDepth, maxDepth, dk, x, y, pixel, next, keys, values, segments);
     ++next;
   }
 };
 
-// Writes tetrahedron id's records at its scanned offset: key (pixel, depth),
-// value (the record's own slot: the stable sort keeps tetrahedron order among
-// equal keys) and the clipped segment.
+// Writes tetrahedron id's records at its scanned offset (emitRecord).
 struct EmitItem
 {
   Frame f;
@@ -448,10 +482,7 @@ struct EmitItem
     if (gatherTet(m, id, v, cell) && setupTetrahedron(v, f.perspective, constant, cell, t) == SetupOk)
       coverPixels(t, f.width, f.height, r, e);
     for (; e.next < end; ++e.next)
-    {
-      keys[e.next] = ~uint64_t(0);
-      values[e.next] = e.next;
-    }
+      padRecord(e.next, keys, values);
   }
 };
 
@@ -503,11 +534,18 @@ struct CompositeItem
     if (e > b)
     {
       const double scale = rayScale(f, x + 0.5, y + 0.5);
-      for (uint32_t k = b; k < e; ++k)
+      // The next record's loads go out before this one is integrated, so
+      // the key -> value -> segment chain overlaps the arithmetic.
+      Seg4 s = {0.0f, 0.0f, 0.0f, 0.0f};
+      bool have = (keys[b] & depthMask) != depthMask;
+      if (have)
+        s = segments[values[b]];
+      for (uint32_t k = b; have; ++k)
       {
-        if ((keys[k] & depthMask) == depthMask)
-          break;
-        const Seg4 s = segments[values[k]];
+        Seg4 next = {0.0f, 0.0f, 0.0f, 0.0f};
+        const bool more = k + 1 < e && (keys[k + 1] & depthMask) != depthMask;
+        if (more)
+          next = segments[values[k + 1]];
         const double len = s.length * scale;
         if (exact)
           integrateExact(cm, s.sIn, s.sOut, len, opaque, acc);
@@ -516,6 +554,8 @@ struct CompositeItem
         tally.a += 1;
         if (acc.a >= opaque)
           break;
+        s = next;
+        have = more;
       }
     }
     image[static_cast<size_t>(y) * f.width + x] = Pixel4{acc.r, acc.g, acc.b, acc.a};

@@ -1,9 +1,10 @@
 // Which pixels each pass renders, so that one pass's records fit the memory
 // budget (host only).
 //
-// Passes are lattice-row bands of hash blocks. With every block wanted and
-// everything fitting, one pass renders the whole image. Otherwise each
-// wanted block (in progressive order) is cut into bands from a per-row
+// Passes are lattice-row bands of hash blocks. Side 1 (the caller's choice
+// whenever all blocks are wanted at once) with everything fitting is one
+// pass over the whole image. Otherwise each wanted block (in progressive
+// order) is cut into bands from a per-row
 // estimate of the records; a band whose exact count still exceeds the
 // budget is halved when it is met (see splitRegion). Without hash blocks
 // (side 1) the bands are plain screen strips: a strip only touches the
@@ -42,7 +43,7 @@ inline std::deque<Region> planPasses(int width, int height, int side, int blocks
   const std::vector<unsigned long long>& rowRecords, uint64_t capacity)
 {
   std::deque<Region> passes;
-  if (blocks >= side * side && total <= capacity)
+  if (side == 1 && total <= capacity)
   {
     passes.push_back(fullImageRegion(width, height));
     return passes;

@@ -1,0 +1,366 @@
+// GPU benchmark of the engine alone (no VTK): a tetrahedralized wavelet
+// (VTK's vtkRTAnalyticSource with its default parameters) rendered from
+// rotating viewpoints by the CUDA backend, per-stage device times from its
+// cudaEvent timers, and the OpenMP backend on the same frames for the ratio.
+//
+//   bench_gpu [--extents 32,64] [--res 1024] [--frames 12] [--cpu-frames 3]
+//             [--budgets 0,16384] [--hires 4096] [--out results.md]
+//             [--image first.ppm] [--main cuda|openmp]
+//
+// Extent E gives (2E)^3 cubes, each split into 5 tetrahedra (the split
+// alternates with the cube's parity so faces match): E = 32 -> 1,310,720
+// tetrahedra, E = 64 -> 10,485,760. Budgets are in MiB (0: the default 1 GiB).
+#include "cellproj/Backend.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+using namespace cellproj;
+
+struct Wavelet
+{
+  std::vector<Vertex> vertices;
+  std::vector<Tetrahedron> tetrahedra;
+  Mesh view() const
+  {
+    Mesh m;
+    m.vertices = vertices.data();
+    m.numVertices = static_cast<int64_t>(vertices.size());
+    m.tetrahedra = tetrahedra.data();
+    m.numTetrahedra = static_cast<int64_t>(tetrahedra.size());
+    return m;
+  }
+};
+
+// vtkRTAnalyticSource: Maximum 255, Center 0, StandardDeviation 0.5,
+// XFreq 60, YFreq 30, ZFreq 40, XMag 10, YMag 18, ZMag 5; coordinates are
+// scaled by the whole extent's width.
+double rtAnalytic(int i, int j, int k, int e)
+{
+  const double w = 2.0 * e;
+  const double x = -i / w, y = -j / w, z = -k / w;
+  const double sum = x * x + y * y + z * z;
+  return 255.0 * std::exp(-sum / (2 * 0.5 * 0.5)) + 10 * std::sin(60 * x) + 18 * std::sin(30 * y) +
+    5 * std::cos(40 * z);
+}
+
+Wavelet makeWavelet(int e)
+{
+  Wavelet w;
+  const int p = 2 * e + 1;
+  w.vertices.reserve(static_cast<size_t>(p) * p * p);
+  for (int k = -e; k <= e; ++k)
+    for (int j = -e; j <= e; ++j)
+      for (int i = -e; i <= e; ++i)
+        w.vertices.push_back({static_cast<float>(i), static_cast<float>(j), static_cast<float>(k),
+          static_cast<float>(rtAnalytic(i, j, k, e))});
+  auto id = [p, e](int i, int j, int k) { return ((k + e) * p + (j + e)) * p + (i + e); };
+  // Corners c = dx + 2 dy + 4 dz. Even cubes keep corners 1, 2, 4, 7 as the
+  // middle tetrahedron; odd ones 0, 3, 5, 6, so shared faces split alike.
+  const int even[5][4] = {{0, 1, 2, 4}, {3, 2, 1, 7}, {5, 4, 7, 1}, {6, 7, 4, 2}, {1, 2, 4, 7}};
+  const int odd[5][4] = {{1, 0, 5, 3}, {2, 3, 6, 0}, {4, 6, 5, 0}, {7, 5, 6, 3}, {0, 3, 5, 6}};
+  w.tetrahedra.reserve(static_cast<size_t>(8) * e * e * e * 5);
+  for (int k = -e; k < e; ++k)
+    for (int j = -e; j < e; ++j)
+      for (int i = -e; i < e; ++i)
+      {
+        int c[8];
+        for (int n = 0; n < 8; ++n)
+          c[n] = id(i + (n & 1), j + ((n >> 1) & 1), k + ((n >> 2) & 1));
+        const auto& split = ((i + j + k) & 1) ? odd : even;
+        for (const auto& t : split)
+          w.tetrahedra.push_back({{c[t[0]], c[t[1]], c[t[2]], c[t[3]]}});
+      }
+  return w;
+}
+
+// Cool to warm over the wavelet's range, opacity rising with the scalar.
+ColorMap waveletColorMap()
+{
+  ColorMap cm;
+  cm.nodes = {{37.0, 0.23f, 0.30f, 0.75f, 0.0f}, {97.0, 0.55f, 0.69f, 0.99f, 0.01f},
+    {157.0, 0.87f, 0.87f, 0.87f, 0.03f}, {217.0, 0.96f, 0.60f, 0.48f, 0.06f},
+    {277.0, 0.71f, 0.02f, 0.15f, 0.10f}};
+  return cm;
+}
+
+// A camera on a circle around the volume, looking at its centre, far enough
+// for the bounding sphere to fit a 30 degree view (as ParaView's reset).
+View orbitView(int width, int height, int e, double azimuthDeg)
+{
+  View v;
+  v.width = width;
+  v.height = height;
+  const double r = std::sqrt(3.0) * e, d = r / std::sin(15.0 * M_PI / 180.0);
+  const double az = azimuthDeg * M_PI / 180.0, el = 20.0 * M_PI / 180.0;
+  const double eye[3] = {d * std::cos(el) * std::sin(az), d * std::sin(el), d * std::cos(el) * std::cos(az)};
+  double f[3] = {-eye[0], -eye[1], -eye[2]};
+  const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  for (double& x : f)
+    x /= fl;
+  const double up[3] = {0, 1, 0};
+  double s[3] = {f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
+  const double sl = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  for (double& x : s)
+    x /= sl;
+  const double u[3] = {s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
+  const double m[16] = {s[0], s[1], s[2], -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]), u[0], u[1],
+    u[2], -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]), -f[0], -f[1], -f[2],
+    f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2], 0, 0, 0, 1};
+  std::copy(m, m + 16, v.dataToEye);
+  const double n = d - 2 * r > 0.1 ? d - 2 * r : 0.1, fa = d + 2 * r;
+  const double t = 1.0 / std::tan(15.0 * M_PI / 180.0), aspect = double(width) / height;
+  const double p[16] = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, -(fa + n) / (fa - n), -2 * fa * n / (fa - n),
+    0, 0, -1, 0};
+  std::copy(p, p + 16, v.eyeToClip);
+  v.projection = Projection::Perspective;
+  v.nearDepth = n;
+  return v;
+}
+
+double median(std::vector<double> v)
+{
+  if (v.empty())
+    return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::vector<int> parseList(const std::string& s)
+{
+  std::vector<int> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    out.push_back(std::atoi(item.c_str()));
+  return out;
+}
+
+struct Options
+{
+  std::vector<int> extents = {32, 64};
+  std::vector<int> budgetsMiB = {0, 16384};
+  int res = 1024, frames = 12, cpuFrames = 3, hires = 4096;
+  std::string out, image, main = "cuda";
+};
+
+struct Row
+{
+  std::string label;
+  int64_t tets = 0;
+  int res = 0;
+  uint64_t budgetMiB = 0;
+  double wall = 0, project = 0, extract = 0, effect = 0, sort = 0, composite = 0, transfer = 0;
+  double records = 0, composited = 0, passes = 0, deviceMiB = 0, cpu = 0, diff = -1;
+  int frames = 0, cpuFramesRun = 0;
+};
+
+double maxDiff(const Image& a, const Image& b)
+{
+  double d = 0;
+  for (size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i)
+    d = std::max(d, static_cast<double>(std::fabs(a.rgba[i] - b.rgba[i])));
+  return d;
+}
+
+// Premultiplied RGBA over black, as binary PPM.
+void writePpm(const std::string& path, const Image& img)
+{
+  std::ofstream f(path, std::ios::binary);
+  f << "P6\n" << img.width << " " << img.height << "\n255\n";
+  for (int y = img.height - 1; y >= 0; --y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c)
+      {
+        const float v = img.rgba[4 * (static_cast<size_t>(y) * img.width + x) + c];
+        f.put(static_cast<char>(std::lround(255.0f * std::min(1.0f, std::max(0.0f, v)))));
+      }
+}
+
+// GPU frames (after two warm-ups) and, on the first of them, OpenMP frames.
+Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t budgetMiB, int frames,
+  int cpuFrames, const std::string& imagePath = std::string())
+{
+  Row row;
+  row.tets = static_cast<int64_t>(w.tetrahedra.size());
+  row.res = res;
+  row.budgetMiB = budgetMiB;
+  const Mesh mesh = w.view();
+  const ColorMap cm = waveletColorMap();
+  RenderOptions opt;
+  opt.memoryBudget = budgetMiB << 20;
+  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, pa, dev;
+  Image img, first;
+  std::string error;
+  for (int f = -2; f < frames; ++f)
+  {
+    const View v = orbitView(res, res, e, 360.0 * std::max(f, 0) / frames + 7.0);
+    RenderStats s;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!gpu.render(mesh, cm, v, opt, img, s, error))
+    {
+      std::cerr << "GPU frame failed: " << error << "\n";
+      std::exit(1);
+    }
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (f < 0)
+      continue;
+    if (f == 0)
+    {
+      first = img;
+      if (!imagePath.empty())
+        writePpm(imagePath, img);
+    }
+    wall.push_back(t);
+    pr.push_back(s.projectSeconds);
+    ex.push_back(s.extractSeconds);
+    ef.push_back(s.effectSeconds);
+    so.push_back(s.sortSeconds);
+    co.push_back(s.compositeSeconds);
+    tr.push_back(s.transferSeconds);
+    rec.push_back(static_cast<double>(s.records));
+    comp.push_back(static_cast<double>(s.recordsComposited));
+    pa.push_back(s.passes);
+    dev.push_back(s.deviceBytes / 1048576.0);
+  }
+  row.frames = frames;
+  row.wall = median(wall);
+  row.project = median(pr);
+  row.extract = median(ex);
+  row.effect = median(ef);
+  row.sort = median(so);
+  row.composite = median(co);
+  row.transfer = median(tr);
+  row.records = median(rec);
+  row.composited = median(comp);
+  row.passes = median(pa);
+  row.deviceMiB = *std::max_element(dev.begin(), dev.end());
+  if (cpu && cpuFrames > 0)
+  {
+    std::vector<double> ct;
+    for (int f = 0; f < cpuFrames && f < frames; ++f)
+    {
+      const View v = orbitView(res, res, e, 360.0 * f / frames + 7.0);
+      RenderStats s;
+      Image c;
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!cpu->render(mesh, cm, v, opt, c, s, error))
+      {
+        std::cerr << "OpenMP frame failed: " << error << "\n";
+        break;
+      }
+      ct.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (f == 0)
+        row.diff = maxDiff(first, c);
+    }
+    row.cpu = median(ct);
+    row.cpuFramesRun = static_cast<int>(ct.size());
+  }
+  return row;
+}
+
+std::string markdown(const std::vector<Row>& rows)
+{
+  std::ostringstream o;
+  o << "| tets | image | budget MiB | passes | records (M) | composited (M) | GPU ms (wall) | project | "
+       "extract | effect | sort | composite | transfer | device MiB | OpenMP ms | speed-up | max diff |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  char buf[512];
+  for (const Row& r : rows)
+  {
+    std::snprintf(buf, sizeof buf,
+      "| %.2fM | %d^2 | %s | %.0f | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
+      "%.0f | %s | %s | %s |\n",
+      r.tets / 1e6, r.res, r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "1024 (default)",
+      r.passes, r.records / 1e6, r.composited / 1e6, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
+      1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer, r.deviceMiB,
+      r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
+      r.cpuFramesRun ? std::to_string(r.cpu / r.wall).substr(0, 6).c_str() : "-",
+      r.diff >= 0 ? std::to_string(r.diff).substr(0, 8).c_str() : "-");
+    o << buf;
+  }
+  return o.str();
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  Options o;
+  for (int i = 1; i + 1 < argc; i += 2)
+  {
+    const std::string a = argv[i], b = argv[i + 1];
+    if (a == "--extents")
+      o.extents = parseList(b);
+    else if (a == "--budgets")
+      o.budgetsMiB = parseList(b);
+    else if (a == "--res")
+      o.res = std::atoi(b.c_str());
+    else if (a == "--frames")
+      o.frames = std::max(1, std::atoi(b.c_str()));
+    else if (a == "--cpu-frames")
+      o.cpuFrames = std::atoi(b.c_str());
+    else if (a == "--hires")
+      o.hires = std::atoi(b.c_str());
+    else if (a == "--out")
+      o.out = b;
+    else if (a == "--image")
+      o.image = b;
+    else if (a == "--main")
+      o.main = b;
+  }
+  std::string why;
+  // --main openmp: the same frames without a GPU, to check the scene here.
+  auto gpu = createBackend(o.main == "openmp" ? BackendKind::OpenMP : BackendKind::Cuda, why);
+  if (!gpu)
+  {
+    std::cerr << "no CUDA backend: " << why << "\n";
+    return 1;
+  }
+  auto cpu = createBackend(BackendKind::OpenMP, why);
+  std::vector<Row> rows;
+  for (int e : o.extents)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Wavelet w = makeWavelet(e);
+    std::cerr << "wavelet extent " << e << ": " << w.tetrahedra.size() << " tetrahedra, "
+              << w.vertices.size() << " vertices, built in "
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+    for (size_t b = 0; b < o.budgetsMiB.size(); ++b)
+    {
+      // The OpenMP reference once per mesh (its time does not depend on the
+      // GPU's budget).
+      rows.push_back(run(*gpu, b == 0 ? cpu.get() : nullptr, w, e, o.res,
+        static_cast<uint64_t>(o.budgetsMiB[b]), o.frames, o.cpuFrames,
+        (b == 0 && e == o.extents.front()) ? o.image : std::string()));
+      std::cerr << markdown({rows.back()});
+    }
+    if (o.hires > 0 && e == o.extents.front())
+    {
+      rows.push_back(run(*gpu, nullptr, w, e, o.hires, 0, std::max(3, o.frames / 4), 0));
+      std::cerr << markdown({rows.back()});
+    }
+  }
+  const std::string table = markdown(rows);
+  std::cout << table;
+  if (!o.out.empty())
+  {
+    std::ofstream f(o.out);
+    f << "Medians over the timed frames (after two warm-ups); stage times are cudaEvent device "
+         "times summed over the frame's passes; OpenMP on "
+      << (o.cpuFrames > 0 ? std::to_string(o.cpuFrames) : std::string("no")) << " of the same frames.\n\n"
+      << table;
+  }
+  return 0;
+}

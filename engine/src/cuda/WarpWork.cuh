@@ -1,0 +1,108 @@
+// The per-lane and per-item parts of the GPU's warp-at-a-time record count
+// and emit (WarpRaster.cuh): plain CP_HD code, so the tests can walk the
+// same work on the host (HostExec.h) and check it against the CPU backend.
+#pragma once
+
+#include "Items.cuh"
+
+namespace cellproj
+{
+namespace gpu
+{
+
+// A lane's tetrahedron as the warp reads it.
+struct LaneTet
+{
+  TetSetup t;
+  FaceBox box[3];       // a tetrahedron has at most three coverage faces
+  uint32_t faceStart[3]; // work items before face k
+  uint8_t face[3];
+  uint8_t faces;
+};
+
+struct RasterShared
+{
+  LaneTet tet[32];
+  uint32_t start[32];  // exclusive prefix of the lanes' work
+  uint32_t cursor[32]; // count: hits so far; emit: next slot
+  uint32_t end[32];    // emit: the slot after the last
+};
+
+// Sets up tetrahedron id and lists its work in region r; returns the number
+// of work items (pixels to test). pbox: its pixel bounds; degenerate: set up
+// failed on a tetrahedron with pixels in the region.
+CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& r, int constant,
+  uint32_t id, LaneTet& lt, PixelBox& pbox, bool& degenerate)
+{
+  ProjectedVertex v[4];
+  float cell;
+  if (!gatherTet(m, id, v, cell))
+    return 0;
+  pbox = pixelBox(v, f.width, f.height);
+  const int ry0 = r.by + r.ly0 * r.side, ry1 = r.by + (r.ly1 - 1) * r.side;
+  if (pbox.empty() || pbox.y1 < ry0 || pbox.y0 > ry1)
+    return 0;
+  if (setupTetrahedron(v, f.perspective, constant, cell, lt.t) != SetupOk)
+  {
+    degenerate = true;
+    return 0;
+  }
+  uint32_t work = 0;
+  int k = 0;
+  for (int face = 0; face < 4; ++face)
+  {
+    if (!(lt.t.cover & (1u << face)))
+      continue;
+    int fv[3];
+    faceVertices(face, fv);
+    FaceBox b;
+    if (k < 3 && faceBox(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]], f.width, f.height, r, b))
+    {
+      lt.box[k] = b;
+      lt.face[k] = static_cast<uint8_t>(face);
+      lt.faceStart[k] = work;
+      work += static_cast<uint32_t>(b.nx) * static_cast<uint32_t>(b.ny);
+      ++k;
+    }
+  }
+  lt.faces = static_cast<uint8_t>(k);
+  return work;
+}
+
+// Work item `item` of the warp: which lane's tetrahedron owns it (the last
+// lane whose work starts at or before it; lanes without work share the next
+// lane's start and are passed over), its pixel, and whether the pixel's
+// centre lies in the face (the CPU's test).
+CP_INLINE bool locateItem(const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& x,
+  int& y, uint32_t& pixel)
+{
+  int lo = 0, hi = 32;
+  while (lo < hi)
+  {
+    const int mid = (lo + hi) / 2;
+    if (sh.start[mid] <= item)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  owner = lo - 1;
+  const LaneTet& lt = sh.tet[owner];
+  uint32_t local = item - sh.start[owner];
+  int k = 0;
+  while (k + 1 < lt.faces && local >= lt.faceStart[k + 1])
+    ++k;
+  local -= lt.faceStart[k];
+  const FaceBox& b = lt.box[k];
+  const int lx = b.lx0 + static_cast<int>(local % static_cast<uint32_t>(b.nx));
+  const int ly = b.ly0 + static_cast<int>(local / static_cast<uint32_t>(b.nx));
+  x = r.bx + lx * r.side;
+  y = r.by + ly * r.side;
+  pixel = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw) + static_cast<uint32_t>(lx);
+  int fv[3];
+  faceVertices(lt.face[k], fv);
+  const TriangleTest tri = makeTriangleTest(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]]);
+  return triangleContains(tri, x + 0.5, y + 0.5);
+}
+
+} // namespace gpu
+} // namespace cellproj
