@@ -7,4 +7,4 @@ cd "$(dirname "$0")/.."
 CELLPROJ_WITH_PARAVIEW=0 bash scripts/install_deps.sh
 bash scripts/build.sh
 PYTHONPATH="$PWD/build/lib/python3/dist-packages" \
-  xvfb-run -a /usr/bin/python3 apps/cellproj_render.py --backend auto --time "$@"
+  scripts/with_xvfb.sh /usr/bin/python3 apps/cellproj_render.py --backend auto --time "$@"

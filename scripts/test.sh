@@ -9,10 +9,12 @@ bash scripts/build.sh
 if [ "${CELLPROJ_WITH_PARAVIEW:-1}" = 1 ] && [ -f cmake/ParaViewPlugin.cmake ]; then
   bash scripts/build_paraview_plugin.sh
 fi
+# A private X server (Xvfb -displayfd): xvfb-run -a can race other jobs for
+# one display number.
 cd build
-xvfb-run -a -s "-screen 0 1280x1024x24" ctest --output-on-failure -j"$(nproc)" --timeout 600
+../scripts/with_xvfb.sh ctest --output-on-failure -j"$(nproc)" --timeout 600
 if [ -d ../build-pv ]; then
-  # The plugin's tests start their own Xvfb (Testing/ParaView/with_xvfb.sh).
+  # The plugin's tests start their own Xvfb (scripts/with_xvfb.sh).
   cd ../build-pv
   ctest --output-on-failure -L paraview --timeout 600
 fi

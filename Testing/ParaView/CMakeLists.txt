@@ -1,5 +1,5 @@
 # pvbatch tests of the CellProjection plugin, each under its own Xvfb
-# (with_xvfb.sh).
+# (scripts/with_xvfb.sh).
 #
 # python3-paraview conflicts with Debian's python3-vtk9, so it is unpacked
 # next to the tree by scripts/setup_paraview.sh and put on PYTHONPATH here.
@@ -24,7 +24,7 @@ if (NOT CELLPROJ_PVBATCH OR NOT CELLPROJ_XVFB)
 endif ()
 
 set(_cp_dir "${CMAKE_CURRENT_SOURCE_DIR}")
-set(_cp_x "${_cp_dir}/with_xvfb.sh")
+set(_cp_x "${CMAKE_SOURCE_DIR}/scripts/with_xvfb.sh")
 set(_cp_out "${CMAKE_CURRENT_BINARY_DIR}/images")
 file(MAKE_DIRECTORY "${_cp_out}")
 set(_cp_args
