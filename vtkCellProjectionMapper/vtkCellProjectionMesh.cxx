@@ -23,14 +23,7 @@ namespace vtkCellProjection
 
 cellproj::Mesh MeshCache::view() const
 {
-  cellproj::Mesh m;
-  m.vertices = vertices.data();
-  m.numVertices = static_cast<int64_t>(vertices.size());
-  m.tetrahedra = tetrahedra.data();
-  m.numTetrahedra = static_cast<int64_t>(tetrahedra.size());
-  m.cellScalars = cellScalars.empty() ? nullptr : cellScalars.data();
-  m.version = version;
-  return m;
+  return cellproj::meshView(vertices, tetrahedra, cellScalars, version);
 }
 
 namespace

@@ -21,8 +21,10 @@ vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING
   CellProjectionScenes.cxx
   CellProjectionSceneTest.cxx
   CellProjectionReferenceBaseline.cxx
-  # The device-selection rule is internal to the module (and VTK-free).
-  "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionDevice.cxx")
+  # Internal to the module, so compiled in: the device-selection rule and the
+  # camera adapter (the reference baseline sees the camera as the mapper does).
+  "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionDevice.cxx"
+  "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionView.cxx")
 # The independent reference renderer of the engine's tests.
 target_include_directories(vtkCellProjectionMapperCxxTests PRIVATE
   "${CMAKE_SOURCE_DIR}/engine/tests" "${CMAKE_SOURCE_DIR}/engine/include"

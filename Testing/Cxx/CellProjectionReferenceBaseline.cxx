@@ -1,15 +1,14 @@
 #include "CellProjectionReferenceBaseline.h"
 
 #include "Reference.h"
+#include "vtkCellProjectionView.h"
 
 #include "vtkAbstractMapper.h"
-#include "vtkCamera.h"
 #include "vtkCellType.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkIdList.h"
 #include "vtkImageData.h"
-#include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
@@ -57,12 +56,7 @@ vtkSmartPointer<vtkImageData> RenderReference(vtkRenderer* ren, vtkVolume* volum
     if (cellFlag)
       cellScalars.push_back(static_cast<float>(s->GetComponent(c, 0)));
   }
-  cellproj::Mesh mesh;
-  mesh.vertices = vertices.data();
-  mesh.numVertices = static_cast<int64_t>(vertices.size());
-  mesh.tetrahedra = tets.data();
-  mesh.numTetrahedra = static_cast<int64_t>(tets.size());
-  mesh.cellScalars = cellFlag ? cellScalars.data() : nullptr;
+  const cellproj::Mesh mesh = cellproj::meshView(vertices, tets, cellScalars);
 
   // The scenes' transfer functions are piecewise linear in RGB.
   vtkVolumeProperty* prop = volume->GetProperty();
@@ -84,23 +78,9 @@ vtkSmartPointer<vtkImageData> RenderReference(vtkRenderer* ren, vtkVolume* volum
       static_cast<float>(otf->GetValue(x) / prop->GetScalarOpacityUnitDistance(0))});
   }
 
-  vtkCamera* cam = ren->GetActiveCamera();
-  vtkNew<vtkMatrix4x4> dataToEye;
-  vtkMatrix4x4::Multiply4x4(cam->GetViewTransformMatrix(), volume->GetMatrix(), dataToEye);
-  vtkMatrix4x4* proj =
-    cam->GetProjectionTransformMatrix(static_cast<double>(width) / height, -1, 1);
+  // The camera as the mapper reads it (vtkCellProjectionView.cxx).
   cellproj::View view;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c)
-    {
-      view.dataToEye[4 * r + c] = dataToEye->GetElement(r, c);
-      view.eyeToClip[4 * r + c] = proj->GetElement(r, c);
-    }
-  view.width = width;
-  view.height = height;
-  view.projection =
-    cam->GetParallelProjection() ? cellproj::Projection::Parallel : cellproj::Projection::Perspective;
-  view.nearDepth = cam->GetClippingRange()[0];
+  vtkCellProjection::MakeView(ren, volume, width, height, view);
 
   const cellproj::Image img = reference::render(mesh, cm, view, 40);
 

@@ -2,7 +2,13 @@
 #ifndef CellProjectionTestUtilities_h
 #define CellProjectionTestUtilities_h
 
+#include "vtkAbstractVolumeMapper.h"
+#include "vtkColorTransferFunction.h"
 #include "vtkImageData.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkRenderer.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
@@ -11,10 +17,43 @@
 #include "vtkWindowToImageFilter.h"
 
 #include <algorithm>
+#include <array>
+#include <initializer_list>
 #include <cstdlib>
 
 namespace CellProjectionTest
 {
+// A size x size window with one volume rendered by mapper. Transfer-function
+// nodes are (scalar, r, g, b, opacity): opacity nodes sit at colour nodes,
+// as the ray-cast comparisons need. The camera is reset on the volume.
+struct VolumeScene
+{
+  vtkNew<vtkColorTransferFunction> ctf;
+  vtkNew<vtkPiecewiseFunction> otf;
+  vtkNew<vtkVolumeProperty> prop;
+  vtkNew<vtkVolume> vol;
+  vtkNew<vtkRenderer> ren;
+  vtkNew<vtkRenderWindow> win;
+
+  VolumeScene(vtkAbstractVolumeMapper* mapper, int size, std::initializer_list<std::array<double, 5>> nodes)
+  {
+    for (const auto& n : nodes)
+    {
+      ctf->AddRGBPoint(n[0], n[1], n[2], n[3]);
+      otf->AddPoint(n[0], n[4]);
+    }
+    prop->SetColor(ctf);
+    prop->SetScalarOpacity(otf);
+    vol->SetMapper(mapper);
+    vol->SetProperty(prop);
+    ren->AddVolume(vol);
+    win->SetSize(size, size);
+    win->SetMultiSamples(0);
+    win->AddRenderer(ren);
+    ren->ResetCamera();
+  }
+};
+
 // The window's pixels (RGB, bottom row first).
 inline vtkSmartPointer<vtkImageData> Grab(vtkRenderWindow* win)
 {

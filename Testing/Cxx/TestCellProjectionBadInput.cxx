@@ -8,21 +8,16 @@
 #include "vtkCamera.h"
 #include "vtkCellArray.h"
 #include "vtkCellProjectionMapper.h"
-#include "vtkColorTransferFunction.h"
 #include "vtkDataSetTriangleFilter.h"
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
-#include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
-#include "vtkRenderer.h"
 #include "vtkStringArray.h"
 #include "vtkTestErrorObserver.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
-#include "vtkVolume.h"
-#include "vtkVolumeProperty.h"
 
 #include <cmath>
 #include <iostream>
@@ -74,27 +69,13 @@ Result Render(vtkDataSet* grid, vtkCellProjectionMapper* mapper)
   mapper->AddObserver(vtkCommand::ErrorEvent, observer);
   mapper->AddObserver(vtkCommand::WarningEvent, observer);
   mapper->SetInputData(grid);
-  vtkNew<vtkColorTransferFunction> ctf;
-  ctf->AddRGBPoint(0, 0.2, 0.4, 1.0);
-  ctf->AddRGBPoint(10, 1.0, 0.8, 0.2);
-  vtkNew<vtkPiecewiseFunction> otf;
-  otf->AddPoint(0, 0.2);
-  otf->AddPoint(10, 0.6);
-  vtkNew<vtkVolumeProperty> prop;
-  prop->SetColor(ctf);
-  prop->SetScalarOpacity(otf);
-  vtkNew<vtkVolume> vol;
-  vol->SetMapper(mapper);
-  vol->SetProperty(prop);
-  vtkNew<vtkRenderWindow> win;
-  win->SetSize(120, 120);
-  win->SetMultiSamples(0);
-  vtkNew<vtkRenderer> ren;
-  win->AddRenderer(ren);
-  ren->AddVolume(vol);
-  ren->GetActiveCamera()->SetPosition(3, 3, 20);
-  ren->GetActiveCamera()->SetFocalPoint(3, 3, 3);
-  ren->ResetCameraClippingRange();
+  CellProjectionTest::VolumeScene scene(
+    mapper, 120, {{0, 0.2, 0.4, 1.0, 0.2}, {10, 1.0, 0.8, 0.2, 0.6}});
+  vtkRenderWindow* win = scene.win;
+  scene.ren->GetActiveCamera()->SetPosition(3, 3, 20);
+  scene.ren->GetActiveCamera()->SetFocalPoint(3, 3, 3);
+  scene.ren->GetActiveCamera()->SetViewUp(0, 1, 0);
+  scene.ren->ResetCameraClippingRange();
   win->Render();
   Result r;
   const unsigned char black[3] = {0, 0, 0};

@@ -5,15 +5,9 @@
 #include "CellProjectionTestUtilities.h"
 #include "vtkCellProjectionDevice.h"
 
-#include "vtkCamera.h"
 #include "vtkCellProjectionMapper.h"
-#include "vtkColorTransferFunction.h"
 #include "vtkDataSetTriangleFilter.h"
-#include "vtkPiecewiseFunction.h"
 #include "vtkRTAnalyticSource.h"
-#include "vtkRenderer.h"
-#include "vtkVolume.h"
-#include "vtkVolumeProperty.h"
 
 #include <cstdlib>
 #include <iostream>
@@ -52,24 +46,9 @@ int TestCellProjectionDevices(int, char*[])
   vtkNew<vtkCellProjectionMapper> mapper;
   mapper->SetInputConnection(tet->GetOutputPort());
   mapper->SetBackendToCUDA();
-  vtkNew<vtkColorTransferFunction> ctf;
-  ctf->AddRGBPoint(37, 0.2, 0.3, 0.8);
-  ctf->AddRGBPoint(277, 0.9, 0.3, 0.1);
-  vtkNew<vtkPiecewiseFunction> otf;
-  otf->AddPoint(37, 0.0);
-  otf->AddPoint(277, 0.4);
-  vtkNew<vtkVolumeProperty> prop;
-  prop->SetColor(ctf);
-  prop->SetScalarOpacity(otf);
-  vtkNew<vtkVolume> vol;
-  vol->SetMapper(mapper);
-  vol->SetProperty(prop);
-  vtkNew<vtkRenderer> ren;
-  ren->AddVolume(vol);
-  vtkNew<vtkRenderWindow> win;
-  win->SetSize(96, 96);
-  win->AddRenderer(ren);
-  ren->ResetCamera();
+  CellProjectionTest::VolumeScene scene(
+    mapper, 96, {{37, 0.2, 0.3, 0.8, 0.0}, {277, 0.9, 0.3, 0.1, 0.4}});
+  vtkRenderWindow* win = scene.win;
   win->Render();
   const std::string used0 = mapper->GetLastBackendUsed();
   std::cout << "backend " << used0 << ", device " << mapper->GetCUDADeviceUsed() << "\n";

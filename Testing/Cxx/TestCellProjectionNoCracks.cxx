@@ -8,17 +8,13 @@
 
 #include "vtkCamera.h"
 #include "vtkCellProjectionMapper.h"
-#include "vtkColorTransferFunction.h"
 #include "vtkDataSetTriangleFilter.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
-#include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
 #include "vtkRenderer.h"
 #include "vtkUnstructuredGridLinearRayIntegrator.h"
 #include "vtkUnstructuredGridVolumeRayCastMapper.h"
-#include "vtkVolume.h"
-#include "vtkVolumeProperty.h"
 
 #include <iostream>
 
@@ -39,26 +35,11 @@ int OffPixels(vtkUnstructuredGridVolumeMapper* mapper, const double direction[3]
   tet->SetInputData(box);
   mapper->SetInputConnection(tet->GetOutputPort());
 
-  vtkNew<vtkColorTransferFunction> ctf;
-  ctf->AddRGBPoint(0.0, 1.0, 0.6, 0.3);
-  ctf->AddRGBPoint(2.0, 1.0, 0.6, 0.3);
-  vtkNew<vtkPiecewiseFunction> otf;
-  otf->AddPoint(0.0, 0.08);
-  otf->AddPoint(2.0, 0.08);
-  vtkNew<vtkVolumeProperty> prop;
-  prop->SetColor(ctf);
-  prop->SetScalarOpacity(otf);
-  vtkNew<vtkVolume> vol;
-  vol->SetMapper(mapper);
-  vol->SetProperty(prop);
-
-  vtkNew<vtkRenderWindow> win;
-  win->SetSize(300, 300);
-  win->SetMultiSamples(0);
-  vtkNew<vtkRenderer> ren;
+  CellProjectionTest::VolumeScene scene(
+    mapper, 300, {{0.0, 1.0, 0.6, 0.3, 0.08}, {2.0, 1.0, 0.6, 0.3, 0.08}});
+  vtkRenderWindow* win = scene.win;
+  vtkRenderer* ren = scene.ren;
   ren->SetBackground(0, 0, 0);
-  win->AddRenderer(ren);
-  ren->AddVolume(vol);
   // 0.05 units a pixel, focal point half a pixel off the box centre: vertices
   // (at integer coordinates) fall on pixel centres.
   vtkCamera* cam = ren->GetActiveCamera();

@@ -3,20 +3,17 @@
 // interaction (a high desired update rate) only the blocks that fit the
 // allocated time are rendered; the still render draws them all.
 #include "CellProjectionSceneTest.h"
+#include "CellProjectionTestUtilities.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkCellProjectionMapper.h"
-#include "vtkColorTransferFunction.h"
 #include "vtkDataSetTriangleFilter.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
-#include "vtkPiecewiseFunction.h"
 #include "vtkRTAnalyticSource.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
-#include "vtkVolume.h"
-#include "vtkVolumeProperty.h"
 
 #include <iostream>
 #include <vector>
@@ -46,24 +43,10 @@ int TestCellProjectionProgressive(int, char*[])
   vtkNew<vtkCellProjectionMapper> mapper;
   CellProjectionScenes::ApplyTestBackend(mapper);
   mapper->SetInputConnection(tet->GetOutputPort());
-  vtkNew<vtkColorTransferFunction> ctf;
-  ctf->AddRGBPoint(37, 0.2, 0.3, 0.8);
-  ctf->AddRGBPoint(277, 0.9, 0.3, 0.1);
-  vtkNew<vtkPiecewiseFunction> otf;
-  otf->AddPoint(37, 0.0);
-  otf->AddPoint(277, 0.2);
-  vtkNew<vtkVolumeProperty> prop;
-  prop->SetColor(ctf);
-  prop->SetScalarOpacity(otf);
-  vtkNew<vtkVolume> vol;
-  vol->SetMapper(mapper);
-  vol->SetProperty(prop);
-  vtkNew<vtkRenderer> ren;
-  ren->AddVolume(vol);
-  vtkNew<vtkRenderWindow> win;
-  win->SetSize(256, 256);
-  win->AddRenderer(ren);
-  ren->ResetCamera();
+  CellProjectionTest::VolumeScene scene(
+    mapper, 256, {{37, 0.2, 0.3, 0.8, 0.0}, {277, 0.9, 0.3, 0.1, 0.2}});
+  vtkRenderWindow* win = scene.win;
+  vtkRenderer* ren = scene.ren;
   ren->GetActiveCamera()->Azimuth(20);
 
   int failures = 0;

@@ -202,3 +202,14 @@ def finish(failures, checks):
     if failures:
         # sys.exit() here crashes pvbatch's teardown (SIGSEGV); leave at once.
         os._exit(1)
+
+
+def start(namespace, representation=REP_TYPE):
+    """The tests' common start: arguments, the plugin (its proxies into
+    namespace), a view, and the scene shown (by default with the Cell
+    Projection Volume)."""
+    args = parse_args()
+    load_plugin(args.plugin, namespace)
+    view = make_view()
+    rep = show(make_scene(), view, representation)
+    return args, view, rep

@@ -10,12 +10,9 @@ import cpv_common as cp  # noqa: E402
 
 
 def main():
-    args = cp.parse_args()
+    args, view, rep = cp.start(globals())
     failures = []
     checks = 0
-    cp.load_plugin(args.plugin, globals())
-    view = cp.make_view()
-    rep = cp.show(cp.make_scene(), view, cp.REP_TYPE)
     cp.apply_state(rep, view, "rtdata")
     png = cp.render_to(view, os.path.join(args.output, "cp_rtdata_%dranks.png" % cp.num_ranks()))
 

@@ -9,12 +9,9 @@ import cpv_common as cp  # noqa: E402
 
 
 def main():
-    args = cp.parse_args()
+    args, view, rep = cp.start(globals())
     failures = []
     checks = 0
-    cp.load_plugin(args.plugin, globals())
-    view = cp.make_view()
-    rep = cp.show(cp.make_scene(), view, cp.REP_TYPE)
 
     previous = None
     for state in ("rtdata", "rtdata_warm", "dist"):

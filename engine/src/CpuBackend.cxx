@@ -8,6 +8,7 @@
 // pixel front to back.
 #include "CpuBackend.h"
 
+#include "cellproj/Coverage.h"
 #include "cellproj/Frame.h"
 #include "cellproj/HashBlocks.h"
 #include "cellproj/Integration.h"
@@ -76,26 +77,8 @@ struct Scratch
   }
 };
 
-struct TileRect
-{
-  int x0, y0, x1, y1; // inclusive pixel bounds; x1 < x0 when empty
-};
-
-TileRect pixelBounds(const ProjectedVertex v[4], int width, int height)
-{
-  float xl = v[0].x, xh = v[0].x, yl = v[0].y, yh = v[0].y;
-  for (int i = 1; i < 4; ++i)
-  {
-    xl = std::min(xl, v[i].x);
-    xh = std::max(xh, v[i].x);
-    yl = std::min(yl, v[i].y);
-    yh = std::max(yh, v[i].y);
-  }
-  TileRect r;
-  pixelSpan(xl, xh, width, r.x0, r.x1);
-  pixelSpan(yl, yh, height, r.y0, r.y1);
-  return r;
-}
+// A tile's inclusive pixel bounds.
+using TileRect = PixelBox;
 
 int threadCount(bool parallel, int requested)
 {
@@ -268,7 +251,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
     float cell;
     if (!gather(fd, id, v, cell))
       return false;
-    r = pixelBounds(v, fd.frame.width, fd.frame.height);
+    r = pixelBox(v, fd.frame.width, fd.frame.height);
     if (r.x1 < r.x0 || r.y1 < r.y0)
       return false;
     tx0 = r.x0 / fd.tileSize;
@@ -318,11 +301,6 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
 
 // Extract the tile's intersection records: the pixels whose centres lie in a
 // coverage face of each tetrahedron.
-// First coordinate >= lo that is congruent to offset modulo side.
-int firstInBlock(int lo, int offset, int side)
-{
-  return lo + ((offset - lo) % side + side) % side;
-}
 
 // Depth of a tetrahedron's nearest vertex: no record of it starts closer.
 double nearestDepth(const TetSetup& t, int perspective)
@@ -349,7 +327,7 @@ void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, 
     if (setupTetrahedron(v, fd.frame.perspective, constant, cell, t) != SetupOk)
     {
       // Count each degenerate tetrahedron once: in the tile of its first pixel.
-      const TileRect r = pixelBounds(v, fd.frame.width, fd.frame.height);
+      const TileRect r = pixelBox(v, fd.frame.width, fd.frame.height);
       s.degenerate += (r.x0 >= rect.x0 && r.x0 <= rect.x1 && r.y0 >= rect.y0 && r.y0 <= rect.y1);
       continue;
     }
@@ -374,42 +352,33 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
   const int tw = rect.x1 - rect.x0 + 1;
   const Frame& f = fd.frame;
   const size_t before = s.items.size();
+  // The tile's pixels of this hash block, as a lattice.
+  Region region;
+  region.bx = block.x;
+  region.by = block.y;
+  region.side = S;
+  region.lw = latticeFloor(f.width - 1, block.x, S) + 1;
+  region.lx0 = latticeCeil(rect.x0, block.x, S);
+  region.lx1 = latticeFloor(rect.x1, block.x, S) + 1;
+  region.ly0 = latticeCeil(rect.y0, block.y, S);
+  region.ly1 = latticeFloor(rect.y1, block.y, S) + 1;
   for (size_t k = begin; k < end; ++k)
   {
     const TetSetup& t = s.setups[s.order[k]];
-    for (int fc = 0; fc < 4; ++fc)
-    {
-      if (!(t.cover & (1u << fc)))
-        continue;
-      int fv[3];
-      faceVertices(fc, fv);
-      const ProjectedVertex& a = t.v[fv[0]];
-      const ProjectedVertex& b = t.v[fv[1]];
-      const ProjectedVertex& c = t.v[fv[2]];
-      const TriangleTest tri = makeTriangleTest(a, b, c);
-      int x0, x1, y0, y1;
-      pixelSpan(std::min({a.x, b.x, c.x}), std::max({a.x, b.x, c.x}), f.width, x0, x1);
-      pixelSpan(std::min({a.y, b.y, c.y}), std::max({a.y, b.y, c.y}), f.height, y0, y1);
-      x0 = std::max(x0, rect.x0);
-      x1 = std::min(x1, rect.x1);
-      y0 = std::max(y0, rect.y0);
-      y1 = std::min(y1, rect.y1);
-      for (int y = firstInBlock(y0, block.y, S); y <= y1; y += S)
-        for (int x = firstInBlock(x0, block.x, S); x <= x1; x += S)
-        {
-          const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
-          if (s.done[p] || !triangleContains(tri, x + 0.5, y + 0.5))
-            continue;
-          Item item;
-          item.pixel = p;
-          item.seg = evaluateRecord(t, f.perspective, x + 0.5, y + 0.5);
-          const double farDepth = fd.view->maxDepth
-            ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
-            : std::numeric_limits<double>::infinity();
-          if (clipSegment(item.seg, f.nearDepth, farDepth) > 0.0)
-            s.items.push_back(item);
-        }
-    }
+    auto emit = [&](int x, int y, uint32_t) {
+      const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
+      if (s.done[p])
+        return;
+      Item item;
+      item.pixel = p;
+      item.seg = evaluateRecord(t, f.perspective, x + 0.5, y + 0.5);
+      const double farDepth = fd.view->maxDepth
+        ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
+        : std::numeric_limits<double>::infinity();
+      if (clipSegment(item.seg, f.nearDepth, farDepth) > 0.0)
+        s.items.push_back(item);
+    };
+    coverPixels(t, f.width, f.height, region, emit);
   }
   s.records += s.items.size() - before;
 }

@@ -15,16 +15,7 @@ struct OwnedMesh
   std::vector<cellproj::Vertex> vertices;
   std::vector<cellproj::Tetrahedron> tetrahedra;
   std::vector<float> cellScalars;
-  cellproj::Mesh view() const
-  {
-    cellproj::Mesh m;
-    m.vertices = vertices.data();
-    m.numVertices = static_cast<int64_t>(vertices.size());
-    m.tetrahedra = tetrahedra.data();
-    m.numTetrahedra = static_cast<int64_t>(tetrahedra.size());
-    m.cellScalars = cellScalars.empty() ? nullptr : cellScalars.data();
-    return m;
-  }
+  cellproj::Mesh view() const { return cellproj::meshView(vertices, tetrahedra, cellScalars); }
 };
 
 // n^3 cubes of side h from `origin`, each split into the six Kuhn tetrahedra

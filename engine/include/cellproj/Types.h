@@ -34,6 +34,21 @@ struct Mesh
   uint64_t version = 0;
 };
 
+// A view of mesh data held in vectors (no cell scalars when cellScalars is
+// empty).
+inline Mesh meshView(const std::vector<Vertex>& vertices, const std::vector<Tetrahedron>& tetrahedra,
+  const std::vector<float>& cellScalars, uint64_t version = 0)
+{
+  Mesh m;
+  m.vertices = vertices.data();
+  m.numVertices = static_cast<int64_t>(vertices.size());
+  m.tetrahedra = tetrahedra.data();
+  m.numTetrahedra = static_cast<int64_t>(tetrahedra.size());
+  m.cellScalars = cellScalars.empty() ? nullptr : cellScalars.data();
+  m.version = version;
+  return m;
+}
+
 // One control point of the piecewise-linear transfer function. tau is the
 // extinction coefficient: opacity / ScalarOpacityUnitDistance.
 struct ColorMapNode

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "cellproj/Integration.h"
+#include "cellproj/Coverage.h"
 #include "cellproj/NearClip.h"
 
 #include <stdint.h>
@@ -16,6 +17,17 @@ namespace cellproj
 {
 namespace gpu
 {
+// The coverage lattice and test, shared with the CPU backend.
+using cellproj::coverPixels;
+using cellproj::FaceBox;
+using cellproj::faceBox;
+using cellproj::latticeCeil;
+using cellproj::latticeFloor;
+using cellproj::max3;
+using cellproj::min3;
+using cellproj::PixelBox;
+using cellproj::pixelBox;
+using cellproj::Region;
 
 // What a launch adds up over its items: two sums and a maximum (reduced per
 // block on the device, then one atomic per block and field).
@@ -94,125 +106,6 @@ CP_INLINE bool gatherTet(const MeshView& m, uint32_t id, ProjectedVertex v[4], f
   }
   cell = m.cellScalars ? m.cellScalars[id] : 0.0f;
   return true;
-}
-
-// The pixels of one pass: the lattice of hash block (bx, by) with side S
-// (pixel (bx + lx S, by + ly S)), lattice rows [ly0, ly1). S = 1 is the plain
-// image. Pixel-in-pass index: lx + (ly - ly0) lw.
-struct Region
-{
-  int bx, by, side;
-  int ly0, ly1;
-  int lw; // lattice columns
-  CP_HD uint32_t pixels() const { return static_cast<uint32_t>(lw) * static_cast<uint32_t>(ly1 - ly0); }
-};
-
-// Smallest l >= 0 with b + l s >= v, and largest l with b + l s <= v.
-CP_INLINE int latticeCeil(int v, int b, int s)
-{
-  return v <= b ? 0 : (v - b + s - 1) / s;
-}
-CP_INLINE int latticeFloor(int v, int b, int s)
-{
-  return v < b ? -1 : (v - b) / s;
-}
-
-CP_INLINE float min3(float a, float b, float c)
-{
-  return a < b ? (a < c ? a : c) : (b < c ? b : c);
-}
-CP_INLINE float max3(float a, float b, float c)
-{
-  return a > b ? (a > c ? a : c) : (b > c ? b : c);
-}
-
-// Pixel bounds of a tetrahedron (as CpuBackend's pixelBounds); empty when
-// x1 < x0 or y1 < y0.
-struct PixelBox
-{
-  int x0, x1, y0, y1;
-  CP_HD bool empty() const { return x1 < x0 || y1 < y0; }
-};
-
-CP_INLINE PixelBox pixelBox(const ProjectedVertex v[4], int width, int height)
-{
-  float xl = v[0].x, xh = v[0].x, yl = v[0].y, yh = v[0].y;
-  for (int i = 1; i < 4; ++i)
-  {
-    xl = v[i].x < xl ? v[i].x : xl;
-    xh = v[i].x > xh ? v[i].x : xh;
-    yl = v[i].y < yl ? v[i].y : yl;
-    yh = v[i].y > yh ? v[i].y : yh;
-  }
-  PixelBox b;
-  pixelSpan(xl, xh, width, b.x0, b.x1);
-  pixelSpan(yl, yh, height, b.y0, b.y1);
-  return b;
-}
-
-// The lattice pixels of region r that can hold face (a, b, c): its pixel
-// span (pixelSpan, as the CPU) cut to the region. False when none.
-struct FaceBox
-{
-  int lx0, ly0, nx, ny;
-};
-
-CP_INLINE bool faceBox(const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c,
-  int width, int height, const Region& r, FaceBox& box)
-{
-  int x0, x1, y0, y1;
-  pixelSpan(min3(a.x, b.x, c.x), max3(a.x, b.x, c.x), width, x0, x1);
-  pixelSpan(min3(a.y, b.y, c.y), max3(a.y, b.y, c.y), height, y0, y1);
-  int ly0 = latticeCeil(y0, r.by, r.side), ly1 = latticeFloor(y1, r.by, r.side);
-  ly0 = ly0 > r.ly0 ? ly0 : r.ly0;
-  ly1 = ly1 < r.ly1 - 1 ? ly1 : r.ly1 - 1;
-  const int lx0 = latticeCeil(x0, r.bx, r.side);
-  int lx1 = latticeFloor(x1, r.bx, r.side);
-  lx1 = lx1 < r.lw - 1 ? lx1 : r.lw - 1;
-  box.lx0 = lx0;
-  box.ly0 = ly0;
-  box.nx = lx1 - lx0 + 1;
-  box.ny = ly1 - ly0 + 1;
-  return box.nx > 0 && box.ny > 0;
-}
-
-// Calls f(x, y, pixelInPass) for every pixel of the region whose centre lies
-// in a coverage face (the CPU's test, pixel by pixel); returns how many.
-// The count and emit functors both go through here (and the GPU's warp
-// kernels through faceBox and the same test) so they agree.
-template <class F>
-CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const Region& r, F& f)
-{
-  uint32_t n = 0;
-  for (int face = 0; face < 4; ++face)
-  {
-    if (!(t.cover & (1u << face)))
-      continue;
-    int fv[3];
-    faceVertices(face, fv);
-    const ProjectedVertex& a = t.v[fv[0]];
-    const ProjectedVertex& b = t.v[fv[1]];
-    const ProjectedVertex& c = t.v[fv[2]];
-    FaceBox box;
-    if (!faceBox(a, b, c, width, height, r, box))
-      continue;
-    const TriangleTest tri = makeTriangleTest(a, b, c);
-    for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
-    {
-      const int y = r.by + ly * r.side;
-      const uint32_t row = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw);
-      for (int lx = box.lx0; lx < box.lx0 + box.nx; ++lx)
-      {
-        const int x = r.bx + lx * r.side;
-        if (triangleContains(tri, x + 0.5, y + 0.5))
-        {
-          f(x, y, row + static_cast<uint32_t>(lx));
-          ++n;
-        }
-      }
-    }
-  }
-  return n;
 }
 
 // ---------------------------------------------------------------------------
