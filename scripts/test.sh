@@ -16,5 +16,7 @@ cd build
 if [ -d ../build-pv ]; then
   # The plugin's tests start their own Xvfb (scripts/with_xvfb.sh).
   cd ../build-pv
-  ctest --output-on-failure -L paraview --timeout 600
+  # One retry: pvbatch occasionally loses its fresh X server at start-up
+  # ("bad X server connection"), which says nothing about the plugin.
+  ctest --output-on-failure -L paraview --timeout 600 --repeat until-pass:2
 fi

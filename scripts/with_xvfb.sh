@@ -1,21 +1,41 @@
 #!/usr/bin/env bash
-# Runs a command under a private Xvfb. `Xvfb -displayfd` picks a free display
-# itself, so concurrent runs (ctest -j, other jobs on the machine) cannot
-# collide on one display number the way `xvfb-run -a` can.
+# Runs a command under a private Xvfb on a random free display, and only once
+# a client can connect to it. (xvfb-run -a always tries :99 first, so
+# concurrent jobs race for it; a reused low display can meet a socket a
+# previous server is still removing.)
 #   with_xvfb.sh COMMAND [ARGS...]
 set -u
-dfile="$(mktemp)"
-Xvfb -displayfd 3 -screen 0 1280x1024x24 -nolisten tcp 3>"$dfile" 2>/dev/null &
-xpid=$!
-trap 'kill "$xpid" 2>/dev/null; wait "$xpid" 2>/dev/null; rm -f "$dfile"' EXIT
-for _ in $(seq 100); do
-  [ -s "$dfile" ] && break
-  sleep 0.1
+can_connect() {
+  DISPLAY=":$1" /usr/bin/python3 - <<'PY' 2>/dev/null
+import ctypes, sys
+x11 = ctypes.cdll.LoadLibrary("libX11.so.6")
+x11.XOpenDisplay.restype = ctypes.c_void_p
+d = x11.XOpenDisplay(None)
+if d:
+    x11.XCloseDisplay(ctypes.c_void_p(d))
+sys.exit(0 if d else 1)
+PY
+}
+xpid=""
+trap '[ -n "$xpid" ] && { kill "$xpid" 2>/dev/null; wait "$xpid" 2>/dev/null; }' EXIT
+for _ in $(seq 20); do
+  n=$(( 200 + RANDOM % 700 ))
+  [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
+  Xvfb ":$n" -screen 0 1280x1024x24 -nolisten tcp 2>/dev/null &
+  xpid=$!
+  for _ in $(seq 100); do
+    kill -0 "$xpid" 2>/dev/null || break
+    can_connect "$n" && break 2
+    sleep 0.1
+  done
+  kill "$xpid" 2>/dev/null
+  wait "$xpid" 2>/dev/null
+  xpid=""
 done
-if [ ! -s "$dfile" ]; then
-  echo "with_xvfb.sh: Xvfb did not start" >&2
+if [ -z "$xpid" ]; then
+  echo "with_xvfb.sh: no Xvfb could be started" >&2
   exit 1
 fi
-export DISPLAY=":$(head -n 1 "$dfile")"
+export DISPLAY=":$n"
 "$@"
 exit $?
