@@ -60,6 +60,25 @@ OwnedMesh grid(int n, double h, const double origin[3], double jitter, F f, unsi
   return m;
 }
 
+// The tests' usual mesh: n^3 jittered cubes over [-1, 1]^3 with a smooth
+// scalar field.
+inline OwnedMesh smoothGrid(int n, double jitter, unsigned seed = 1)
+{
+  const double origin[3] = {-1.0, -1.0, -1.0};
+  return grid(n, 2.0 / n, origin, jitter,
+    [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; }, seed);
+}
+
+// Uniformly random cell scalars in [lo, hi], one per tetrahedron.
+inline void addRandomCellScalars(OwnedMesh& m, unsigned seed, float lo, float hi)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(lo, hi);
+  m.cellScalars.clear();
+  for (size_t i = 0; i < m.tetrahedra.size(); ++i)
+    m.cellScalars.push_back(u(rng));
+}
+
 inline cellproj::ColorMap rampColorMap(double s0, double s1, float tauMax)
 {
   cellproj::ColorMap cm;

@@ -23,12 +23,7 @@ using cellproj::Image;
 using cellproj::RenderOptions;
 using cellproj::RenderStats;
 
-scenes::OwnedMesh smoothGrid(int n, double jitter, unsigned seed = 1)
-{
-  const double origin[3] = {-1.0, -1.0, -1.0};
-  return scenes::grid(n, 2.0 / n, origin, jitter,
-    [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; }, seed);
-}
+using scenes::smoothGrid;
 
 double maxDiff(const Image& a, const Image& b)
 {
@@ -167,10 +162,7 @@ TEST_P(CudaBackendTest, Sampled)
 TEST_P(CudaBackendTest, CellScalars)
 {
   auto m = smoothGrid(4, 0.2, 3);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(-0.5f, 1.6f);
-  for (size_t i = 0; i < m.tetrahedra.size(); ++i)
-    m.cellScalars.push_back(u(rng));
+  scenes::addRandomCellScalars(m, 5, -0.5f, 1.6f);
   const double eye[3] = {1.0, -1.3, 3.0};
   expectMatchesSerial(m.view(), scenes::rampColorMap(-0.5, 1.6, 2.0f),
     scenes::makeView(50, 44, eye, Origin, true, 45.0), baseOptions());

@@ -25,9 +25,7 @@ uint64_t status(const char* key)
 
 TEST(MemoryBudget, Render4096WithinBudget)
 {
-  const double origin[3] = {-1, -1, -1};
-  const auto m = scenes::grid(16, 2.0 / 16, origin, 0.2,
-    [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; });
+  const auto m = scenes::smoothGrid(16, 0.2);
   // The mesh fills about a third of the frame: records stay in the tens of
   // millions, so the test is quick; the image is the full 4096 x 4096.
   const double eye[3] = {2.0, 1.4, 5.0}, target[3] = {0, 0, 0};
