@@ -21,7 +21,9 @@ trap '[ -n "$xpid" ] && { kill "$xpid" 2>/dev/null; wait "$xpid" 2>/dev/null; }'
 for _ in $(seq 20); do
   n=$(( 200 + RANDOM % 700 ))
   [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
-  Xvfb ":$n" -screen 0 1280x1024x24 -nolisten tcp 2>/dev/null &
+  # -noreset: by default Xvfb resets when its last client leaves, and a
+  # client connecting during the reset fails ("bad X server connection").
+  Xvfb ":$n" -screen 0 1280x1024x24 -nolisten tcp -noreset 2>/dev/null &
   xpid=$!
   for _ in $(seq 100); do
     kill -0 "$xpid" 2>/dev/null || break
