@@ -133,3 +133,92 @@ TEST(Geometry, FlatTetrahedronIsDegenerate)
   cellproj::TetSetup t;
   EXPECT_EQ(cellproj::setupTetrahedron(pv, 0, 0, 0.0f, t), cellproj::SetupDegenerate);
 }
+
+// coverPixels tests only the pixels near a face's edges (rowSpan); the set
+// it returns must be exactly the set that testing every pixel gives, also
+// for slivers, nearly horizontal edges, far-off coordinates and hash-block
+// lattices, or shared edges could crack.
+#include "cellproj/Coverage.h"
+
+#include <set>
+#include <tuple>
+
+namespace
+{
+std::set<std::tuple<int, int, uint32_t>> bruteForceCover(
+  const cellproj::TetSetup& t, int width, int height, const cellproj::Region& r)
+{
+  std::set<std::tuple<int, int, uint32_t>> out;
+  for (int face = 0; face < 4; ++face)
+  {
+    if (!(t.cover & (1u << face)))
+      continue;
+    int fv[3];
+    cellproj::faceVertices(face, fv);
+    cellproj::FaceBox box;
+    if (!cellproj::faceBox(t.v[fv[0]], t.v[fv[1]], t.v[fv[2]], width, height, r, box))
+      continue;
+    const auto tri = cellproj::makeTriangleTest(t.v[fv[0]], t.v[fv[1]], t.v[fv[2]]);
+    for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
+      for (int lx = box.lx0; lx < box.lx0 + box.nx; ++lx)
+      {
+        const int x = r.bx + lx * r.side, y = r.by + ly * r.side;
+        if (cellproj::triangleContains(tri, x + 0.5, y + 0.5))
+          out.insert({x, y, static_cast<uint32_t>(ly - r.ly0) * r.lw + lx});
+      }
+  }
+  return out;
+}
+} // namespace
+
+TEST(Geometry, RowSpansCoverExactlyTheTestedPixels)
+{
+  std::mt19937 rng(7);
+  const int W = 300, H = 200;
+  std::uniform_real_distribution<float> ux(-20.0f, W + 20.0f), uy(-20.0f, H + 20.0f),
+    uz(0.1f, 1.0f), small(-3.0f, 3.0f), tiny(-1e-4f, 1e-4f);
+  int checked = 0, pixels = 0;
+  for (int trial = 0; trial < 1500; ++trial)
+  {
+    cellproj::ProjectedVertex v[4];
+    const int mode = trial % 5;
+    const float cx = ux(rng), cy = uy(rng);
+    for (int i = 0; i < 4; ++i)
+    {
+      if (mode == 0) // large
+        v[i] = {ux(rng), uy(rng), uz(rng), 0.0f};
+      else if (mode == 1) // a few pixels
+        v[i] = {cx + small(rng), cy + small(rng), uz(rng), 0.0f};
+      else if (mode == 2) // nearly horizontal edges: y within 1e-4 of a row
+        v[i] = {ux(rng), std::floor(cy) + 0.5f + (i < 2 ? tiny(rng) : small(rng)), uz(rng), 0.0f};
+      else if (mode == 3) // vertices on pixel centres (ties everywhere)
+        v[i] = {std::floor(cx) + 0.5f + std::floor(small(rng)), std::floor(cy) + 0.5f + std::floor(small(rng)),
+          uz(rng), 0.0f};
+      else // far off-screen and crossing it
+        v[i] = {ux(rng) * 8.0f - 1200.0f, uy(rng) * 8.0f - 800.0f, uz(rng), 0.0f};
+    }
+    cellproj::TetSetup t;
+    if (cellproj::setupTetrahedron(v, 1, 0, 0.0f, t) != cellproj::SetupOk)
+      continue;
+    const int side = 1 << (trial % 4); // 1, 2, 4, 8
+    cellproj::Region r;
+    r.side = side;
+    r.bx = static_cast<int>(rng() % side);
+    r.by = static_cast<int>(rng() % side);
+    r.lw = cellproj::latticeFloor(W - 1, r.bx, side) + 1;
+    r.ly0 = 0;
+    r.ly1 = cellproj::latticeFloor(H - 1, r.by, side) + 1;
+    std::set<std::tuple<int, int, uint32_t>> got;
+    auto collect = [&](int x, int y, uint32_t p) {
+      EXPECT_TRUE(got.insert({x, y, p}).second) << "pixel reported twice";
+    };
+    const uint32_t n = cellproj::coverPixels(t, W, H, r, collect);
+    const auto want = bruteForceCover(t, W, H, r);
+    ASSERT_EQ(got, want) << "trial " << trial << " mode " << mode << " side " << side;
+    EXPECT_EQ(n, want.size());
+    ++checked;
+    pixels += static_cast<int>(n);
+  }
+  EXPECT_GT(checked, 1000);
+  EXPECT_GT(pixels, 50000);
+}

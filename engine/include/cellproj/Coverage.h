@@ -91,10 +91,92 @@ CP_INLINE bool faceBox(const ProjectedVertex& a, const ProjectedVertex& b, const
   return box.nx > 0 && box.ny > 0;
 }
 
+// A face's edges prepared for whole rows: which pixels of a row lie inside
+// an edge follows from where the edge crosses the row. A pixel is inside
+// when k (px - ox) < c, k = sign dy, c = sign dx (py - oy) (edgeValue > 0),
+// so the crossing is ox + c / k. How far the rounded edge function's zero
+// can lie from the computed crossing is bounded by tol (a few ulps of the
+// terms; large only for edges that are nearly horizontal), so pixels
+// farther than tol from every crossing are decided without evaluating the
+// edges, and those between get the exact test (triangleContains): the set
+// is the one testing every pixel gives, which keeps shared edges crack-free.
+struct RowTest
+{
+  double invK[3]; // 1 / k, or 0 where k = 0 (edge parallel to the rows)
+};
+
+CP_INLINE RowTest makeRowTest(const TriangleTest& tri)
+{
+  RowTest r;
+  for (int i = 0; i < 3; ++i)
+  {
+    const double k = tri.e[i].sign * tri.e[i].dy;
+    r.invK[i] = k != 0.0 ? 1.0 / k : 0.0;
+  }
+  return r;
+}
+
+// The lattice columns of one row that may be inside ([lo, hi]) and those
+// certainly inside ([coreLo, coreHi], empty when coreLo > coreHi); false
+// when none can be.
+struct RowSpan
+{
+  int lo, hi, coreLo, coreHi;
+};
+
+CP_INLINE bool rowSpan(const TriangleTest& tri, const RowTest& rt, double py, int bx, int side,
+  int L, int R, RowSpan& s)
+{
+  const double eps = 1.1102230246251565e-16;
+  double candLo = -1e300, candHi = 1e300, coreLo = -1e300, coreHi = 1e300;
+  for (int i = 0; i < 3; ++i)
+  {
+    const EdgeTest& e = tri.e[i];
+    const double c = e.sign * (e.dx * (py - e.oy));
+    if (rt.invK[i] == 0.0)
+    {
+      // Parallel to the row: edgeValue is c exactly, for every pixel.
+      if (!(c > 0.0 || (c == 0.0 && e.owns)))
+        return false;
+      continue;
+    }
+    const double q = c * rt.invK[i];
+    if (!(fabs(q) < 1e200)) // no usable crossing (or NaN input): test every pixel
+    {
+      s.lo = L;
+      s.hi = R;
+      s.coreLo = 1;
+      s.coreHi = 0;
+      return L <= R;
+    }
+    const double x = e.ox + q;
+    // The 8 also covers rounding in the column conversion below (bx < 8).
+    const double tol = 32.0 * eps * (fabs(q) + fabs(e.ox) + fabs(x) + 8.0);
+    if (rt.invK[i] > 0.0)
+    {
+      candHi = x + tol < candHi ? x + tol : candHi;
+      coreHi = x - tol < coreHi ? x - tol : coreHi;
+    }
+    else
+    {
+      candLo = x - tol > candLo ? x - tol : candLo;
+      coreLo = x + tol > coreLo ? x + tol : coreLo;
+    }
+  }
+  // Pixel centre px = bx + l side + 0.5.
+  const double inv = 1.0 / side, off = 0.5 + bx;
+  s.lo = clampedCeil((candLo - off) * inv, L, R + 1);
+  s.hi = clampedFloor((candHi - off) * inv, L - 1, R);
+  s.coreLo = clampedCeil((coreLo - off) * inv, s.lo, R + 1);
+  s.coreHi = clampedFloor((coreHi - off) * inv, L - 1, s.hi);
+  return s.lo <= s.hi;
+}
+
 // Calls f(x, y, pixelInPass) for every pixel of the region whose centre lies
 // in a coverage face; returns how many. The CPU backend, the GPU's count and
 // emit functors (and its warp kernels, through faceBox and the same test)
-// all go through here, so they agree.
+// all go through here, so they agree. Faces more than a few pixels wide test
+// only the pixels near their edges in each row (rowSpan).
 template <class F>
 CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const Region& r, F& f)
 {
@@ -112,14 +194,21 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
     if (!faceBox(a, b, c, width, height, r, box))
       continue;
     const TriangleTest tri = makeTriangleTest(a, b, c);
+    const bool spans = box.nx > 6;
+    const RowTest rt = spans ? makeRowTest(tri) : RowTest();
+    const int L = box.lx0, R = box.lx0 + box.nx - 1;
     for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
     {
       const int y = r.by + ly * r.side;
+      const double py = y + 0.5;
+      RowSpan span = {L, R, 1, 0};
+      if (spans && !rowSpan(tri, rt, py, r.bx, r.side, L, R, span))
+        continue;
       const uint32_t row = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw);
-      for (int lx = box.lx0; lx < box.lx0 + box.nx; ++lx)
+      for (int lx = span.lo; lx <= span.hi; ++lx)
       {
         const int x = r.bx + lx * r.side;
-        if (triangleContains(tri, x + 0.5, y + 0.5))
+        if ((lx >= span.coreLo && lx <= span.coreHi) || triangleContains(tri, x + 0.5, py))
         {
           f(x, y, row + static_cast<uint32_t>(lx));
           ++n;

@@ -190,13 +190,34 @@ CP_INLINE bool insideTriangle(const ProjectedVertex& a, const ProjectedVertex& b
   return triangleContains(makeTriangleTest(a, b, c), px, py);
 }
 
+// Floor and ceiling of l clamped to [lo, hi] (NaN to lo), without the
+// library calls that x86-64's baseline instruction set needs for them.
+CP_INLINE int clampedFloor(double l, int lo, int hi)
+{
+  if (!(l >= lo))
+    return lo;
+  if (l >= hi)
+    return hi;
+  const int i = static_cast<int>(l);
+  return i > l ? i - 1 : i;
+}
+CP_INLINE int clampedCeil(double l, int lo, int hi)
+{
+  if (!(l >= lo))
+    return lo;
+  if (l >= hi)
+    return hi;
+  const int i = static_cast<int>(l);
+  return i < l ? i + 1 : i;
+}
+
 // Pixels whose centres can lie in [lo, hi]: ceil(lo - 0.5) .. floor(hi - 0.5).
 CP_INLINE void pixelSpan(float lo, float hi, int n, int& first, int& last)
 {
-  const double a = ceil(static_cast<double>(lo) - 0.5);
-  const double b = floor(static_cast<double>(hi) - 0.5);
-  first = a < 0 ? 0 : (a > n ? n : static_cast<int>(a));
-  last = b >= n ? n - 1 : (b < -1 ? -1 : static_cast<int>(b));
+  first = clampedCeil(static_cast<double>(lo) - 0.5, 0, n);
+  last = clampedFloor(static_cast<double>(hi) - 0.5, -1, n - 1);
+  if (!(hi == hi)) // NaN: nothing
+    last = -1;
 }
 
 // ---------------------------------------------------------------------------
