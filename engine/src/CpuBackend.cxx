@@ -47,6 +47,15 @@ inline uint64_t effectKey(float dIn, uint32_t index)
   return (static_cast<uint64_t>(bits) << 32) | index;
 }
 
+// A float's bits as an unsigned integer of the same order (negative values
+// too).
+inline uint32_t orderedBits(float v)
+{
+  uint32_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return (bits & 0x80000000u) ? ~bits : (bits | 0x80000000u);
+}
+
 // An intersection effect waiting in a tile: its pixel and segment.
 struct Item
 {
@@ -58,7 +67,7 @@ struct Item
 struct Scratch
 {
   std::vector<TetSetup> setups;
-  std::vector<uint32_t> setupIds, order;
+  std::vector<uint32_t> order;
   std::vector<float> nearest;      // nearest vertex depth per set-up
   std::vector<Item> items, carry;  // effects of the current chunk, and left for the next
   std::vector<uint32_t> counts, lists;
@@ -70,7 +79,7 @@ struct Scratch
   size_t bytes() const
   {
     return setups.capacity() * sizeof(TetSetup) +
-      (setupIds.capacity() + order.capacity() + nearest.capacity() + counts.capacity() +
+      (order.capacity() + nearest.capacity() + counts.capacity() +
         lists.capacity()) * 4 +
       (items.capacity() + carry.capacity()) * sizeof(Item) + keys.capacity() * 8 +
       acc.capacity() * sizeof(Rgba) + done.capacity();
@@ -114,6 +123,7 @@ public:
 private:
   struct FrameData;
   bool gather(const FrameData& fd, uint32_t id, ProjectedVertex v[4], float& cell) const;
+  bool transparent(const FrameData& fd, const ProjectedVertex v[4], float cell) const;
   void projectVertices(FrameData& fd, int threads);
   void clipNearTetrahedra(FrameData& fd);
   void binTetrahedra(FrameData& fd, int threads);
@@ -143,7 +153,9 @@ struct CpuBackend::FrameData
   std::vector<ProjectedVertex> extra; // near-clipped pieces, 4 vertices each
   std::vector<float> extraScalar;
   std::vector<uint32_t> tileStart, tileTets;
+  ColorMapIndex cmIndex;
   double bboxPixels = 0; // sum of the tetrahedra's bounding-box areas
+  int64_t transparent = 0; // tetrahedra skipped: zero extinction over their scalars
   int blockSide = 1;
   bool rebin = false;
   size_t scratchBudget = 0; // bytes of per-thread working memory allowed
@@ -182,6 +194,15 @@ bool CpuBackend::gather(const FrameData& fd, uint32_t id, ProjectedVertex v[4], 
   }
   cell = m.cellScalars ? m.cellScalars[id] : 0.0f;
   return true;
+}
+
+bool CpuBackend::transparent(const FrameData& fd, const ProjectedVertex v[4], float cell) const
+{
+  if (fd.mesh->cellScalars)
+    return transparentBetween(fd.cm, cell, cell);
+  const float lo = std::min(std::min(v[0].s, v[1].s), std::min(v[2].s, v[3].s));
+  const float hi = std::max(std::max(v[0].s, v[1].s), std::max(v[2].s, v[3].s));
+  return transparentBetween(fd.cm, lo, hi);
 }
 
 void CpuBackend::projectVertices(FrameData& fd, int threads)
@@ -246,27 +267,33 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   std::vector<std::atomic<uint32_t>> count(nTiles + 1);
   for (auto& c : count)
     c.store(0, std::memory_order_relaxed);
+  // 0: not drawn, 1: transparent (skipped), 2: in the tiles below.
   auto tiles = [&](uint32_t id, int& tx0, int& ty0, int& tx1, int& ty1, TileRect& r) {
     ProjectedVertex v[4];
     float cell;
     if (!gather(fd, id, v, cell))
-      return false;
+      return 0;
+    if (transparent(fd, v, cell))
+      return 1;
     r = pixelBox(v, fd.frame.width, fd.frame.height);
     if (r.x1 < r.x0 || r.y1 < r.y0)
-      return false;
+      return 0;
     tx0 = r.x0 / fd.tileSize;
     tx1 = r.x1 / fd.tileSize;
     ty0 = r.y0 / fd.tileSize;
     ty1 = r.y1 / fd.tileSize;
-    return true;
+    return 2;
   };
   double area = 0;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : area)
+  int64_t transparentCount = 0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : area, transparentCount)
   for (int64_t id = 0; id < static_cast<int64_t>(total); ++id)
   {
     int tx0, ty0, tx1, ty1;
     TileRect r;
-    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r))
+    const int where = tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r);
+    transparentCount += where == 1;
+    if (where == 2)
     {
       area += (r.x1 - r.x0 + 1.0) * (r.y1 - r.y0 + 1.0);
       for (int ty = ty0; ty <= ty1; ++ty)
@@ -275,6 +302,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
     }
   }
   fd.bboxPixels = area;
+  fd.transparent = transparentCount;
   fd.tileStart.assign(nTiles + 1, 0);
   for (int i = 0; i < nTiles; ++i)
     fd.tileStart[i + 1] = fd.tileStart[i] + count[i].load(std::memory_order_relaxed);
@@ -286,7 +314,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   {
     int tx0, ty0, tx1, ty1;
     TileRect r;
-    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r))
+    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r) == 2)
       for (int ty = ty0; ty <= ty1; ++ty)
         for (int tx = tx0; tx <= tx1; ++tx)
           fd.tileTets[count[ty * fd.tilesX + tx].fetch_add(1, std::memory_order_relaxed)] =
@@ -314,7 +342,6 @@ double nearestDepth(const TetSetup& t, int perspective)
 void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
 {
   s.setups.clear();
-  s.setupIds.clear();
   s.nearest.clear();
   const bool constant = fd.mesh->cellScalars != nullptr;
   for (uint32_t k = fd.tileStart[tile]; k < fd.tileStart[tile + 1]; ++k)
@@ -332,15 +359,18 @@ void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, 
       continue;
     }
     s.setups.push_back(t);
-    s.setupIds.push_back(id);
     s.nearest.push_back(static_cast<float>(nearestDepth(t, fd.frame.perspective)));
   }
+  // Sorted as 64-bit keys (depth bits above the set-up's index, which
+  // follows the ids: the tile's list is in id order), not through a
+  // comparator that reads two arrays.
+  s.keys.resize(s.setups.size());
+  for (uint32_t i = 0; i < s.keys.size(); ++i)
+    s.keys[i] = (static_cast<uint64_t>(orderedBits(s.nearest[i])) << 32) | i;
+  std::sort(s.keys.begin(), s.keys.end());
   s.order.resize(s.setups.size());
   for (uint32_t i = 0; i < s.order.size(); ++i)
-    s.order[i] = i;
-  std::sort(s.order.begin(), s.order.end(), [&s](uint32_t a, uint32_t b) {
-    return s.nearest[a] < s.nearest[b] || (s.nearest[a] == s.nearest[b] && s.setupIds[a] < s.setupIds[b]);
-  });
+    s.order[i] = static_cast<uint32_t>(s.keys[i]);
 }
 
 // The intersection records of tetrahedra order[begin, end) in the tile's
@@ -560,8 +590,7 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
 
   FrameData& fd = *(Data ? Data : (Data = std::make_unique<FrameData>()));
   fd.mesh = &mesh;
-  fd.cm = {colorMap.nodes.data(), static_cast<int>(colorMap.nodes.size()),
-    colorMap.clampBelow ? 1 : 0, colorMap.clampAbove ? 1 : 0};
+  fd.cm = indexedColorMapView(colorMap, fd.cmIndex);
   fd.frame = makeFrame(view);
   fd.view = &view;
   fd.options = options;
@@ -579,6 +608,7 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   if (fd.rebin)
     binTetrahedra(fd, threads);
   stats.binSeconds = since(t1);
+  stats.transparentTetrahedra = fd.transparent;
 
   const auto t2 = Clock::now();
   if (static_cast<int>(Scratches.size()) < threads)

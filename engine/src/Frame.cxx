@@ -1,5 +1,6 @@
 #include "cellproj/Frame.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cellproj
@@ -104,6 +105,62 @@ Frame makeFrame(const View& view)
     f.dy[i] = f.perspective ? y[i] - o[i] : 0.0;
   }
   return f;
+}
+
+ColorMapView indexedColorMapView(const ColorMap& colorMap, ColorMapIndex& index)
+{
+  const int n = static_cast<int>(colorMap.nodes.size());
+  ColorMapView cm;
+  cm.nodes = colorMap.nodes.data();
+  cm.count = n;
+  cm.clampBelow = colorMap.clampBelow ? 1 : 0;
+  cm.clampAbove = colorMap.clampAbove ? 1 : 0;
+  // Interval k lies between nodes k-1 and k; 0 and n are the clamped ends.
+  auto& visible = index.visibleBefore;
+  visible.assign(static_cast<size_t>(n) + 2, 0);
+  for (int k = 0; k <= n && n > 0; ++k)
+  {
+    bool v;
+    if (k == 0)
+      v = colorMap.clampBelow && colorMap.nodes[0].tau != 0.0f;
+    else if (k == n)
+      v = colorMap.clampAbove && colorMap.nodes[n - 1].tau != 0.0f;
+    else
+      v = colorMap.nodes[k - 1].tau != 0.0f || colorMap.nodes[k].tau != 0.0f;
+    visible[k + 1] = visible[k] + (v ? 1 : 0);
+  }
+  cm.visibleBefore = n > 0 ? visible.data() : nullptr;
+  auto& start = index.start;
+  start.clear();
+  const double lo = n ? colorMap.nodes.front().s : 0.0, hi = n ? colorMap.nodes.back().s : 0.0;
+  // Four buckets a node: a lookup then lands at most a step or two before
+  // the answer, unless the nodes crowd together.
+  if (n < 2 || n > 65535 || !(hi > lo) || !std::isfinite(hi - lo))
+    return cm;
+  const int buckets = std::min(1 << 16, 4 * n);
+  const double perBucket = buckets / (hi - lo);
+  if (!std::isfinite(perBucket))
+    return cm;
+  start.resize(buckets);
+  // start[b]: the nodes whose own bucket (computed as colorMapInterval
+  // computes it, a monotone function of s) comes before b. Every scalar of
+  // bucket b lies above those, so the lookup's forward walk starts early
+  // enough.
+  auto bucketOf = [&](double s) {
+    const double b = (s - lo) * perBucket;
+    return b < buckets - 1 ? static_cast<int>(b) : buckets - 1;
+  };
+  int k = 0;
+  for (int b = 0; b < buckets; ++b)
+  {
+    while (k < n && bucketOf(colorMap.nodes[k].s) < b)
+      ++k;
+    start[b] = static_cast<uint16_t>(k);
+  }
+  cm.start = start.data();
+  cm.buckets = buckets;
+  cm.perBucket = perBucket;
+  return cm;
 }
 
 } // namespace cellproj

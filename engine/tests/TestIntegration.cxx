@@ -129,3 +129,48 @@ TEST(Compositing, OverIsAssociativeAndOrdered)
   EXPECT_GT(std::fabs(rev.r - left.r), 1e-3);
   EXPECT_NEAR(rev.a, left.a, 1e-7);
 }
+
+// The interval index (indexedColorMapView) must give colorMapInterval's
+// binary-search answer for every scalar: nodes crowded or repeated (steps),
+// scalars on nodes, between, outside, and NaN.
+#include "cellproj/Frame.h"
+
+#include <cmath>
+
+TEST(Integration, IntervalIndexMatchesBinarySearch)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    cellproj::ColorMap cm;
+    const int n = 2 + static_cast<int>(u(rng) * (trial % 10 == 0 ? 300 : 12));
+    double s = -50.0 + 100.0 * u(rng);
+    for (int i = 0; i < n; ++i)
+    {
+      const double r = u(rng);
+      // Some steps (repeated s), some crowded nodes, some far apart.
+      s += r < 0.15 ? 0.0 : (r < 0.3 ? 1e-9 * u(rng) : (trial % 7 == 0 ? 1e4 : 1.0) * u(rng));
+      cm.nodes.push_back({s, 0.5f, 0.5f, 0.5f, 1.0f});
+    }
+    cellproj::ColorMapIndex index;
+    const cellproj::ColorMapView indexed = cellproj::indexedColorMapView(cm, index);
+    cellproj::ColorMapView plain = indexed;
+    plain.start = nullptr;
+    const double lo = cm.nodes.front().s, hi = cm.nodes.back().s, span = hi - lo + 1.0;
+    std::vector<double> probes = {lo, hi, std::nextafter(lo, -1e300), std::nextafter(hi, 1e300),
+      lo - span, hi + span, std::nan(""), 1e300, -1e300};
+    for (const auto& node : cm.nodes)
+      probes.insert(probes.end(), {node.s, std::nextafter(node.s, -1e300), std::nextafter(node.s, 1e300)});
+    for (int i = 0; i < 200; ++i)
+      probes.push_back(lo - 0.1 * span + 1.2 * span * u(rng));
+    for (double p : probes)
+    {
+      ASSERT_EQ(cellproj::colorMapInterval(indexed, p), cellproj::colorMapInterval(plain, p))
+        << "trial " << trial << " s " << p << " nodes " << n;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 50000);
+}

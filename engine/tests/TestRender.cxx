@@ -367,3 +367,43 @@ TEST(MemoryBudget, SmallBudgetSameImage)
   std::cout << "budget " << opt.memoryBudget << ": " << sb.hashBlocks << " blocks, work "
             << sb.peakWorkBytes << " bytes (default layout: " << sa.peakWorkBytes << ")\n";
 }
+
+// Tetrahedra whose scalars all lie where the extinction is zero are skipped
+// (exact empty-space skipping): the image must still match the reference,
+// which integrates every tetrahedron, and be bit-identical to a render in
+// which no tetrahedron can be skipped.
+TEST(Render, TransparentTetrahedraAreSkippedExactly)
+{
+  auto m = smoothGrid(6, 0.2, 9);
+  // Zero extinction below 0.45 and above 1.05 (unclamped), a bump between.
+  cellproj::ColorMap cm;
+  cm.nodes = {{0.2, 0.3f, 0.3f, 0.9f, 0.0f}, {0.45, 0.3f, 0.3f, 0.9f, 0.0f},
+    {0.7, 0.9f, 0.8f, 0.2f, 4.0f}, {1.05, 0.9f, 0.1f, 0.1f, 0.0f}};
+  cm.clampBelow = true;
+  cm.clampAbove = false;
+  const double eye[3] = {1.3, 1.0, 3.0}, target[3] = {0, 0, 0};
+  const cellproj::View view = scenes::makeView(48, 44, eye, target, true, 45.0);
+  expectMatchesReference(m, cm, view);
+
+  std::string why;
+  auto backend = cellproj::createBackend(cellproj::BackendKind::Serial, why);
+  cellproj::RenderOptions opt;
+  opt.tileSize = 16;
+  cellproj::Image skipped, full;
+  cellproj::RenderStats stats, fullStats;
+  std::string error;
+  ASSERT_TRUE(backend->render(m.view(), cm, view, opt, skipped, stats, error)) << error;
+  EXPECT_GT(stats.transparentTetrahedra, static_cast<int64_t>(m.tetrahedra.size() / 10));
+  EXPECT_LT(stats.transparentTetrahedra, static_cast<int64_t>(m.tetrahedra.size()));
+  // The same extinction with a tiny floor everywhere: nothing is skipped,
+  // and the floor adds less than one part in 1e6 of a level.
+  cellproj::ColorMap floorCm = cm;
+  for (auto& n : floorCm.nodes)
+    n.tau = n.tau == 0.0f ? 1e-30f : n.tau;
+  floorCm.clampAbove = true;
+  floorCm.nodes.push_back({1.05 + 1e-9, 0.0f, 0.0f, 0.0f, 1e-30f});
+  ASSERT_TRUE(backend->render(m.view(), floorCm, view, opt, full, fullStats, error)) << error;
+  EXPECT_EQ(fullStats.transparentTetrahedra, 0);
+  EXPECT_LT(compare(skipped, full).max, 1e-6);
+  EXPECT_LT(stats.records, fullStats.records);
+}

@@ -159,6 +159,17 @@ CP_INLINE void colorMapValue(const ColorMapView& cm, int k, double s, float v[4]
 // Number of nodes with scalar <= s: the interval that holds s.
 CP_INLINE int colorMapInterval(const ColorMapView& cm, double s)
 {
+  if (cm.start)
+  {
+    // NaN and values below the first node: no node is at or below them.
+    if (!(s >= cm.nodes[0].s))
+      return 0;
+    const double b = (s - cm.nodes[0].s) * cm.perBucket;
+    int k = cm.start[b < cm.buckets - 1 ? static_cast<int>(b) : cm.buckets - 1];
+    while (k < cm.count && cm.nodes[k].s <= s)
+      ++k;
+    return k;
+  }
   int lo = 0, hi = cm.count;
   while (lo < hi)
   {
@@ -169,6 +180,18 @@ CP_INLINE int colorMapInterval(const ColorMapView& cm, double s)
       hi = mid;
   }
   return lo;
+}
+
+// True when the extinction is zero for every scalar in [smin, smax]. A
+// tetrahedron whose scalars lie there adds nothing to any ray (no
+// absorption, and its emission is colour times extinction), so skipping it
+// leaves every image bit-identical: empty-space skipping that is exact.
+CP_INLINE bool transparentBetween(const ColorMapView& cm, double smin, double smax)
+{
+  if (!cm.visibleBefore || !(smin <= smax))
+    return false;
+  const int a = colorMapInterval(cm, smin), b = colorMapInterval(cm, smax);
+  return cm.visibleBefore[b + 1] == cm.visibleBefore[a];
 }
 
 // Composite one piece on which colour and tau are linear in distance.

@@ -67,12 +67,22 @@ struct ColorMap
   uint64_t version = 0;
 };
 
-// Device-copyable view of a colour map.
+// Device-copyable view of a colour map. The optional interval index maps a
+// bucket of scalar values (buckets of width 1 / perBucket from nodes[0].s)
+// to the number of nodes at or below the bucket's start, so finding the
+// interval of a scalar is one lookup and a step or two instead of a binary
+// search; without it (start == nullptr) the search is binary.
 struct ColorMapView
 {
   const ColorMapNode* nodes;
   int count;
   int clampBelow, clampAbove;
+  const uint16_t* start = nullptr;
+  int buckets = 0;
+  double perBucket = 0;
+  // visibleBefore[k]: how many of the intervals 0 .. k-1 have non-zero
+  // extinction somewhere (count + 2 entries); nullptr: not known.
+  const uint32_t* visibleBefore = nullptr;
 };
 
 enum class Projection
@@ -141,6 +151,7 @@ struct RenderStats
   uint64_t recordsComposited = 0; // records integrated before termination
   int64_t skippedTetrahedra = 0;  // degenerate / culled
   uint64_t peakWorkBytes = 0;
+  int64_t transparentTetrahedra = 0; // all scalars where extinction is zero: skipped
   int hashBlocks = 1, blocksRendered = 1, passes = 1;
   bool budgetExceeded = false; // even the smallest layout needs more memory
   // Backends with device timers fill these (seconds).
