@@ -2,7 +2,8 @@
 set(sources
   src/Backend.cxx
   src/CpuBackend.cxx
-  src/Frame.cxx)
+  src/Frame.cxx
+  src/MeshCheck.cxx)
 if(CELLPROJ_ENABLE_CUDA)
   list(APPEND sources src/CudaBackend.cu)
 else()

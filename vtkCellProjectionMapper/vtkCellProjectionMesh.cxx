@@ -1,15 +1,19 @@
 #include "vtkCellProjectionMesh.h"
 
+#include "cellproj/MeshCheck.h"
+
 #include "vtkAbstractMapper.h"
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkCellType.h"
 #include "vtkDataArray.h"
 #include "vtkDataSetTriangleFilter.h"
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
 #include "vtkIdList.h"
-#include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
+#include "vtkPointSet.h"
 #include "vtkPoints.h"
 #include "vtkSmartPointer.h"
 #include "vtkUnstructuredGrid.h"
@@ -184,32 +188,56 @@ vtkSmartPointer<vtkDataSet> UsableGrid(vtkObject* self, vtkDataSet* input)
   return ds;
 }
 
-double SignedVolume6(const cellproj::Vertex* v, const cellproj::Tetrahedron& t)
+// The points as floats: straight from float or double storage, else
+// through the generic interface.
+void CopyPoints(vtkDataSet* ds, std::vector<cellproj::Vertex>& out)
 {
-  const cellproj::Vertex& a = v[t.v[0]];
-  double e[3][3];
-  for (int i = 0; i < 3; ++i)
+  const vtkIdType np = static_cast<vtkIdType>(out.size());
+  auto* ps = vtkPointSet::SafeDownCast(ds);
+  vtkDataArray* data = ps && ps->GetPoints() ? ps->GetPoints()->GetData() : nullptr;
+  auto copy = [&](const auto* p) {
+    for (vtkIdType i = 0; i < np; ++i)
+      out[i] = {static_cast<float>(p[3 * i]), static_cast<float>(p[3 * i + 1]),
+        static_cast<float>(p[3 * i + 2]), 0.0f};
+  };
+  if (auto* f = vtkFloatArray::FastDownCast(data))
+    return copy(f->GetPointer(0));
+  if (auto* d = vtkDoubleArray::FastDownCast(data))
+    return copy(d->GetPointer(0));
+  for (vtkIdType i = 0; i < np; ++i)
   {
-    const cellproj::Vertex& b = v[t.v[i + 1]];
-    e[i][0] = static_cast<double>(b.x) - a.x;
-    e[i][1] = static_cast<double>(b.y) - a.y;
-    e[i][2] = static_cast<double>(b.z) - a.z;
+    double p[3];
+    ds->GetPoint(i, p);
+    out[i] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), 0.0f};
   }
-  return vtkMath::Determinant3x3(e[0], e[1], e[2]);
 }
 
-double LongestEdge(const cellproj::Vertex* v, const cellproj::Tetrahedron& t)
+// Component 0 of an array's tuples: straight from float or double storage,
+// else through the generic interface.
+struct Component0
 {
-  double m = 0;
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j)
-    {
-      const double dx = v[t.v[i]].x - v[t.v[j]].x, dy = v[t.v[i]].y - v[t.v[j]].y,
-                   dz = v[t.v[i]].z - v[t.v[j]].z;
-      m = std::max(m, dx * dx + dy * dy + dz * dz);
-    }
-  return std::sqrt(m);
-}
+  explicit Component0(vtkDataArray* a)
+    : Array(a)
+    , Stride(a->GetNumberOfComponents())
+  {
+    if (auto* f = vtkFloatArray::FastDownCast(a))
+      Floats = f->GetPointer(0);
+    else if (auto* d = vtkDoubleArray::FastDownCast(a))
+      Doubles = d->GetPointer(0);
+  }
+  float operator()(vtkIdType i) const
+  {
+    if (Floats)
+      return Floats[i * Stride];
+    if (Doubles)
+      return static_cast<float>(Doubles[i * Stride]);
+    return static_cast<float>(Array->GetComponent(i, 0));
+  }
+  vtkDataArray* Array;
+  vtkIdType Stride;
+  const float* Floats = nullptr;
+  const double* Doubles = nullptr;
+};
 
 } // namespace
 
@@ -270,65 +298,31 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
 
   const vtkIdType np = ds->GetNumberOfPoints();
   cache.vertices.resize(np);
-  for (vtkIdType i = 0; i < np; ++i)
-  {
-    double p[3];
-    ds->GetPoint(i, p);
-    const float s = cellFlag ? 0.0f : static_cast<float>(scalars->GetComponent(i, 0));
-    cache.vertices[i] = {static_cast<float>(p[0]), static_cast<float>(p[1]),
-      static_cast<float>(p[2]), s};
-  }
+  CopyPoints(ds, cache.vertices);
+  const Component0 scalar(scalars);
+  if (!cellFlag)
+    for (vtkIdType i = 0; i < np; ++i)
+      cache.vertices[i].s = scalar(i);
 
-  vtkIdType nonFinite = 0, degenerate = 0, inverted = 0;
-  double range[2] = {VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX};
   cache.tetrahedra.reserve(ds->GetNumberOfCells());
+  if (cellFlag)
+    cache.cellScalars.reserve(ds->GetNumberOfCells());
   ForEachCell(ds, [&](vtkIdType c, int type, vtkIdType n, const vtkIdType* ids) {
     if (type != VTK_TETRA || n != 4)
       return;
     cellproj::Tetrahedron t;
     for (int k = 0; k < 4; ++k)
       t.v[k] = static_cast<int32_t>(ids[k]);
-    bool finite = true;
-    float cs = 0.0f;
-    if (cellFlag)
-    {
-      cs = static_cast<float>(scalars->GetComponent(c, 0));
-      finite = std::isfinite(cs);
-    }
-    else
-    {
-      for (int k = 0; k < 4; ++k)
-        finite = finite && std::isfinite(cache.vertices[t.v[k]].s);
-    }
-    if (!finite)
-    {
-      ++nonFinite;
-      return;
-    }
-    const double v6 = SignedVolume6(cache.vertices.data(), t);
-    const double l = LongestEdge(cache.vertices.data(), t);
-    if (!(std::fabs(v6) > 1e-12 * l * l * l))
-    {
-      ++degenerate;
-      return;
-    }
-    inverted += v6 < 0;
     cache.tetrahedra.push_back(t);
     if (cellFlag)
-    {
-      cache.cellScalars.push_back(cs);
-      range[0] = std::min(range[0], static_cast<double>(cs));
-      range[1] = std::max(range[1], static_cast<double>(cs));
-    }
-    else
-      for (int k = 0; k < 4; ++k)
-      {
-        range[0] = std::min(range[0], static_cast<double>(cache.vertices[t.v[k]].s));
-        range[1] = std::max(range[1], static_cast<double>(cache.vertices[t.v[k]].s));
-      }
+      cache.cellScalars.push_back(scalar(c));
   });
-  cache.scalarRange[0] = range[0];
-  cache.scalarRange[1] = range[1];
+  const cellproj::MeshCheck check =
+    cellproj::keepUsableTetrahedra(cache.vertices, cache.tetrahedra, cache.cellScalars);
+  const vtkIdType nonFinite = check.nonFinite, degenerate = check.degenerate,
+                  inverted = check.inverted;
+  cache.scalarRange[0] = check.range[0];
+  cache.scalarRange[1] = check.range[1];
   if (nonFinite)
   {
     vtkWarningWithObjectMacro(mapper, << nonFinite
