@@ -20,7 +20,7 @@ mkdir -p .device
 cp -r "$src" .device/googletest
 if [ "${1:-}" = "--prebuilt" ]; then
   mkdir -p .device/bin
-  for p in CellProjectionEngineTests CellProjectionMemoryTests bench_gpu; do
+  for p in CellProjectionEngineTests CellProjectionMemoryTests bench_gpu cellproj_sort_last; do
     [ -x "$2/bin/$p" ] && cp "$2/bin/$p" .device/bin/
   done
 fi
