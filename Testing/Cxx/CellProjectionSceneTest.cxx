@@ -28,6 +28,18 @@ void ApplyTestBackend(vtkCellProjectionMapper* mapper)
     mapper->SetBackendToAuto();
 }
 
+bool UsedTestBackend(vtkCellProjectionMapper* mapper)
+{
+  const char* env = std::getenv("CELLPROJ_TEST_BACKEND");
+  const std::string want = env ? env : "Auto";
+  const std::string used = mapper->GetLastBackendUsed() ? mapper->GetLastBackendUsed() : "";
+  if (want == "Auto" || want == used)
+    return true;
+  std::cerr << "CELLPROJ_TEST_BACKEND=" << want << " but the frame was drawn by '" << used
+            << "'\n";
+  return false;
+}
+
 int RunTest(int argc, char* argv[], const char* name)
 {
   const Scene* scene = Find(name);
@@ -49,7 +61,8 @@ int RunTest(int argc, char* argv[], const char* name)
             << mapper->GetLastRenderTime() << " s\n"
             << "Threshold " << scene->threshold << ": " << scene->why << "\n";
   const int result = vtkRegressionTestImageThreshold(win, scene->threshold);
-  return result == vtkRegressionTester::FAILED ? EXIT_FAILURE : EXIT_SUCCESS;
+  const bool backendOk = UsedTestBackend(mapper);
+  return result == vtkRegressionTester::FAILED || !backendOk ? EXIT_FAILURE : EXIT_SUCCESS;
 }
 
 } // namespace CellProjectionScenes

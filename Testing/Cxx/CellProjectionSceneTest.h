@@ -11,6 +11,11 @@ int RunTest(int argc, char* argv[], const char* scene);
 
 // CELLPROJ_TEST_BACKEND=Serial|OpenMP|CUDA|Auto picks the backend (default Auto).
 void ApplyTestBackend(vtkCellProjectionMapper* mapper);
+
+// False (and says why) when CELLPROJ_TEST_BACKEND asked for a backend that
+// did not draw the last frame, e.g. CUDA falling back to OpenMP: a run meant
+// to test the GPU must not pass on the CPU's picture.
+bool UsedTestBackend(vtkCellProjectionMapper* mapper);
 }
 
 #endif

@@ -206,6 +206,9 @@ int TestCellProjectionBadInput(int argc, char* argv[])
   {
     std::cerr << "unknown case '" << c << "'\n";
   }
+  // Cases that draw a frame must have drawn it with the backend asked for.
+  if (c == "nontetra" || c == "nan" || c == "degenerate" || c == "inverted" || c == "badids")
+    ok = CellProjectionScenes::UsedTestBackend(mapper) && ok;
   std::cout << (ok ? "PASSED " : "FAILED ") << c << "\n";
   return ok ? EXIT_SUCCESS : EXIT_FAILURE;
 }

@@ -78,6 +78,7 @@ int TestCellProjectionNoCracks(int, char*[])
     std::cout << "vtkCellProjectionMapper, view (" << d[0] << "," << d[1] << "," << d[2]
               << "): " << off << " off pixels inside the box\n";
     failures += off != 0;
+    failures += !CellProjectionScenes::UsedTestBackend(mapper);
 
     vtkNew<vtkUnstructuredGridVolumeRayCastMapper> rc;
     vtkNew<vtkUnstructuredGridLinearRayIntegrator> integrator;

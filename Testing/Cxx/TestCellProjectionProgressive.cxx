@@ -75,6 +75,7 @@ int TestCellProjectionProgressive(int, char*[])
   }
   std::cout << "\n";
   check(next == 17, "ProgressEvent reports 1/16, 2/16 .. 16/16 in order");
+  check(CellProjectionScenes::UsedTestBackend(mapper), "drawn by the backend asked for");
   check(progress.imageWidth == 256, "GetImage() during ProgressEvent has the frame's size");
   const double full = mapper->GetLastRenderTime();
 

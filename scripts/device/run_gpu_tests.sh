@@ -14,6 +14,8 @@
 #   PREBUILT=.device/bin: use the programs prepare.sh --prebuilt carried
 #   DEADLINE: seconds the whole script may take (default 560); each step's
 #   timeout is cut to what is left, so logs come back within the call.
+#   .gpuvtk/a.tar.xz carried (scripts/device/prepare_vtk.sh): unpacked into
+#   /tmp/cellproj-rt for a following call of scripts/device/run_vtk_tests.sh
 set -uo pipefail
 t0=$(date +%s)
 deadline=${DEADLINE:-560}
@@ -25,6 +27,10 @@ summary="$OUT/summary.txt"
 note() { echo "== $*" | tee -a "$summary"; }
 export PATH="$PATH:/usr/local/cuda/bin"
 
+if [ -f .gpuvtk/a.tar.xz ]; then
+  mkdir -p /tmp/cellproj-rt && tar -C /tmp/cellproj-rt -xJf .gpuvtk/a.tar.xz &&
+    note "VTK runtime part a unpacked into /tmp/cellproj-rt ($(du -sh /tmp/cellproj-rt | cut -f1))"
+fi
 nvidia-smi --query-gpu=name,memory.total,driver_version,clocks.max.sm,clocks.max.mem \
   --format=csv >"$OUT/gpu.txt" 2>&1
 nproc >>"$OUT/gpu.txt"

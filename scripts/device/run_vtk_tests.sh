@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Run on the GPU machine, from the repository root: the VTK regression tests
+# (vtkRegressionTestImageThreshold against Testing/Data/Baseline) and the
+# other VTK-level tests with Backend = CUDA (CELLPROJ_TEST_BACKEND=CUDA: a
+# test fails if a frame falls back to the CPU). Needs the runtime that
+# scripts/device/prepare_vtk.sh packs here: part a unpacked into
+# /tmp/cellproj-rt by an earlier call on the same (still warm) machine
+# (run_gpu_tests.sh with VTK_PART=a does it), part b carried by this call.
+# Logs: $OUT/vtk-tests.log, $OUT/vtk-summary.txt, failing test images in
+# $OUT/vtk-images.tar.
+set -uo pipefail
+OUT=${OUT:-/tmp/cellproj-out}
+rt=/tmp/cellproj-rt
+mkdir -p "$OUT" "$rt"
+log="$OUT/vtk-tests.log"
+summary="$OUT/vtk-summary.txt"
+: >"$log"
+: >"$summary"
+if [ -f .gpuvtk/b.tar.xz ]; then
+  tar -C "$rt" -xJf .gpuvtk/b.tar.xz || { echo "cannot unpack part b" | tee -a "$summary"; exit 1; }
+fi
+if ! ls "$rt"/lib/libLLVM* >/dev/null 2>&1 || [ ! -x "$rt/bin/vtkCellProjectionMapperCxxTests" ]; then
+  echo "runtime incomplete in $rt (part a: $(ls "$rt"/lib/libLLVM* 2>/dev/null | wc -l) LLVM, part b: $(ls "$rt"/bin 2>/dev/null | wc -l) programs); the machine may have been replaced since part a came" | tee -a "$summary"
+  exit 2
+fi
+export LD_LIBRARY_PATH="$rt/lib"
+export LIBGL_DRIVERS_PATH="$rt/dri"
+# Xvfb's GLX loads its software renderer from its compiled-in directory and
+# runs xkbcomp from /usr/bin: put them there only where the image has none.
+mkdir -p /usr/lib/x86_64-linux-gnu/dri
+[ -e /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so ] || cp "$rt/dri/swrast_dri.so" /usr/lib/x86_64-linux-gnu/dri/
+[ -e /usr/bin/xkbcomp ] || cp "$rt/bin/xkbcomp" /usr/bin/
+"$rt/bin/Xvfb" :77 -screen 0 1280x1024x24 -nolisten tcp -noreset -xkbdir "$rt/xkb" >"$OUT/xvfb.log" 2>&1 &
+xvfb=$!
+for _ in $(seq 50); do [ -e /tmp/.X11-unix/X77 ] && break; sleep 0.1; done
+export DISPLAY=:77
+export CELLPROJ_TEST_BACKEND=${VTK_TEST_BACKEND:-CUDA}
+tests="$rt/bin/vtkCellProjectionMapperCxxTests"
+tmp="$OUT/vtk-tmp"
+mkdir -p "$tmp"
+pass=0
+fail=0
+run() {
+  local name=$1
+  shift
+  echo "=== $name" >>"$log"
+  local one="$tmp/$name.log" ok=FAIL
+  timeout 120 "$tests" "$@" >"$one" 2>&1 && ok=PASS
+  cat "$one" >>"$log"
+  [ $ok = PASS ] && pass=$((pass + 1)) || fail=$((fail + 1))
+  echo "$ok $name: $(grep -hE '^Scene .*backend|backend used|ImageError|CELLPROJ_TEST_BACKEND' "$one" | sed 's/<[^>]*>//g' | tr '\n' ' ' | cut -c1-300)" >>"$summary"
+}
+for s in Wavelet Mandelbrot ThresholdNonConvex PerspectiveInside OpaqueSphere CellScalars; do
+  run "$s" "TestCellProjection$s" -D "$PWD/Testing" -T "$tmp" -V "$PWD/Testing/Data/Baseline/TestCellProjection$s.png"
+done
+for t in NoCracks Progressive Properties Devices; do
+  run "$t" "TestCellProjection$t" -D "$PWD/Testing" -T "$tmp"
+done
+for c in empty nontetra missing nonnumeric nan degenerate inverted badids nogpu; do
+  run "BadInput-$c" TestCellProjectionBadInput "$c"
+done
+kill "$xvfb" 2>/dev/null
+(cd "$tmp" && ls ./*.png >/dev/null 2>&1 && tar -cf "$OUT/vtk-images.tar" ./*.png)
+echo "VTK tests with Backend = $CELLPROJ_TEST_BACKEND: $pass passed, $fail failed" | tee -a "$summary"
+[ "$fail" -eq 0 ]
