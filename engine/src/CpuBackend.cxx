@@ -133,7 +133,7 @@ private:
   int compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const;
   void processTile(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
     Scratch& s, Image& image) const;
-  void chooseLayout(FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const;
+  int chooseLayout(FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const;
 
   bool Parallel;
   std::unique_ptr<FrameData> Data;
@@ -521,15 +521,17 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
 // vertices, tile lists, the image) plus one tile's records, set-ups and
 // effects per thread. Records per pixel are estimated from the tetrahedra's
 // bounding boxes (half their area is covered on average).
-void CpuBackend::chooseLayout(
+// Returns the threads to use: fewer than asked when even the smallest layout
+// would not fit the budget with one working set per thread.
+int CpuBackend::chooseLayout(
   FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const
 {
   const uint64_t budget = options.memoryBudget ? options.memoryBudget : (uint64_t(1) << 30);
   const double pixels = static_cast<double>(fd.frame.width) * fd.frame.height;
   const double depth = std::max(1.0, 0.5 * fd.bboxPixels / pixels);
-  const double fixed = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) +
-    fd.tileTets.size() * 4.0 + fd.tileStart.size() * 4.0 + pixels * 16.0;
-  const double perThread = (static_cast<double>(budget) - fixed) / threads;
+  // The frame's own arrays; the tile lists grow as tiles shrink (a
+  // tetrahedron lands in more of them).
+  const double fixedBase = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0;
   // One tile's working set: effects in flight (and their carry, list entry
   // and key), the set-ups of the tetrahedra overlapping it (a tetrahedron of
   // bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2 tiles of side t),
@@ -539,19 +541,29 @@ void CpuBackend::chooseLayout(
   const double meanSide = tets > 0 ? std::sqrt(fd.bboxPixels / tets) : 0;
   int side = options.hashBlocks > 0 ? hashBlockSide(options.hashBlocks) : 1;
   int tile = std::max(8, options.tileSize);
+  double perThread = 0;
   auto fits = [&] {
     const double t = tile;
+    const double listed = tets * (meanSide + t) * (meanSide + t) / (t * t);
+    const double fixed = fixedBase + 4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) +
+      4.0 * (pixels / (t * t) + 2);
+    perThread = (static_cast<double>(budget) - fixed) / threads;
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
     // Twice the estimate: vectors grow by doubling.
     return 2.0 * (t * t * depth / (side * side) * perRecord + overlapping * (sizeof(TetSetup) + 12.0) +
              t * t * 25.0) <= perThread;
   };
-  while (!fits() && (tile > 16 || (options.hashBlocks == 0 && side < 8)))
+  while (!fits() && (tile > 16 || (options.hashBlocks == 0 && side < 8) || threads > 1))
   {
     if (tile > 16)
       tile /= 2;
-    else
+    else if (options.hashBlocks == 0 && side < 8)
       side *= 2;
+    else
+    {
+      // Smallest tiles and blocks already: fewer working sets at once.
+      threads = (threads + 1) / 2;
+    }
   }
   stats.budgetExceeded = !fits();
   fd.blockSide = side;
@@ -564,6 +576,7 @@ void CpuBackend::chooseLayout(
     fd.tilesY = (fd.frame.height + tile - 1) / tile;
     fd.rebin = true;
   }
+  return threads;
 }
 
 bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
@@ -604,7 +617,7 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   const auto t1 = Clock::now();
   binTetrahedra(fd, threads);
   fd.rebin = false;
-  chooseLayout(fd, options, threads, stats);
+  const int used = chooseLayout(fd, options, threads, stats);
   if (fd.rebin)
     binTetrahedra(fd, threads);
   stats.binSeconds = since(t1);
@@ -613,10 +626,12 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   const auto t2 = Clock::now();
   if (static_cast<int>(Scratches.size()) < threads)
     Scratches.resize(threads);
-  for (auto& sc : Scratches)
+  for (size_t i = 0; i < Scratches.size(); ++i)
   {
-    // Memory kept from an earlier, larger frame counts against this budget.
-    if (sc.bytes() > fd.scratchBudget)
+    // Memory kept from an earlier, larger frame counts against this budget,
+    // and so do the working sets of threads this frame does not use.
+    Scratch& sc = Scratches[i];
+    if (sc.bytes() > fd.scratchBudget || static_cast<int>(i) >= used)
       sc = Scratch();
     sc.records = sc.composited = 0, sc.degenerate = 0;
   }
@@ -629,7 +644,7 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   for (; done < todo; ++done)
   {
     const BlockOffset block = order[done];
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+#pragma omp parallel for num_threads(used) schedule(dynamic, 1)
     for (int tile = 0; tile < nTiles; ++tile)
     {
       Scratch& s = Scratches[threadId()];
