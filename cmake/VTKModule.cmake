@@ -51,3 +51,6 @@ if(CELLPROJ_WRAP_PYTHON)
   install(FILES "${CMAKE_BINARY_DIR}/${CELLPROJ_PYTHON_SITE}/cellprojection/__init__.py"
     DESTINATION "${CELLPROJ_PYTHON_SITE}/cellprojection")
 endif()
+
+# The C++ benchmark beside VTK's ray-cast mapper (bench/vtk).
+add_subdirectory("${CMAKE_SOURCE_DIR}/bench/vtk" bench-vtk)

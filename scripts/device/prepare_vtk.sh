@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Run here (Debian 12, after scripts/build.sh with CUDA): packs what the VTK
 # regression tests need on the GPU machine, which has no VTK and no X server:
-# the test program and the mapper library from build/, Debian's VTK and its
+# the test program, the VTK-level benchmark and the mapper library from build/, Debian's VTK and its
 # dependencies, Xvfb with xkbcomp and the keyboard data, and Mesa's software
 # GL (the tests draw their windows through it; the volume itself is computed
 # by the CUDA backend). Two archives, because together they exceed what one
@@ -15,6 +15,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${BUILD_DIR:-build}
 exe="$build/bin/vtkCellProjectionMapperCxxTests"
+bench="$build/bin/cellproj_bench_vtk"
 [ -x "$exe" ] || { echo "no $exe: run scripts/build.sh first" >&2; exit 1; }
 grep -q 'CELLPROJ_ENABLE_CUDA:BOOL=ON' "$build/CMakeCache.txt" ||
   { echo "$build was configured without CUDA" >&2; exit 1; }
@@ -31,7 +32,7 @@ mkdir -p "$stage/rt/lib" "$stage/rt/bin" "$stage/rt/dri" "$stage/big/lib"
 # (newer, backward compatible); everything else comes from here.
 system='^(libc|libm|libpthread|libdl|librt|libstdc\+\+|libgcc_s|ld-linux-x86-64)\.so'
 big='^(libLLVM|libz3|libicudata|libicuuc|libicui18n)'
-for f in "$exe" "$build"/lib/libvtkCellProjectionMapper.so* "$dri" "$glx" /usr/bin/Xvfb /usr/bin/xkbcomp; do
+for f in "$exe" "$bench" "$build"/lib/libvtkCellProjectionMapper.so* "$dri" "$glx" /usr/bin/Xvfb /usr/bin/xkbcomp; do
   ldd "$f" | awk '/=> \// {print $3}'
 done | sort -u | while read -r lib; do
   name=$(basename "$lib")
@@ -39,7 +40,7 @@ done | sort -u | while read -r lib; do
   if [[ $name =~ $big ]]; then cp -L "$lib" "$stage/big/lib/"; else cp -L "$lib" "$stage/rt/lib/"; fi
 done
 cp -L "$build"/lib/libvtkCellProjectionMapper.so* "$glx" "$stage/rt/lib/"
-cp -L "$exe" /usr/bin/Xvfb /usr/bin/xkbcomp "$stage/rt/bin/"
+cp -L "$exe" "$bench" /usr/bin/Xvfb /usr/bin/xkbcomp "$stage/rt/bin/"
 cp -L "$dri" "$stage/rt/dri/"
 cp -r /usr/share/X11/xkb "$stage/rt/xkb"
 mkdir -p .gpuvtk

@@ -6,8 +6,9 @@
 # scripts/device/prepare_vtk.sh packs here: part a unpacked into
 # /tmp/cellproj-rt by an earlier call on the same (still warm) machine
 # (run_gpu_tests.sh with VTK_PART=a does it), part b carried by this call.
-# Logs: $OUT/vtk-tests.log, $OUT/vtk-summary.txt, failing test images in
-# $OUT/vtk-images.tar.
+# Then the VTK-level benchmark (bench/vtk). Logs: $OUT/vtk-tests.log,
+# $OUT/vtk-summary.txt, $OUT/vtk-bench*.md, the test images in
+# $OUT/vtk-images.tar (per-test logs stay in /tmp/cellproj-vtk-tmp there).
 set -uo pipefail
 OUT=${OUT:-/tmp/cellproj-out}
 rt=/tmp/cellproj-rt
@@ -36,7 +37,7 @@ for _ in $(seq 50); do [ -e /tmp/.X11-unix/X77 ] && break; sleep 0.1; done
 export DISPLAY=:77
 export CELLPROJ_TEST_BACKEND=${VTK_TEST_BACKEND:-CUDA}
 tests="$rt/bin/vtkCellProjectionMapperCxxTests"
-tmp="$OUT/vtk-tmp"
+tmp=/tmp/cellproj-vtk-tmp
 mkdir -p "$tmp"
 pass=0
 fail=0
@@ -59,6 +60,17 @@ done
 for c in empty nontetra missing nonnumeric nan degenerate inverted badids nogpu; do
   run "BadInput-$c" TestCellProjectionBadInput "$c"
 done
+# The VTK-level benchmark: CUDA and OpenMP (all cores) beside the ray-cast
+# mapper (all cores), same scene and image, in one run.
+if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
+  {
+    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent 32 --size 1024 --frames 10 --raycast-frames 2 \
+      --backends CUDA,OpenMP --out "$OUT/vtk-bench-32.md"
+    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent 64 --size 1024 --frames 5 --raycast-frames 1 \
+      --backends CUDA,OpenMP --out "$OUT/vtk-bench-64.md"
+  } >"$OUT/vtk-bench.log" 2>&1
+  cat "$OUT"/vtk-bench-*.md >>"$summary" 2>/dev/null
+fi
 kill "$xvfb" 2>/dev/null
 (cd "$tmp" && ls ./*.png >/dev/null 2>&1 && tar -cf "$OUT/vtk-images.tar" ./*.png)
 echo "VTK tests with Backend = $CELLPROJ_TEST_BACKEND: $pass passed, $fail failed" | tee -a "$summary"
