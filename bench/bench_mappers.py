@@ -662,6 +662,36 @@ class Runner:
                       f"{fmt_load(job)} cores)", flush=True)
                 self.save()
 
+    def repeat_all(self, rounds, mappers=None):
+        """Run every finished job rounds more times, round by round in the
+        original order (so each mapper's attempts are spread over the run, as
+        the host's load changes), and keep each job's fastest attempt (the
+        smallest rotated median): the noise of a shared host only ever adds
+        time, so the fastest of several attempts is the best estimate, and
+        every mapper gets the same number of them."""
+        for n in range(1, rounds + 1):
+            print(f"[repeat] round {n} of {rounds}", flush=True)
+            for job in [j for j in self.jobs if j["status"] == "ok"
+                        and (not mappers or j["mapper"] in mappers)]:
+                tag = f"{job['scene']}-{job['size']}-{job['mapper']}"
+                trial = {k: v for k, v in job.items() if k not in MEASURED and k != "attempts"}
+                trial["load_before"] = loadavg()
+                trial["started"] = datetime.datetime.now().isoformat(timespec="seconds")
+                self.execute(trial, f"{tag}-repeat{n}")
+
+                def key(j):
+                    r = j.get("result") or {}
+                    return r.get("rotated_median_s") or r.get("first_s") or math.inf
+                better = trial["status"] == "ok" and key(trial) < key(job)
+                old = {k: job.get(k) for k in MEASURED}
+                new = {k: trial.get(k) for k in MEASURED}
+                job.setdefault("attempts", []).append(old if better else new)
+                if better:
+                    job.update(new)
+                job["repeats"] = job.get("repeats", 0) + 1
+                self.print_job(trial, f"{tag}-repeat{n}")
+                self.save()
+
     def execute(self, job, tag):
         """Run one job's worker subprocess; fill in the job's measured fields."""
         args = self.args
@@ -886,7 +916,11 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
         w(f"- **Warning:** {b_info['warning']}")
     w(f"- Settings: {meta['frames']} rotated frames of {meta['rotate']:g}° azimuth after the "
       f"first; threads {meta['threads']} (OpenMP and ray-cast); time cap {meta['cap']:g} s per "
-      f"job; started {meta['started']}, took {meta.get('duration_s', 0) / 60:.1f} min")
+      f"job; started {meta['started']}, took {meta.get('duration_s', 0) / 60:.1f} min"
+      + (f"; every {', '.join(meta['repeat_mappers']) if meta.get('repeat_mappers') else ''} job "
+         f"run {meta['repeat']} times in {meta['repeat']} rounds over all jobs, the fastest "
+         f"attempt of each kept (the same for each of those mappers)"
+         if (meta.get("repeat") or 1) > 1 else ""))
     others = [j["others_cores"] for j in jobs if j.get("others_cores") is not None]
     if others:
         thr = 0.3 if meta.get("retry_busy") is None else meta["retry_busy"]
@@ -1251,6 +1285,11 @@ def parse_args(argv):
                         "(default 0.3)")
     p.add_argument("--retry-passes", type=int,
                    help="how many times to retry busy jobs (default 1, with --quick 0; 0: never)")
+    p.add_argument("--repeat", type=int, default=1, metavar="N",
+                   help="run every job N times in N rounds over all jobs and keep each job's "
+                        "fastest attempt (default 1); for shared hosts whose load varies")
+    p.add_argument("--repeat-mappers", type=lambda v: [m for m in v.split(",") if m],
+                   help="with --repeat: only these mappers' jobs are repeated (default all)")
     p.add_argument("--no-reference", action="store_true",
                    help="skip the reference renders (no image errors against it)")
     p.add_argument("--build", type=Path, default=DEFAULT_BUILD,
@@ -1391,6 +1430,10 @@ def main(argv=None):
     runner.meta["retry_busy"] = args.retry_busy if args.retry_passes > 0 else None
     if args.retry_passes > 0:
         runner.retry_busy(args.retry_busy, args.retry_passes)
+    runner.meta["repeat"] = args.repeat
+    runner.meta["repeat_mappers"] = args.repeat_mappers
+    if args.repeat > 1:
+        runner.repeat_all(args.repeat - 1, args.repeat_mappers)
     runner.meta["duration_s"] = time.perf_counter() - t0
     runner.meta["load_end"] = loadavg()
     runner.meta["git_commit_end"] = machine_info(args.threads)["git_commit"]
