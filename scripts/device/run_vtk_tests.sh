@@ -66,8 +66,8 @@ if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
   {
     timeout 240 "$rt/bin/cellproj_bench_vtk" --extent 32 --size 1024 --frames 10 --raycast-frames 2 \
       --backends CUDA,OpenMP --out "$OUT/vtk-bench-32.md"
-    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent 64 --size 1024 --frames 5 --raycast-frames 1 \
-      --backends CUDA,OpenMP --out "$OUT/vtk-bench-64.md"
+    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent 66 --size 1024 --frames 5 --raycast-frames 1 \
+      --backends CUDA,OpenMP --out "$OUT/vtk-bench-66.md"
   } >"$OUT/vtk-bench.log" 2>&1
   cat "$OUT"/vtk-bench-*.md >>"$summary" 2>/dev/null
 fi
