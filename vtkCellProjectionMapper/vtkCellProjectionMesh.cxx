@@ -188,6 +188,53 @@ vtkSmartPointer<vtkDataSet> UsableGrid(vtkObject* self, vtkDataSet* input)
   return ds;
 }
 
+// The common case read straight from the cell arrays, in parallel: an
+// unstructured grid of tetrahedra only, every id valid. False (and out
+// untouched) for anything else, which takes the general path.
+template <class Ids>
+bool CopyTetrahedra(const Ids* conn, const Ids* offsets, vtkIdType nc, vtkIdType np,
+  std::vector<cellproj::Tetrahedron>& out)
+{
+  if (offsets[nc] != 4 * static_cast<Ids>(nc))
+    return false;
+  std::vector<cellproj::Tetrahedron> tets(static_cast<size_t>(nc));
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+  for (vtkIdType i = 0; i < nc; ++i)
+  {
+    bad |= offsets[i] != 4 * static_cast<Ids>(i);
+    for (int k = 0; k < 4; ++k)
+    {
+      const Ids id = conn[4 * i + k];
+      bad |= id < 0 || id >= np;
+      tets[i].v[k] = static_cast<int32_t>(id);
+    }
+  }
+  if (bad)
+    return false;
+  out.swap(tets);
+  return true;
+}
+
+bool FastTetrahedra(vtkDataSet* ds, std::vector<cellproj::Tetrahedron>& out)
+{
+  auto* ug = vtkUnstructuredGrid::SafeDownCast(ds);
+  if (!ug || !ug->GetCells() || !ug->GetCellTypesArray() || ds->GetNumberOfPoints() >= (1ll << 31))
+    return false;
+  const vtkIdType nc = ug->GetNumberOfCells();
+  const unsigned char* types = ug->GetCellTypesArray()->GetPointer(0);
+  for (vtkIdType i = 0; i < nc; ++i)
+    if (types[i] != VTK_TETRA)
+      return false;
+  vtkCellArray* cells = ug->GetCells();
+  const vtkIdType np = ds->GetNumberOfPoints();
+  if (cells->IsStorage64Bit())
+    return CopyTetrahedra(cells->GetConnectivityArray64()->GetPointer(0),
+      cells->GetOffsetsArray64()->GetPointer(0), nc, np, out);
+  return CopyTetrahedra(cells->GetConnectivityArray32()->GetPointer(0),
+    cells->GetOffsetsArray32()->GetPointer(0), nc, np, out);
+}
+
 // The points as floats: straight from float or double storage, else
 // through the generic interface.
 void CopyPoints(vtkDataSet* ds, std::vector<cellproj::Vertex>& out)
@@ -287,7 +334,10 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
                                                   << " components; rendering component 0.");
   }
 
-  vtkSmartPointer<vtkDataSet> ds = UsableGrid(mapper, input);
+  // Tetrahedra only with valid ids (the usual input) are read directly;
+  // anything else is checked, repaired and tetrahedralized first.
+  const bool direct = FastTetrahedra(input, cache.tetrahedra);
+  vtkSmartPointer<vtkDataSet> ds = direct ? vtkSmartPointer<vtkDataSet>(input) : UsableGrid(mapper, input);
   vtkDataArray* scalars = vtkAbstractMapper::GetScalars(ds, mapper->GetScalarMode(),
     mapper->GetArrayAccessMode(), mapper->GetArrayId(), mapper->GetArrayName(), cellFlag);
   if (!scalars)
@@ -304,19 +354,32 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
     for (vtkIdType i = 0; i < np; ++i)
       cache.vertices[i].s = scalar(i);
 
-  cache.tetrahedra.reserve(ds->GetNumberOfCells());
-  if (cellFlag)
-    cache.cellScalars.reserve(ds->GetNumberOfCells());
-  ForEachCell(ds, [&](vtkIdType c, int type, vtkIdType n, const vtkIdType* ids) {
-    if (type != VTK_TETRA || n != 4)
-      return;
-    cellproj::Tetrahedron t;
-    for (int k = 0; k < 4; ++k)
-      t.v[k] = static_cast<int32_t>(ids[k]);
-    cache.tetrahedra.push_back(t);
+  if (direct)
+  {
     if (cellFlag)
-      cache.cellScalars.push_back(scalar(c));
-  });
+    {
+      const vtkIdType nc = static_cast<vtkIdType>(cache.tetrahedra.size());
+      cache.cellScalars.resize(cache.tetrahedra.size());
+      for (vtkIdType c = 0; c < nc; ++c)
+        cache.cellScalars[c] = scalar(c);
+    }
+  }
+  else
+  {
+    cache.tetrahedra.reserve(ds->GetNumberOfCells());
+    if (cellFlag)
+      cache.cellScalars.reserve(ds->GetNumberOfCells());
+    ForEachCell(ds, [&](vtkIdType c, int type, vtkIdType n, const vtkIdType* ids) {
+      if (type != VTK_TETRA || n != 4)
+        return;
+      cellproj::Tetrahedron t;
+      for (int k = 0; k < 4; ++k)
+        t.v[k] = static_cast<int32_t>(ids[k]);
+      cache.tetrahedra.push_back(t);
+      if (cellFlag)
+        cache.cellScalars.push_back(scalar(c));
+    });
+  }
   const cellproj::MeshCheck check =
     cellproj::keepUsableTetrahedra(cache.vertices, cache.tetrahedra, cache.cellScalars);
   const vtkIdType nonFinite = check.nonFinite, degenerate = check.degenerate,
