@@ -644,23 +644,31 @@ class Runner:
             print(f"[retry] pass {n}: {len(busy)} jobs ran while other processes kept more "
                   f"than {threshold:g} cores busy", flush=True)
             for job in busy:
-                tag = f"{job['scene']}-{job['size']}-{job['mapper']}"
-                trial = {k: v for k, v in job.items() if k not in MEASURED and k != "attempts"}
-                trial["load_before"] = loadavg()
-                trial["started"] = datetime.datetime.now().isoformat(timespec="seconds")
-                self.execute(trial, f"{tag}-retry{n}")
-                better = trial["status"] == "ok" and \
-                    (trial.get("others_cores") or 0) < (job.get("others_cores") or 0)
-                old = {k: job.get(k) for k in MEASURED}
-                new = {k: trial.get(k) for k in MEASURED}
-                job.setdefault("attempts", []).append(old if better else new)
-                if better:
-                    job.update(new)
+                better = self.attempt_again(
+                    job, f"retry{n}", lambda t, j: (t.get("others_cores") or 0)
+                    < (j.get("others_cores") or 0))
                 job["retried"] = job.get("retried", 0) + 1
-                self.print_job(trial, f"{tag}-retry{n}")
                 print(f"        kept the {'retry' if better else 'first attempt'} (others "
                       f"{fmt_load(job)} cores)", flush=True)
-                self.save()
+
+    def attempt_again(self, job, suffix, better_than):
+        """Run job once more; keep the new attempt's measurements when it
+        succeeded and better_than(trial, job) says so (the other attempt goes
+        to job["attempts"]). Returns whether the new attempt was kept."""
+        tag = f"{job['scene']}-{job['size']}-{job['mapper']}"
+        trial = {k: v for k, v in job.items() if k not in MEASURED and k != "attempts"}
+        trial["load_before"] = loadavg()
+        trial["started"] = datetime.datetime.now().isoformat(timespec="seconds")
+        self.execute(trial, f"{tag}-{suffix}")
+        better = trial["status"] == "ok" and better_than(trial, job)
+        old = {k: job.get(k) for k in MEASURED}
+        new = {k: trial.get(k) for k in MEASURED}
+        job.setdefault("attempts", []).append(old if better else new)
+        if better:
+            job.update(new)
+        self.print_job(trial, f"{tag}-{suffix}")
+        self.save()
+        return better
 
     def repeat_all(self, rounds, mappers=None):
         """Run every finished job rounds more times, round by round in the
@@ -669,28 +677,16 @@ class Runner:
         smallest rotated median): the noise of a shared host only ever adds
         time, so the fastest of several attempts is the best estimate, and
         every mapper gets the same number of them."""
+        def time_of(j):
+            r = j.get("result") or {}
+            return r.get("rotated_median_s") or r.get("first_s") or math.inf
+
         for n in range(1, rounds + 1):
             print(f"[repeat] round {n} of {rounds}", flush=True)
             for job in [j for j in self.jobs if j["status"] == "ok"
                         and (not mappers or j["mapper"] in mappers)]:
-                tag = f"{job['scene']}-{job['size']}-{job['mapper']}"
-                trial = {k: v for k, v in job.items() if k not in MEASURED and k != "attempts"}
-                trial["load_before"] = loadavg()
-                trial["started"] = datetime.datetime.now().isoformat(timespec="seconds")
-                self.execute(trial, f"{tag}-repeat{n}")
-
-                def key(j):
-                    r = j.get("result") or {}
-                    return r.get("rotated_median_s") or r.get("first_s") or math.inf
-                better = trial["status"] == "ok" and key(trial) < key(job)
-                old = {k: job.get(k) for k in MEASURED}
-                new = {k: trial.get(k) for k in MEASURED}
-                job.setdefault("attempts", []).append(old if better else new)
-                if better:
-                    job.update(new)
+                self.attempt_again(job, f"repeat{n}", lambda t, j: time_of(t) < time_of(j))
                 job["repeats"] = job.get("repeats", 0) + 1
-                self.print_job(trial, f"{tag}-repeat{n}")
-                self.save()
 
     def execute(self, job, tag):
         """Run one job's worker subprocess; fill in the job's measured fields."""
