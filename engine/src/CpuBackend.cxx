@@ -640,13 +640,23 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   const std::vector<BlockOffset> order = hashBlockOrder(S);
   const int blocks = S * S;
   const int todo = options.blocksToRender < 0 ? blocks : std::max(1, std::min(blocks, options.blocksToRender));
+  // Tiles with the most tetrahedra first, so that no thread is left with a
+  // heavy tile when the others have finished (deep tiles of a real dataset
+  // take many times the mean).
+  std::vector<int> byLoad(static_cast<size_t>(nTiles));
+  for (int t = 0; t < nTiles; ++t)
+    byLoad[t] = t;
+  std::stable_sort(byLoad.begin(), byLoad.end(), [&fd](int a, int b) {
+    return fd.tileStart[a + 1] - fd.tileStart[a] > fd.tileStart[b + 1] - fd.tileStart[b];
+  });
   int done = 0;
   for (; done < todo; ++done)
   {
     const BlockOffset block = order[done];
 #pragma omp parallel for num_threads(used) schedule(dynamic, 1)
-    for (int tile = 0; tile < nTiles; ++tile)
+    for (int k = 0; k < nTiles; ++k)
     {
+      const int tile = byLoad[k];
       Scratch& s = Scratches[threadId()];
       const int tx = tile % fd.tilesX, ty = tile / fd.tilesX;
       TileRect rect;
