@@ -1,4 +1,5 @@
 #include "cellproj/Frame.h"
+#include "cellproj/Integration.h"
 
 #include <algorithm>
 #include <cmath>
@@ -142,24 +143,19 @@ ColorMapView indexedColorMapView(const ColorMap& colorMap, ColorMapIndex& index)
   if (!std::isfinite(perBucket))
     return cm;
   start.resize(buckets);
-  // start[b]: the nodes whose own bucket (computed as colorMapInterval
-  // computes it, a monotone function of s) comes before b. Every scalar of
-  // bucket b lies above those, so the lookup's forward walk starts early
-  // enough.
-  auto bucketOf = [&](double s) {
-    const double b = (s - lo) * perBucket;
-    return b < buckets - 1 ? static_cast<int>(b) : buckets - 1;
-  };
+  cm.buckets = buckets;
+  cm.perBucket = perBucket;
+  // start[b]: the nodes whose own bucket (colorMapBucket, a monotone
+  // function of s) comes before b. Every scalar of bucket b lies above
+  // those, so the lookup's forward walk starts early enough.
   int k = 0;
   for (int b = 0; b < buckets; ++b)
   {
-    while (k < n && bucketOf(colorMap.nodes[k].s) < b)
+    while (k < n && colorMapBucket(cm, colorMap.nodes[k].s) < b)
       ++k;
     start[b] = static_cast<uint16_t>(k);
   }
   cm.start = start.data();
-  cm.buckets = buckets;
-  cm.perBucket = perBucket;
   return cm;
 }
 

@@ -215,9 +215,7 @@ CP_INLINE int clampedCeil(double l, int lo, int hi)
 CP_INLINE void pixelSpan(float lo, float hi, int n, int& first, int& last)
 {
   first = clampedCeil(static_cast<double>(lo) - 0.5, 0, n);
-  last = clampedFloor(static_cast<double>(hi) - 0.5, -1, n - 1);
-  if (!(hi == hi)) // NaN: nothing
-    last = -1;
+  last = clampedFloor(static_cast<double>(hi) - 0.5, -1, n - 1); // NaN: -1, nothing
 }
 
 // ---------------------------------------------------------------------------

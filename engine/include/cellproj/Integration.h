@@ -156,6 +156,14 @@ CP_INLINE void colorMapValue(const ColorMapView& cm, int k, double s, float v[4]
   v[3] = a.tau + w * (b.tau - a.tau);
 }
 
+// The interval index's bucket of a scalar s >= nodes[0].s (the last bucket
+// takes everything above); the index is built with this same function.
+CP_INLINE int colorMapBucket(const ColorMapView& cm, double s)
+{
+  const double b = (s - cm.nodes[0].s) * cm.perBucket;
+  return b < cm.buckets - 1 ? static_cast<int>(b) : cm.buckets - 1;
+}
+
 // Number of nodes with scalar <= s: the interval that holds s.
 CP_INLINE int colorMapInterval(const ColorMapView& cm, double s)
 {
@@ -164,8 +172,7 @@ CP_INLINE int colorMapInterval(const ColorMapView& cm, double s)
     // NaN and values below the first node: no node is at or below them.
     if (!(s >= cm.nodes[0].s))
       return 0;
-    const double b = (s - cm.nodes[0].s) * cm.perBucket;
-    int k = cm.start[b < cm.buckets - 1 ? static_cast<int>(b) : cm.buckets - 1];
+    int k = cm.start[colorMapBucket(cm, s)];
     while (k < cm.count && cm.nodes[k].s <= s)
       ++k;
     return k;
