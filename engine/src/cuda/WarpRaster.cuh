@@ -86,6 +86,21 @@ __device__ inline void walkWork(const Frame& f, const Region& r, uint32_t total,
   }
 }
 
+// Where each lane's work starts in the warp's concatenated list (an
+// exclusive scan over the lanes, into sh.start); returns the warp's total.
+__device__ inline uint32_t listWork(uint32_t work, unsigned lane, RasterShared& sh)
+{
+  uint32_t incl = work;
+  for (int o = 1; o < 32; o <<= 1)
+  {
+    const uint32_t v = __shfl_up_sync(0xffffffffu, incl, o);
+    if (static_cast<int>(lane) >= o)
+      incl += v;
+  }
+  sh.start[lane] = incl - work;
+  return __shfl_sync(0xffffffffu, incl, 31);
+}
+
 __global__ void __launch_bounds__(RasterWarps * 32) countKernel(const CountItem c, uint32_t n, Tally* tally)
 {
   __shared__ RasterShared shared[RasterWarps];
@@ -95,15 +110,7 @@ __global__ void __launch_bounds__(RasterWarps * 32) countKernel(const CountItem 
   PixelBox pbox = {0, -1, 0, -1};
   bool degenerate = false;
   const uint32_t work = id < n ? prepareLane(c.f, c.m, c.r, c.constant, id, sh.tet[lane], pbox, degenerate) : 0;
-  uint32_t incl = work;
-  for (int o = 1; o < 32; o <<= 1)
-  {
-    const uint32_t v = __shfl_up_sync(0xffffffffu, incl, o);
-    if (static_cast<int>(lane) >= o)
-      incl += v;
-  }
-  const uint32_t total = __shfl_sync(0xffffffffu, incl, 31);
-  sh.start[lane] = incl - work;
+  const uint32_t total = listWork(work, lane, sh);
   sh.cursor[lane] = 0;
   __syncwarp();
   walkWork<false>(c.f, c.r, total, sh, EmitTarget{});
@@ -137,15 +144,7 @@ __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e,
     if (end > begin)
       work = prepareLane(e.f, e.m, e.r, e.constant, id, sh.tet[lane], pbox, degenerate);
   }
-  uint32_t incl = work;
-  for (int o = 1; o < 32; o <<= 1)
-  {
-    const uint32_t v = __shfl_up_sync(0xffffffffu, incl, o);
-    if (static_cast<int>(lane) >= o)
-      incl += v;
-  }
-  const uint32_t total = __shfl_sync(0xffffffffu, incl, 31);
-  sh.start[lane] = incl - work;
+  const uint32_t total = listWork(work, lane, sh);
   sh.cursor[lane] = begin;
   sh.end[lane] = end;
   __syncwarp();
