@@ -102,7 +102,7 @@ public:
     {
       PixelBox pbox[32];
       bool degenerate[32] = {};
-      const uint32_t total = prepareWarp(c.f, c.m, c.r, c.constant, base, n, pbox, degenerate);
+      const uint32_t total = prepareWarp(c.f, c.m, c.r, c.constant, c.order, base, n, pbox, degenerate);
       for (int lane = 0; lane < 32; ++lane)
         Warp->cursor[lane] = 0;
       walk(c.r, total, [&](int owner, int, int, uint32_t) { ++Warp->cursor[owner]; });
@@ -136,7 +136,7 @@ public:
         end[lane] = e.offsets[base + lane + 1];
       }
       const uint32_t total =
-        prepareWarp(e.f, e.m, e.r, e.constant, base, n, pbox, degenerate, begin, end);
+        prepareWarp(e.f, e.m, e.r, e.constant, e.order, base, n, pbox, degenerate, begin, end);
       for (int lane = 0; lane < 32; ++lane)
       {
         Warp->cursor[lane] = begin[lane];
@@ -145,7 +145,7 @@ public:
       walk(e.r, total, [&](int owner, int x, int y, uint32_t pixel) {
         const uint32_t slot = Warp->cursor[owner]++;
         if (slot < Warp->end[owner])
-          emitRecord(Warp->tet[owner].t, e.f.perspective, e.f.width, e.f.nearDepth, e.maxDepth, e.dk, x, y,
+          emitRecord(Warp->tet[owner].t, e.f.perspective, e.f.width, e.f.nearDepth, e.maxDepth, x, y,
             pixel, slot, e.keys, e.values, e.segments);
       });
       for (int lane = 0; lane < 32; ++lane)
@@ -166,12 +166,12 @@ public:
   }
   size_t sortTempBytes(uint64_t) { return 0; }
   // Like CUB's double buffer: the result lands in the other half.
-  void sortPairs(uint64_t* keys[2], uint32_t* values[2], uint32_t n, int endBit, int& current)
+  void sortPairs(uint32_t* keys[2], uint32_t* values[2], uint32_t n, int endBit, int& current)
   {
-    const uint64_t mask = endBit >= 64 ? ~uint64_t(0) : (uint64_t(1) << endBit) - 1;
+    const uint32_t mask = endBit >= 32 ? ~0u : (1u << endBit) - 1;
     std::vector<uint32_t> order(n);
     std::iota(order.begin(), order.end(), 0u);
-    const uint64_t* k = keys[0];
+    const uint32_t* k = keys[0];
     std::stable_sort(order.begin(), order.end(),
       [&](uint32_t a, uint32_t b) { return (k[a] & mask) < (k[b] & mask); });
     for (uint32_t i = 0; i < n; ++i)
@@ -211,7 +211,7 @@ private:
   // Lanes' set-up and work prefix; emit passes the lanes' slot ranges (a
   // lane with none does no work, as in emitKernel).
   uint32_t prepareWarp(const cellproj::Frame& f, const cellproj::gpu::MeshView& m,
-    const cellproj::gpu::Region& r, int constant, uint64_t base, uint64_t n,
+    const cellproj::gpu::Region& r, int constant, const uint32_t* order, uint64_t base, uint64_t n,
     cellproj::gpu::PixelBox* pbox, bool* degenerate, const uint32_t* begin = nullptr,
     const uint32_t* end = nullptr)
   {
@@ -225,8 +225,9 @@ private:
       uint32_t work = 0;
       pbox[lane] = cellproj::gpu::PixelBox{0, -1, 0, -1};
       if (id < n && (!begin || end[lane] > begin[lane]))
-        work = cellproj::gpu::prepareLane(
-          f, m, r, constant, static_cast<uint32_t>(id), Warp->tet[lane], pbox[lane], degenerate[lane]);
+        work = cellproj::gpu::prepareLane(f, m, r, constant,
+          cellproj::gpu::tetAt(order, static_cast<uint32_t>(id)), Warp->tet[lane], pbox[lane],
+          degenerate[lane]);
       Warp->start[lane] = total;
       total += work;
     }

@@ -15,6 +15,9 @@
 #include <limits>
 #include <array>
 #include <random>
+#include <algorithm>
+#include <numeric>
+#include <vector>
 
 namespace
 {
@@ -119,7 +122,7 @@ protected:
     if (cs.blocksRendered == cs.hashBlocks)
       EXPECT_GE(cs.records, ss.records);
     std::cout << "[" << GetParam() << "] max |diff| " << d << ", records " << cs.records
-              << ", passes " << cs.passes << ", blocks " << cs.blocksRendered << "/" << cs.hashBlocks
+              << ", resorted pixels " << cs.pixelsResorted << ", passes " << cs.passes << ", blocks " << cs.blocksRendered << "/" << cs.hashBlocks
               << "\n";
     if (stats)
       *stats = cs;
@@ -390,5 +393,69 @@ TEST(CudaBackendDevice, BadOrdinalFailsCleanly)
     error.clear();
     ASSERT_TRUE(b->render(m.view(), cm, v, o, img, s, error)) << error;
     EXPECT_LE(maxDiff(img, renderSerial(m.view(), cm, v, o)), 1.0 / 255.0);
+  }
+}
+
+// The composite's depth order: one pixel's records handed over sorted,
+// moved by less than the window, shuffled, reversed and with depth ties.
+// Each must give the colour of the sorted walk exactly; only the ones the
+// window cannot order may fall back to sorting the pixel's range.
+TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
+{
+  using namespace cellproj::gpu;
+  const auto cmap = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const cellproj::ColorMapView cm = {cmap.nodes.data(), static_cast<int>(cmap.nodes.size()), 0, 0};
+  const auto view = scenes::makeView(1, 1, Eye, Origin, false, 45.0);
+  const cellproj::Frame f = cellproj::makeFrame(view);
+  const cellproj::Region r = fullImageRegion(1, 1);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const uint32_t n = 300;
+  std::vector<Seg4> segs(n);
+  float d = 0.0f;
+  for (uint32_t i = 0; i < n; ++i)
+  {
+    // Every fifth record ties with the one before it, with no length.
+    const bool tie = i % 5 == 4;
+    segs[i] = Seg4{d, tie ? 0.0f : 0.01f + 0.02f * u(rng), -0.5f + 2.0f * u(rng), -0.5f + 2.0f * u(rng)};
+    if (!tie)
+      d += segs[i].length;
+  }
+  auto composite = [&](std::vector<uint32_t> order, float opaque, Tally& t) {
+    std::vector<uint32_t> keys(n, 0u);
+    const uint32_t first = 0, last = n;
+    Pixel4 px;
+    CompositeItem c{f, r, cm, 1, 1, opaque, keys.data(), order.data(), segs.data(), &first, &last, &px};
+    c(0, t);
+    return px;
+  };
+  std::vector<uint32_t> sorted(n);
+  std::iota(sorted.begin(), sorted.end(), 0u);
+  for (float opaque : {0.999f, 0.5f})
+  {
+    Tally ts;
+    const Pixel4 want = composite(sorted, opaque, ts);
+    EXPECT_EQ(ts.b, 0u);
+    EXPECT_GT(want.a, 0.1f);
+    std::vector<uint32_t> near = sorted;
+    for (uint32_t i = 0; i + 4 < n; i += 4) // moves of up to 3 places
+      std::reverse(near.begin() + i, near.begin() + i + 4);
+    std::vector<uint32_t> shuffled = sorted;
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    std::vector<uint32_t> reversed(sorted.rbegin(), sorted.rend());
+    std::vector<uint32_t> late = sorted; // one record 20 places late: past the window
+    std::rotate(late.begin() + 10, late.begin() + 11, late.begin() + 31);
+    const std::vector<uint32_t>* cases[] = {&near, &shuffled, &reversed, &late};
+    for (int k = 0; k < 4; ++k)
+    {
+      Tally t;
+      const Pixel4 got = composite(*cases[k], opaque, t);
+      EXPECT_EQ(got.r, want.r) << "case " << k;
+      EXPECT_EQ(got.g, want.g) << "case " << k;
+      EXPECT_EQ(got.b, want.b) << "case " << k;
+      EXPECT_EQ(got.a, want.a) << "case " << k;
+      EXPECT_EQ(t.a, ts.a) << "case " << k << ": records composited";
+      EXPECT_EQ(t.b, k == 0 ? 0u : 1u) << "case " << k << ": pixels sorted again";
+    }
   }
 }

@@ -149,6 +149,7 @@ struct RenderStats
   double projectSeconds = 0, binSeconds = 0, tileSeconds = 0;
   uint64_t records = 0;        // intersection records extracted
   uint64_t recordsComposited = 0; // records integrated before termination
+  uint64_t pixelsResorted = 0;    // GPU: pixels whose records came too far out of depth order
   int64_t skippedTetrahedra = 0;  // degenerate / culled
   uint64_t peakWorkBytes = 0;
   int64_t transparentTetrahedra = 0; // all scalars where extinction is zero: skipped

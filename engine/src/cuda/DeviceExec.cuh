@@ -235,18 +235,18 @@ public:
 
   size_t sortTempBytes(uint64_t n)
   {
-    cub::DoubleBuffer<uint64_t> k(nullptr, nullptr);
+    cub::DoubleBuffer<uint32_t> k(nullptr, nullptr);
     cub::DoubleBuffer<uint32_t> v(nullptr, nullptr);
     size_t need = 0;
-    check(cub::DeviceRadixSort::SortPairs(nullptr, need, k, v, static_cast<uint32_t>(n), 0, 64, Stream),
+    check(cub::DeviceRadixSort::SortPairs(nullptr, need, k, v, static_cast<uint32_t>(n), 0, 32, Stream),
       "cub::DeviceRadixSort::SortPairs");
     return need;
   }
 
   // Stable sort on key bits [0, endBit); the result ends in keys[current].
-  void sortPairs(uint64_t* keys[2], uint32_t* values[2], uint32_t n, int endBit, int& current)
+  void sortPairs(uint32_t* keys[2], uint32_t* values[2], uint32_t n, int endBit, int& current)
   {
-    cub::DoubleBuffer<uint64_t> k(keys[0], keys[1]);
+    cub::DoubleBuffer<uint32_t> k(keys[0], keys[1]);
     cub::DoubleBuffer<uint32_t> v(values[0], values[1]);
     size_t need = 0;
     check(cub::DeviceRadixSort::SortPairs(nullptr, need, k, v, n, 0, endBit, Stream),

@@ -4,12 +4,14 @@
 // against the CPU backend also where there is no GPU.
 //
 // Per frame: upload what changed (mesh, colour map) and the view's depth
-// buffer; project vertices; clip the tetrahedra the near plane cuts; count
-// every tetrahedron's records once for the whole image (the total and a
-// per-row estimate plan the passes). Per pass: count the pass's records per
-// tetrahedron, exclusive scan, emit (key = pixel in pass, entry depth; value
-// = slot; clipped segment beside), one stable radix sort, per-pixel segment
-// bounds, and a composite with one thread per pixel. The host only
+// buffer; project vertices; clip the tetrahedra the near plane cuts; sort
+// the tetrahedra by depth (the order records are extracted in); count every
+// tetrahedron's records once for the whole image (the total and a per-row
+// estimate plan the passes). Per pass: count the pass's records per
+// tetrahedron, exclusive scan, emit (key = pixel in pass; value = slot;
+// clipped segment beside), one stable radix sort on the pixel bits, per-pixel
+// segment bounds, and a composite with one thread per pixel that puts the
+// nearly sorted records of its pixel in depth order. The host only
 // orchestrates; what it reads back are a few counters and the image.
 #pragma once
 
@@ -102,6 +104,8 @@ private:
     {
       Ex.release(Keys[i]);
       Ex.release(Values[i]);
+      Ex.release(OrderKeys[i]);
+      Ex.release(Order[i]);
     }
     Ex.release(Segments);
     Ex.release(First);
@@ -118,8 +122,9 @@ private:
   void uploadMesh(const Mesh& mesh, RenderStats& stats);
   void uploadColorMap(const ColorMap& colorMap);
   uint32_t clipNear(const Frame& f, MeshView& mv);
+  const uint32_t* depthOrder(const Frame& f, const MeshView& mv, uint32_t ids);
   void renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm, const Region& r,
-    int constant, uint32_t ids, uint32_t n, uint64_t capacity, const DepthKey& dk, bool maxDepth,
+    int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity, bool maxDepth,
     const RenderOptions& options);
   Tally readTally(int slot)
   {
@@ -143,8 +148,9 @@ private:
   Array<uint32_t> Counts, Candidates, PieceCounts;
   Array<ProjectedVertex> Pieces;
   Array<float> PieceScalar;
-  Array<uint64_t> Keys[2];
+  Array<uint32_t> Keys[2];
   Array<uint32_t> Values[2];
+  Array<uint32_t> OrderKeys[2], Order[2];
   Array<Seg4> Segments;
   Array<uint32_t> First, Last;
   Array<Pixel4> ImageBuf;
@@ -243,10 +249,27 @@ uint32_t FramePipeline<Exec>::clipNear(const Frame& f, MeshView& mv)
   return pieces;
 }
 
+// The tetrahedra (and clipped pieces) by mean vertex depth (DepthOrderItem).
+template <class Exec>
+const uint32_t* FramePipeline<Exec>::depthOrder(const Frame& f, const MeshView& mv, uint32_t ids)
+{
+  for (int i = 0; i < 2; ++i)
+  {
+    Ex.reserve(OrderKeys[i], ids, 1.0);
+    Ex.reserve(Order[i], ids, 1.0);
+  }
+  Ex.forEach(DepthOrderItem{f, mv, OrderKeys[0].data(), Order[0].data()}, ids, nullptr);
+  uint32_t* keys[2] = {OrderKeys[0].data(), OrderKeys[1].data()};
+  uint32_t* values[2] = {Order[0].data(), Order[1].data()};
+  int current = 0;
+  Ex.sortPairs(keys, values, ids, 32, current);
+  return values[current];
+}
+
 // One pass whose `total` records fit: scan, emit, sort, bounds, composite.
 template <class Exec>
 void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm,
-  const Region& r, int constant, uint32_t ids, uint32_t n, uint64_t capacity, const DepthKey& dk,
+  const Region& r, int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity,
   bool maxDepth, const RenderOptions& options)
 {
   Ex.begin(Stage::Extract);
@@ -262,7 +285,7 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.reserve(Segments, n, 1.25, capacity);
 
   Ex.begin(Stage::Effect);
-  Ex.forEach(EmitItem{f, mv, r, constant, Counts.data(), maxDepth ? MaxDepth.data() : nullptr, dk,
+  Ex.forEach(EmitItem{f, mv, r, constant, order, Counts.data(), maxDepth ? MaxDepth.data() : nullptr,
                Keys[0].data(), Values[0].data(), Segments.data()},
     ids, nullptr);
   Ex.end(Stage::Effect);
@@ -271,8 +294,8 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   const uint32_t pixels = r.pixels();
   // Pixel bits from `pixels` itself, not pixels - 1: padding keys (all
   // ones) then sort after every real one.
-  const int endBit = dk.bits + bitWidth(pixels);
-  uint64_t* keys[2] = {Keys[0].data(), Keys[1].data()};
+  const int endBit = bitWidth(pixels);
+  uint32_t* keys[2] = {Keys[0].data(), Keys[1].data()};
   uint32_t* values[2] = {Values[0].data(), Values[1].data()};
   int current = 0;
   Ex.sortPairs(keys, values, n, endBit, current);
@@ -283,11 +306,10 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.reserve(Last, pixels);
   Ex.zero(First.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
-  Ex.forEach(BoundaryItem{keys[current], n, dk.bits, pixels, First.data(), Last.data()}, n, nullptr);
+  Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data()}, n, nullptr);
   Ex.forEach(CompositeItem{f, r, cm, options.integration == Integration::Exact ? 1 : 0,
-               std::max(1, options.samplesPerCell), options.terminationAlpha, dk.mask(),
-               keys[current], values[current], Segments.data(), First.data(), Last.data(),
-               ImageBuf.data()},
+               std::max(1, options.samplesPerCell), options.terminationAlpha, keys[current],
+               values[current], Segments.data(), First.data(), Last.data(), ImageBuf.data()},
     pixels, Tallies.data() + TallyComposite);
   Ex.end(Stage::Composite);
 }
@@ -339,22 +361,9 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   Ex.end(Stage::Project);
   const uint32_t ids = nt + mv.numPieces;
 
-  // Entry depths lie in [near, deepest vertex]: key them relative to near,
-  // in as few bits as that range needs (fewer radix passes).
-  const unsigned int deepestBits = projected.max;
-  DepthKey dk = {0u, 32};
-  {
-    float deepest;
-    std::memcpy(&deepest, &deepestBits, 4);
-    const float nearF = static_cast<float>(f.nearDepth);
-    if (deepestBits != 0 && std::isfinite(deepest) && std::isfinite(nearF))
-    {
-      const uint32_t base = depthBits(nearF);
-      const uint32_t top = depthBits(deepest + 0.01f * deepest + 1e-6f);
-      dk.base = base;
-      dk.bits = std::max(1, bitWidth(top > base ? uint64_t(top - base) + 1 : 1));
-    }
-  }
+  Ex.begin(Stage::Sort);
+  const uint32_t* order = depthOrder(f, mv, ids);
+  Ex.end(Stage::Sort);
 
   // Counts for the whole image: the total plans the passes.
   Ex.begin(Stage::Extract);
@@ -362,7 +371,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   Ex.reserve(RowRecords, static_cast<size_t>(H));
   Ex.zero(RowRecords.data(), static_cast<size_t>(H) * sizeof(unsigned long long));
   const Region full = fullImageRegion(W, H);
-  Ex.forEach(CountItem{f, mv, full, constant, 1, Counts.data(), RowRecords.data()}, ids,
+  Ex.forEach(CountItem{f, mv, full, constant, 1, order, Counts.data(), RowRecords.data()}, ids,
     Tallies.data() + TallyPlan);
   const Tally plan = readTally(TallyPlan);
   Ex.end(Stage::Extract);
@@ -377,13 +386,13 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
     : std::max(1, options.blocksToRender);
 
   // Records a pass may hold: the budget less the frame's fixed arrays, at
-  // 40 bytes a record (keys and values double-buffered, segment), plus the
+  // 32 bytes a record (keys and values double-buffered, segment), plus the
   // pass's pixel bounds (8 bytes a pixel; a pass's share of the pixels is
   // about its share of the records) and the sort's scratch.
   const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - Ex.scratchBytes() -
     (Ex.bytes(Keys[0]) + Ex.bytes(Keys[1]) + Ex.bytes(Values[0]) + Ex.bytes(Values[1]) +
       Ex.bytes(Segments) + Ex.bytes(First) + Ex.bytes(Last));
-  const double perRecord = 2 * sizeof(uint64_t) + 2 * sizeof(uint32_t) + sizeof(Seg4) +
+  const double perRecord = 2 * sizeof(uint32_t) + 2 * sizeof(uint32_t) + sizeof(Seg4) +
     2 * sizeof(uint32_t) * std::min(1.0, static_cast<double>(npix) / std::max<uint64_t>(1, plan.a));
   const uint64_t avail = budget > fixedBytes ? budget - fixedBytes : 0;
   uint64_t capacity = static_cast<uint64_t>(avail / perRecord);
@@ -422,7 +431,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
     {
       Ex.begin(Stage::Extract);
       Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
-      Ex.forEach(CountItem{f, mv, r, constant, 0, Counts.data(), nullptr}, ids,
+      Ex.forEach(CountItem{f, mv, r, constant, 0, order, Counts.data(), nullptr}, ids,
         Tallies.data() + TallyPass);
       total = readTally(TallyPass).a;
       Ex.end(Stage::Extract);
@@ -441,7 +450,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
     ++passes;
     records += total;
     if (total > 0)
-      renderPass(f, mv, cm, r, constant, ids, static_cast<uint32_t>(total), capacity, dk,
+      renderPass(f, mv, cm, r, constant, order, ids, static_cast<uint32_t>(total), capacity,
         view.maxDepth != nullptr, options);
 
     // A block is done when the next pass belongs to another one.
@@ -472,6 +481,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   stats.records = records;
   stats.recordsComposited = composited.a;
+  stats.pixelsResorted = composited.b;
   stats.passes = passes;
   stats.hashBlocks = blocks;
   stats.blocksRendered = rendered;

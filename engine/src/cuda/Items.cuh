@@ -46,14 +46,14 @@ CP_INLINE void atomicAddU64(unsigned long long* p, unsigned long long v)
 #endif
 }
 
-// The bits of a depth clamped at 0, which order like the depths as unsigned
-// integers: the CPU's sort key (ties then go by tetrahedron id).
-CP_INLINE uint32_t depthBits(float d)
+// A float's bits as an unsigned integer that orders like the float (NaN
+// aside): the depth keys of the tetrahedron order and of the composite's
+// re-sort.
+CP_INLINE uint32_t orderedBits(float d)
 {
-  d = d > 0.0f ? d : 0.0f;
   uint32_t u;
   memcpy(&u, &d, 4);
-  return u;
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
 }
 
 // A record's clipped segment and an image pixel: 16 bytes, aligned, so each
@@ -109,8 +109,7 @@ CP_INLINE bool gatherTet(const MeshView& m, uint32_t id, ProjectedVertex v[4], f
 }
 
 // ---------------------------------------------------------------------------
-// Vertex projection. Tally a: vertices not in front (perspective); max: the
-// largest in-front eye depth (as depthBits).
+// Vertex projection. Tally a: vertices not in front (perspective).
 
 struct ProjectItem
 {
@@ -124,12 +123,7 @@ struct ProjectItem
     toEye(f, v, e);
     ProjectedVertex p;
     const bool ok = projectEye(f, e, v.s, p);
-    if (ok && (!f.perspective || -e[2] > f.nearDepth))
-    {
-      const unsigned int bits = depthBits(static_cast<float>(-e[2]));
-      tally.max = bits > tally.max ? bits : tally.max;
-    }
-    else
+    if (!ok || (f.perspective && !(-e[2] > f.nearDepth)))
     {
       p.x = NAN;
       tally.a += 1;
@@ -233,17 +227,54 @@ struct ClipPiecesItem
 };
 
 // ---------------------------------------------------------------------------
-// Record extraction.
+// The order tetrahedra are extracted in: by the mean depth of their
+// vertices. Records keep that order through the stable sort by pixel, so a
+// pixel's records reach the composite nearly front to back, and it only has
+// to repair the few that are out of place (CompositeItem) instead of the
+// whole frame sorting on depth too (25 more key bits, three more radix
+// passes over every record).
+struct DepthOrderItem
+{
+  Frame f;
+  MeshView m;
+  uint32_t* keys;
+  uint32_t* ids;
+  CP_HD void operator()(uint32_t id, Tally&) const
+  {
+    ProjectedVertex v[4];
+    float cell;
+    uint32_t key = ~0u; // unusable: last
+    if (gatherTet(m, id, v, cell))
+    {
+      float d = 0.0f;
+      for (int i = 0; i < 4; ++i)
+        d += static_cast<float>(frameDepth(f, v[i].z));
+      key = orderedBits(0.25f * d);
+    }
+    keys[id] = key;
+    ids[id] = id;
+  }
+};
+
+// The tetrahedron (or clipped piece) at extraction position i.
+CP_INLINE uint32_t tetAt(const uint32_t* order, uint32_t i)
+{
+  return order ? order[i] : i;
+}
+
+// ---------------------------------------------------------------------------
+// Record extraction. Tetrahedra are visited in `order` (nullptr: by id);
+// counts and offsets are indexed by position in it.
 
 struct CountPixel
 {
   CP_HD void operator()(int, int, uint32_t) const {}
 };
 
-// counts[id] = records of tetrahedron id in the region. Tally a: records;
-// b: degenerate tetrahedra with pixels (planning pass only). rowRecords, when
-// set, gets each tetrahedron's records at its middle row: the estimate the
-// passes are cut from.
+// counts[i] = records of the i-th tetrahedron in the region. Tally a:
+// records; b: degenerate tetrahedra with pixels (planning pass only).
+// rowRecords, when set, gets each tetrahedron's records at its middle row:
+// the estimate the passes are cut from.
 struct CountItem
 {
   Frame f;
@@ -251,14 +282,15 @@ struct CountItem
   Region r;
   int constant;
   int countDegenerate;
+  const uint32_t* order;
   uint32_t* counts;
   unsigned long long* rowRecords;
-  CP_HD void operator()(uint32_t id, Tally& tally) const
+  CP_HD void operator()(uint32_t i, Tally& tally) const
   {
     uint32_t n = 0;
     ProjectedVertex v[4];
     float cell;
-    if (gatherTet(m, id, v, cell))
+    if (gatherTet(m, tetAt(order, i), v, cell))
     {
       const PixelBox box = pixelBox(v, f.width, f.height);
       const int ry0 = r.by + r.ly0 * r.side, ry1 = r.by + (r.ly1 - 1) * r.side;
@@ -276,46 +308,30 @@ struct CountItem
       if (rowRecords && n)
         atomicAddU64(&rowRecords[(box.y0 + box.y1) / 2], n);
     }
-    counts[id] = n;
+    counts[i] = n;
     tally.a += n;
   }
 };
 
-// How a record's entry depth becomes the low bits of its sort key: its
-// depthBits minus those of the nearest possible depth, in `bits` bits. The all-ones value marks records clipped away (they sort last in
-// their pixel and end its walk).
-struct DepthKey
-{
-  uint32_t base;
-  int bits;
-  CP_HD uint64_t mask() const { return (uint64_t(1) << bits) - 1; }
-  CP_HD uint64_t of(float depth) const
-  {
-    const uint32_t u = depthBits(depth);
-    uint64_t d = u > base ? u - base : 0;
-    const uint64_t top = mask() - 1;
-    return d < top ? d : top;
-  }
-};
+// The key of a record clipped away (and of padding): after every pixel.
+constexpr uint32_t NoPixel = ~0u;
 
-// One record of tetrahedron t at pixel (x, y), written to `slot`: key
-// (pixel in pass, entry depth), value (the slot itself: the stable sort then
-// keeps tetrahedron order among equal keys) and the clipped segment.
+// One record of tetrahedron t at pixel (x, y), written to `slot`: key (pixel
+// in pass), value (the slot itself, which the composite breaks depth ties
+// with) and the clipped segment.
 CP_INLINE void emitRecord(const TetSetup& t, int perspective, int width, double nearDepth,
-  const float* maxDepth, const DepthKey& dk, int x, int y, uint32_t pixel, uint32_t slot,
-  uint64_t* keys, uint32_t* values, Seg4* segments)
+  const float* maxDepth, int x, int y, uint32_t pixel, uint32_t slot, uint32_t* keys,
+  uint32_t* values, Seg4* segments)
 {
   Segment s = evaluateRecord(t, perspective, x + 0.5, y + 0.5);
   const double farDepth = maxDepth ? static_cast<double>(maxDepth[static_cast<size_t>(y) * width + x])
                                    : static_cast<double>(INFINITY);
-  uint64_t key = static_cast<uint64_t>(pixel) << dk.bits;
+  uint32_t key = NoPixel;
   if (clipSegment(s, nearDepth, farDepth) > 0.0)
   {
-    key |= dk.of(s.dIn);
+    key = pixel;
     segments[slot] = Seg4{s.dIn, s.length, s.sIn, s.sOut};
   }
-  else
-    key |= dk.mask();
   keys[slot] = key;
   values[slot] = slot;
 }
@@ -323,9 +339,9 @@ CP_INLINE void emitRecord(const TetSetup& t, int perspective, int width, double 
 // Never reached when count and emit agree (they do by construction): keeps
 // the slots a tetrahedron was given but did not fill harmless, sorting after
 // every real record.
-CP_INLINE void padRecord(uint32_t slot, uint64_t* keys, uint32_t* values)
+CP_INLINE void padRecord(uint32_t slot, uint32_t* keys, uint32_t* values)
 {
-  keys[slot] = ~uint64_t(0);
+  keys[slot] = NoPixel;
   values[slot] = slot;
 }
 
@@ -335,44 +351,43 @@ struct EmitPixel
   int perspective, width;
   double nearDepth;
   const float* maxDepth;
-  DepthKey dk;
   uint32_t next, end;
-  uint64_t* keys;
+  uint32_t* keys;
   uint32_t* values;
   Seg4* segments;
   CP_HD void operator()(int x, int y, uint32_t pixel)
   {
     if (next >= end)
       return;
-    emitRecord(*t, perspective, width, nearDepth, maxDepth, dk, x, y, pixel, next, keys, values, segments);
+    emitRecord(*t, perspective, width, nearDepth, maxDepth, x, y, pixel, next, keys, values, segments);
     ++next;
   }
 };
 
-// Writes tetrahedron id's records at its scanned offset (emitRecord).
+// Writes the i-th tetrahedron's records at its scanned offset (emitRecord).
 struct EmitItem
 {
   Frame f;
   MeshView m;
   Region r;
   int constant;
+  const uint32_t* order;
   const uint32_t* offsets;
   const float* maxDepth;
-  DepthKey dk;
-  uint64_t* keys;
+  uint32_t* keys;
   uint32_t* values;
   Seg4* segments;
-  CP_HD void operator()(uint32_t id, Tally&) const
+  CP_HD void operator()(uint32_t i, Tally&) const
   {
-    const uint32_t begin = offsets[id], end = offsets[id + 1];
+    const uint32_t begin = offsets[i], end = offsets[i + 1];
     if (begin == end)
       return;
     ProjectedVertex v[4];
     float cell;
     TetSetup t;
-    EmitPixel e = {&t, f.perspective, f.width, f.nearDepth, maxDepth, dk, begin, end, keys, values,
-      segments};
-    if (gatherTet(m, id, v, cell) && setupTetrahedron(v, f.perspective, constant, cell, t) == SetupOk)
+    EmitPixel e = {&t, f.perspective, f.width, f.nearDepth, maxDepth, begin, end, keys, values, segments};
+    if (gatherTet(m, tetAt(order, i), v, cell) &&
+      setupTetrahedron(v, f.perspective, constant, cell, t) == SetupOk)
       coverPixels(t, f.width, f.height, r, e);
     for (; e.next < end; ++e.next)
       padRecord(e.next, keys, values);
@@ -384,26 +399,107 @@ struct EmitItem
 // before, so pixels without records stay empty).
 struct BoundaryItem
 {
-  const uint64_t* keys;
+  const uint32_t* keys;
   uint32_t n;
-  int shift;
   uint32_t pixels;
   uint32_t* first;
   uint32_t* last;
   CP_HD void operator()(uint32_t i, Tally&) const
   {
-    const uint64_t p = keys[i] >> shift;
+    const uint32_t p = keys[i];
     if (p >= pixels)
       return;
-    if (i == 0 || (keys[i - 1] >> shift) != p)
+    if (i == 0 || keys[i - 1] != p)
       first[p] = i;
-    if (i + 1 == n || (keys[i + 1] >> shift) != p)
+    if (i + 1 == n || keys[i + 1] != p)
       last[p] = i + 1;
   }
 };
 
-// One pixel: its records in depth order, front to back, with early
-// termination. Tally a: records composited.
+// A record on its way through the composite's window.
+struct Pending
+{
+  Seg4 s;
+  uint32_t slot;
+};
+
+// Front to back; equal entry depths by slot (only segments of no length
+// can tie, so this only fixes the order, not the colour).
+CP_INLINE bool before(const Pending& a, const Pending& b)
+{
+  return a.s.dIn < b.s.dIn || (a.s.dIn == b.s.dIn && a.slot < b.slot);
+}
+
+// Sorts keys[b, e) with values alongside, on (key, value): insertion sort,
+// which is linear on the nearly sorted ranges it gets, with heapsort
+// taking over when the moves say the range is far from sorted.
+CP_INLINE bool pairBefore(const uint32_t* k, const uint32_t* v, uint32_t i, uint32_t j)
+{
+  return k[i] < k[j] || (k[i] == k[j] && v[i] < v[j]);
+}
+CP_INLINE void siftDown(uint32_t* k, uint32_t* v, uint32_t root, uint32_t n)
+{
+  for (;;)
+  {
+    uint32_t c = 2 * root + 1;
+    if (c >= n)
+      return;
+    if (c + 1 < n && pairBefore(k, v, c, c + 1))
+      ++c;
+    if (!pairBefore(k, v, root, c))
+      return;
+    const uint32_t tk = k[root], tv = v[root];
+    k[root] = k[c];
+    v[root] = v[c];
+    k[c] = tk;
+    v[c] = tv;
+    root = c;
+  }
+}
+CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
+{
+  uint64_t moves = 0;
+  const uint64_t limit = 8 * uint64_t(n) + 64;
+  uint32_t j = 1;
+  for (; j < n && moves <= limit; ++j)
+  {
+    const uint32_t key = k[j], val = v[j];
+    uint32_t i = j;
+    while (i > 0 && (k[i - 1] > key || (k[i - 1] == key && v[i - 1] > val)))
+    {
+      k[i] = k[i - 1];
+      v[i] = v[i - 1];
+      --i;
+      ++moves;
+    }
+    k[i] = key;
+    v[i] = val;
+  }
+  if (j >= n)
+    return;
+  for (uint32_t r = n / 2; r-- > 0;)
+    siftDown(k, v, r, n);
+  for (uint32_t m = n; m-- > 1;)
+  {
+    const uint32_t tk = k[0], tv = v[0];
+    k[0] = k[m];
+    v[0] = v[m];
+    k[m] = tk;
+    v[m] = tv;
+    siftDown(k, v, 0, m);
+  }
+}
+
+// How many records the composite holds back to put in order.
+constexpr int WindowSize = 8;
+
+// One pixel: its records front to back, with early termination. They come
+// in extraction order (DepthOrderItem), nearly sorted: a window of the
+// WindowSize nearest pending records releases the nearest each time it is
+// full, which is the exact order unless a record arrives behind one already
+// released; then the pixel sorts its range in place (depth keys over its
+// pixel keys, which nothing reads after this) and starts again. Tally a:
+// records composited; b: pixels that had to sort.
 struct CompositeItem
 {
   Frame f;
@@ -411,13 +507,77 @@ struct CompositeItem
   ColorMapView cm;
   int exact, samples;
   float opaque;
-  uint64_t depthMask;
-  const uint64_t* keys;
-  const uint32_t* values;
+  uint32_t* keys;
+  uint32_t* values;
   const Seg4* segments;
   const uint32_t* first;
   const uint32_t* last;
   Pixel4* image;
+
+  CP_HD bool integrate(const Seg4& s, double scale, Rgba& acc, Tally& tally) const
+  {
+    const double len = s.length * scale;
+    if (exact)
+      integrateExact(cm, s.sIn, s.sOut, len, opaque, acc);
+    else
+      integrateSampled(cm, s.sIn, s.sOut, len, samples, opaque, acc);
+    tally.a += 1;
+    return acc.a >= opaque;
+  }
+
+  // The window walk; false when the records were too far out of order.
+  CP_HD bool walkWindow(uint32_t b, uint32_t e, double scale, Rgba& acc, Tally& tally) const
+  {
+    Pending w[WindowSize];
+    int held = 0;
+    Pending released;
+    bool any = false;
+    Pending next;
+    next.slot = values[b];
+    next.s = segments[next.slot];
+    for (uint32_t k = b; k < e; ++k)
+    {
+      const Pending p = next;
+      // The next record's loads go out before this one is placed and
+      // integrated, so the value -> segment chain overlaps the arithmetic.
+      if (k + 1 < e)
+      {
+        next.slot = values[k + 1];
+        next.s = segments[next.slot];
+      }
+      if (any && before(p, released))
+        return false;
+      // Insert p (w[0, held) stays sorted).
+      int at = 0;
+#pragma unroll
+      for (int i = 0; i < WindowSize; ++i)
+        at += (i < held && !before(p, w[i])) ? 1 : 0;
+#pragma unroll
+      for (int i = WindowSize - 1; i > 0; --i)
+        if (i > at && i <= held)
+          w[i] = w[i - 1];
+#pragma unroll
+      for (int i = 0; i < WindowSize; ++i)
+        if (i == at)
+          w[i] = p;
+      if (++held < WindowSize)
+        continue;
+      released = w[0];
+      any = true;
+#pragma unroll
+      for (int i = 0; i + 1 < WindowSize; ++i)
+        w[i] = w[i + 1];
+      --held;
+      if (integrate(released.s, scale, acc, tally))
+        return true;
+    }
+#pragma unroll
+    for (int i = 0; i < WindowSize; ++i)
+      if (i < held && integrate(w[i].s, scale, acc, tally))
+        return true;
+    return true;
+  }
+
   CP_HD void operator()(uint32_t p, Tally& tally) const
   {
     const int x = r.bx + static_cast<int>(p % static_cast<uint32_t>(r.lw)) * r.side;
@@ -427,28 +587,19 @@ struct CompositeItem
     if (e > b)
     {
       const double scale = rayScale(f, x + 0.5, y + 0.5);
-      // The next record's loads go out before this one is integrated, so
-      // the key -> value -> segment chain overlaps the arithmetic.
-      Seg4 s = {0.0f, 0.0f, 0.0f, 0.0f};
-      bool have = (keys[b] & depthMask) != depthMask;
-      if (have)
-        s = segments[values[b]];
-      for (uint32_t k = b; have; ++k)
+      Tally walked;
+      if (walkWindow(b, e, scale, acc, walked))
+        tally.a += walked.a;
+      else
       {
-        Seg4 next = {0.0f, 0.0f, 0.0f, 0.0f};
-        const bool more = k + 1 < e && (keys[k + 1] & depthMask) != depthMask;
-        if (more)
-          next = segments[values[k + 1]];
-        const double len = s.length * scale;
-        if (exact)
-          integrateExact(cm, s.sIn, s.sOut, len, opaque, acc);
-        else
-          integrateSampled(cm, s.sIn, s.sOut, len, samples, opaque, acc);
-        tally.a += 1;
-        if (acc.a >= opaque)
-          break;
-        s = next;
-        have = more;
+        tally.b += 1;
+        acc = Rgba{0.0f, 0.0f, 0.0f, 0.0f};
+        for (uint32_t k = b; k < e; ++k)
+          keys[k] = orderedBits(segments[values[k]].dIn);
+        sortRange(keys + b, values + b, e - b);
+        for (uint32_t k = b; k < e; ++k)
+          if (integrate(segments[values[k]], scale, acc, tally))
+            break;
       }
     }
     image[static_cast<size_t>(y) * f.width + x] = Pixel4{acc.r, acc.g, acc.b, acc.a};

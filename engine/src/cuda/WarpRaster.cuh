@@ -45,8 +45,7 @@ __device__ inline void reduceTally(const Tally& t, Tally* tally)
 struct EmitTarget
 {
   const float* maxDepth;
-  DepthKey dk;
-  uint64_t* keys;
+  uint32_t* keys;
   uint32_t* values;
   Seg4* segments;
 };
@@ -78,8 +77,8 @@ __device__ inline void walkWork(const Frame& f, const Region& r, uint32_t total,
       {
         const uint32_t slot = c + static_cast<uint32_t>(__popc(peers & ((1u << lane) - 1u)));
         if (slot < sh.end[owner])
-          emitRecord(sh.tet[owner].t, f.perspective, f.width, f.nearDepth, out.maxDepth, out.dk, x, y,
-            pixel, slot, out.keys, out.values, out.segments);
+          emitRecord(sh.tet[owner].t, f.perspective, f.width, f.nearDepth, out.maxDepth, x, y, pixel,
+            slot, out.keys, out.values, out.segments);
       }
     }
     __syncwarp();
@@ -106,10 +105,12 @@ __global__ void __launch_bounds__(RasterWarps * 32) countKernel(const CountItem 
   __shared__ RasterShared shared[RasterWarps];
   const unsigned lane = threadIdx.x & 31u, warp = threadIdx.x >> 5;
   RasterShared& sh = shared[warp];
-  const uint32_t id = (blockIdx.x * RasterWarps + warp) * 32u + lane;
+  const uint32_t id = (blockIdx.x * RasterWarps + warp) * 32u + lane; // position in c.order
   PixelBox pbox = {0, -1, 0, -1};
   bool degenerate = false;
-  const uint32_t work = id < n ? prepareLane(c.f, c.m, c.r, c.constant, id, sh.tet[lane], pbox, degenerate) : 0;
+  const uint32_t work = id < n
+    ? prepareLane(c.f, c.m, c.r, c.constant, tetAt(c.order, id), sh.tet[lane], pbox, degenerate)
+    : 0;
   const uint32_t total = listWork(work, lane, sh);
   sh.cursor[lane] = 0;
   __syncwarp();
@@ -133,7 +134,7 @@ __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e,
   __shared__ RasterShared shared[RasterWarps];
   const unsigned lane = threadIdx.x & 31u, warp = threadIdx.x >> 5;
   RasterShared& sh = shared[warp];
-  const uint32_t id = (blockIdx.x * RasterWarps + warp) * 32u + lane;
+  const uint32_t id = (blockIdx.x * RasterWarps + warp) * 32u + lane; // position in e.order
   uint32_t begin = 0, end = 0, work = 0;
   if (id < n)
   {
@@ -142,13 +143,13 @@ __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e,
     PixelBox pbox;
     bool degenerate = false;
     if (end > begin)
-      work = prepareLane(e.f, e.m, e.r, e.constant, id, sh.tet[lane], pbox, degenerate);
+      work = prepareLane(e.f, e.m, e.r, e.constant, tetAt(e.order, id), sh.tet[lane], pbox, degenerate);
   }
   const uint32_t total = listWork(work, lane, sh);
   sh.cursor[lane] = begin;
   sh.end[lane] = end;
   __syncwarp();
-  walkWork<true>(e.f, e.r, total, sh, EmitTarget{e.maxDepth, e.dk, e.keys, e.values, e.segments});
+  walkWork<true>(e.f, e.r, total, sh, EmitTarget{e.maxDepth, e.keys, e.values, e.segments});
   for (uint32_t s = sh.cursor[lane]; s < end; ++s)
     padRecord(s, e.keys, e.values);
 }
