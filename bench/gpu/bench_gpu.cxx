@@ -162,7 +162,7 @@ struct Row
   int res = 0;
   uint64_t budgetMiB = 0;
   double wall = 0, project = 0, extract = 0, effect = 0, sort = 0, composite = 0, transfer = 0;
-  double records = 0, composited = 0, passes = 0, deviceMiB = 0, cpu = 0, diff = -1;
+  double records = 0, composited = 0, resorted = 0, passes = 0, deviceMiB = 0, cpu = 0, diff = -1;
   int frames = 0, cpuFramesRun = 0;
 };
 
@@ -200,7 +200,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   const ColorMap cm = waveletColorMap();
   RenderOptions opt;
   opt.memoryBudget = budgetMiB << 20;
-  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, pa, dev;
+  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, rsp, pa, dev;
   Image img, first;
   std::string error;
   for (int f = -2; f < frames; ++f)
@@ -231,6 +231,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     tr.push_back(s.transferSeconds);
     rec.push_back(static_cast<double>(s.records));
     comp.push_back(static_cast<double>(s.recordsComposited));
+    rsp.push_back(static_cast<double>(s.pixelsResorted));
     pa.push_back(s.passes);
     dev.push_back(s.deviceBytes / 1048576.0);
   }
@@ -244,6 +245,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   row.transfer = median(tr);
   row.records = median(rec);
   row.composited = median(comp);
+  row.resorted = median(rsp);
   row.passes = median(pa);
   row.deviceMiB = *std::max_element(dev.begin(), dev.end());
   if (cpu && cpuFrames > 0)
@@ -273,17 +275,17 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
 std::string markdown(const std::vector<Row>& rows)
 {
   std::ostringstream o;
-  o << "| tets | image | budget MiB | passes | records (M) | composited (M) | GPU ms (wall) | project | "
+  o << "| tets | image | budget MiB | passes | records (M) | composited (M) | pixels re-sorted | GPU ms (wall) | project | "
        "extract | effect | sort | composite | transfer | device MiB | OpenMP ms | speed-up | max diff |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[512];
   for (const Row& r : rows)
   {
     std::snprintf(buf, sizeof buf,
-      "| %.2fM | %d^2 | %s | %.0f | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
+      "| %.2fM | %d^2 | %s | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
       "%.0f | %s | %s | %s |\n",
       r.tets / 1e6, r.res, r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "1024 (default)",
-      r.passes, r.records / 1e6, r.composited / 1e6, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
+      r.passes, r.records / 1e6, r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
       1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer, r.deviceMiB,
       r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
       r.cpuFramesRun ? std::to_string(r.cpu / r.wall).substr(0, 6).c_str() : "-",

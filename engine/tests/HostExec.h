@@ -105,7 +105,7 @@ public:
       const uint32_t total = prepareWarp(c.f, c.m, c.r, c.constant, c.order, base, n, pbox, degenerate);
       for (int lane = 0; lane < 32; ++lane)
         Warp->cursor[lane] = 0;
-      walk(c.r, total, [&](int owner, int, int, uint32_t) { ++Warp->cursor[owner]; });
+      walk(c.r, total, [&](int owner, int, const cellproj::RowRun& run) { Warp->cursor[owner] += run.n; });
       for (int lane = 0; lane < 32 && base + lane < n; ++lane)
       {
         const uint32_t hits = Warp->cursor[lane];
@@ -142,11 +142,17 @@ public:
         Warp->cursor[lane] = begin[lane];
         Warp->end[lane] = end[lane];
       }
-      walk(e.r, total, [&](int owner, int x, int y, uint32_t pixel) {
-        const uint32_t slot = Warp->cursor[owner]++;
-        if (slot < Warp->end[owner])
-          emitRecord(Warp->tet[owner].t, e.f.perspective, e.f.width, e.f.nearDepth, e.maxDepth, x, y,
-            pixel, slot, e.keys, e.values, e.segments);
+      walk(e.r, total, [&](int owner, int ly, const cellproj::RowRun& run) {
+        for (uint32_t i = 0; i < run.n; ++i)
+        {
+          const int lx = run.lx0 + static_cast<int>(i);
+          const uint32_t pixel = static_cast<uint32_t>(ly - e.r.ly0) * static_cast<uint32_t>(e.r.lw) +
+            static_cast<uint32_t>(lx);
+          const uint32_t slot = Warp->cursor[owner]++;
+          if (slot < Warp->end[owner])
+            emitRecord(Warp->tet[owner].t, e.f.perspective, e.f.width, e.f.nearDepth, e.maxDepth,
+              e.r.bx + lx * e.r.side, e.r.by + ly * e.r.side, pixel, slot, e.keys, e.values, e.segments);
+        }
       });
       for (int lane = 0; lane < 32; ++lane)
         for (uint32_t s = Warp->cursor[lane]; s < end[lane]; ++s)
@@ -233,15 +239,16 @@ private:
     }
     return total;
   }
+  // Row by row, each run's pixels in order: the order the GPU's steps give.
   template <class F>
-  void walk(const cellproj::gpu::Region& r, uint32_t total, F&& onHit)
+  void walk(const cellproj::gpu::Region& r, uint32_t total, F&& onRun)
   {
     for (uint32_t item = 0; item < total; ++item)
     {
-      int owner, x, y;
-      uint32_t pixel;
-      if (cellproj::gpu::locateItem(*Warp, r, item, owner, x, y, pixel))
-        onHit(owner, x, y, pixel);
+      int owner, ly;
+      const cellproj::RowRun run = cellproj::gpu::locateRow(*Warp, r, item, owner, ly);
+      if (run.n)
+        onRun(owner, ly, run);
     }
   }
   std::unique_ptr<cellproj::gpu::RasterShared> Warp;

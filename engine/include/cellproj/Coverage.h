@@ -172,11 +172,53 @@ CP_INLINE bool rowSpan(const TriangleTest& tri, const RowTest& rt, double py, in
   return s.lo <= s.hi;
 }
 
+// The pixels of one lattice row that a face covers: a run of columns
+// [lx0, lx0 + n), since each edge function is monotonic along a row (so is
+// its rounding), which makes each edge's side of the row one interval.
+// Found from rowSpan's core and the exact test of the columns beside it.
+struct RowRun
+{
+  int lx0;
+  uint32_t n;
+};
+
+CP_INLINE bool rowColumnInside(const TriangleTest& tri, const RowSpan& s, const Region& r, int lx, double py)
+{
+  return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(tri, r.bx + lx * r.side + 0.5, py);
+}
+
+// spans: use rowSpan (worth it for faces more than a few columns wide);
+// [L, R]: the face box's columns.
+CP_INLINE RowRun coverRow(const TriangleTest& tri, const RowTest& rt, bool spans, const Region& r, int L,
+  int R, int ly)
+{
+  const double py = r.by + ly * r.side + 0.5;
+  RowSpan s = {L, R, 1, 0};
+  RowRun run = {0, 0u};
+  if (spans && !rowSpan(tri, rt, py, r.bx, r.side, L, R, s))
+    return run;
+  int a = s.lo;
+  while (a <= s.hi && !rowColumnInside(tri, s, r, a, py))
+    ++a;
+  if (a > s.hi)
+    return run;
+  int b = s.hi;
+  while (b > a && !rowColumnInside(tri, s, r, b, py))
+    --b;
+  run.lx0 = a;
+  run.n = static_cast<uint32_t>(b - a + 1);
+  return run;
+}
+
+// A coverage face's row test, as coverPixels and the GPU's warp walk set it up.
+CP_INLINE bool faceUsesSpans(const FaceBox& box)
+{
+  return box.nx > 6;
+}
+
 // Calls f(x, y, pixelInPass) for every pixel of the region whose centre lies
 // in a coverage face; returns how many. The CPU backend, the GPU's count and
-// emit functors (and its warp kernels, through faceBox and the same test)
-// all go through here, so they agree. Faces more than a few pixels wide test
-// only the pixels near their edges in each row (rowSpan).
+// emit functors and its warp kernels all go through coverRow, so they agree.
 template <class F>
 CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const Region& r, F& f)
 {
@@ -194,26 +236,16 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
     if (!faceBox(a, b, c, width, height, r, box))
       continue;
     const TriangleTest tri = makeTriangleTest(a, b, c);
-    const bool spans = box.nx > 6;
+    const bool spans = faceUsesSpans(box);
     const RowTest rt = spans ? makeRowTest(tri) : RowTest();
-    const int L = box.lx0, R = box.lx0 + box.nx - 1;
     for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
     {
+      const RowRun run = coverRow(tri, rt, spans, r, box.lx0, box.lx0 + box.nx - 1, ly);
       const int y = r.by + ly * r.side;
-      const double py = y + 0.5;
-      RowSpan span = {L, R, 1, 0};
-      if (spans && !rowSpan(tri, rt, py, r.bx, r.side, L, R, span))
-        continue;
       const uint32_t row = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw);
-      for (int lx = span.lo; lx <= span.hi; ++lx)
-      {
-        const int x = r.bx + lx * r.side;
-        if ((lx >= span.coreLo && lx <= span.coreHi) || triangleContains(tri, x + 0.5, py))
-        {
-          f(x, y, row + static_cast<uint32_t>(lx));
-          ++n;
-        }
-      }
+      for (int lx = run.lx0; lx < run.lx0 + static_cast<int>(run.n); ++lx)
+        f(r.bx + lx * r.side, y, row + static_cast<uint32_t>(lx));
+      n += run.n;
     }
   }
   return n;

@@ -56,6 +56,13 @@ struct MinBlocks<EmitItem>
 {
   static constexpr int value = 2;
 };
+// The composite waits on its gathers: it needs warps in flight more than
+// registers (the window would otherwise take 146, one block per SM).
+template <>
+struct MinBlocks<CompositeItem>
+{
+  static constexpr int value = 2;
+};
 
 template <class F>
 __global__ void __launch_bounds__(ThreadsPerBlock, MinBlocks<F>::value)

@@ -416,10 +416,12 @@ struct BoundaryItem
   }
 };
 
-// A record on its way through the composite's window.
+// A record on its way through the composite's window: its entry depth and
+// slot (the segment is gathered again when it leaves, which keeps the
+// window in few registers).
 struct Pending
 {
-  Seg4 s;
+  float dIn;
   uint32_t slot;
 };
 
@@ -427,7 +429,7 @@ struct Pending
 // can tie, so this only fixes the order, not the colour).
 CP_INLINE bool before(const Pending& a, const Pending& b)
 {
-  return a.s.dIn < b.s.dIn || (a.s.dIn == b.s.dIn && a.slot < b.slot);
+  return a.dIn < b.dIn || (a.dIn == b.dIn && a.slot < b.slot);
 }
 
 // Sorts keys[b, e) with values alongside, on (key, value): insertion sort,
@@ -530,20 +532,20 @@ struct CompositeItem
   {
     Pending w[WindowSize];
     int held = 0;
-    Pending released;
+    Pending released = {0.0f, 0u};
     bool any = false;
+    // The next record's loads go out before this one is placed and
+    // integrated, so the value -> depth chain overlaps the arithmetic.
     Pending next;
     next.slot = values[b];
-    next.s = segments[next.slot];
+    next.dIn = segments[next.slot].dIn;
     for (uint32_t k = b; k < e; ++k)
     {
       const Pending p = next;
-      // The next record's loads go out before this one is placed and
-      // integrated, so the value -> segment chain overlaps the arithmetic.
       if (k + 1 < e)
       {
         next.slot = values[k + 1];
-        next.s = segments[next.slot];
+        next.dIn = segments[next.slot].dIn;
       }
       if (any && before(p, released))
         return false;
@@ -568,12 +570,12 @@ struct CompositeItem
       for (int i = 0; i + 1 < WindowSize; ++i)
         w[i] = w[i + 1];
       --held;
-      if (integrate(released.s, scale, acc, tally))
+      if (integrate(segments[released.slot], scale, acc, tally))
         return true;
     }
 #pragma unroll
     for (int i = 0; i < WindowSize; ++i)
-      if (i < held && integrate(w[i].s, scale, acc, tally))
+      if (i < held && integrate(segments[w[i].slot], scale, acc, tally))
         return true;
     return true;
   }

@@ -3,13 +3,11 @@
 // One thread per tetrahedron loops over its whole pixel box: threads of a
 // warp wait for the largest tetrahedron, and their stores scatter. Here each
 // lane sets up one tetrahedron into shared memory and lists its work (the
-// pixel boxes of its coverage faces, from faceBox); the warp then walks the
-// concatenated work 32 pixels at a time, each lane testing one pixel of
-// whichever tetrahedron owns it (the CPU's test, triangleContains). Hits of
-// one tetrahedron in a step get consecutive slots (ballot, match), so
-// stores coalesce. The set of records is the per-thread functors' exactly;
-// only their order inside a tetrahedron differs, which the stable sort
-// cannot see (one tetrahedron has one record per pixel).
+// rows of its coverage faces, from faceBox); the warp then walks the
+// concatenated rows 32 at a time, each lane finding the run of one row that
+// its face covers (coverRow, the CPU's), and the emit spreads the runs'
+// pixels over the lanes. The records, and their order inside a
+// tetrahedron, are the per-thread functors' exactly.
 #pragma once
 
 #include "WarpWork.cuh"
@@ -50,8 +48,26 @@ struct EmitTarget
   Seg4* segments;
 };
 
-// The warp's walk over its lanes' work. Emit: write each hit's record;
-// count: tally hits per tetrahedron (sh.cursor).
+// An exclusive scan of v over the warp's lanes; total: the sum.
+__device__ inline uint32_t laneScan(uint32_t v, unsigned lane, uint32_t& total)
+{
+  uint32_t incl = v;
+  for (int o = 1; o < 32; o <<= 1)
+  {
+    const uint32_t u = __shfl_up_sync(0xffffffffu, incl, o);
+    if (static_cast<int>(lane) >= o)
+      incl += u;
+  }
+  total = __shfl_sync(0xffffffffu, incl, 31);
+  return incl - v;
+}
+
+// The warp's walk over its lanes' work, 32 face rows at a time, each lane
+// finding one row's run (locateRow). Count: add the runs to their
+// tetrahedra (sh.cursor). Emit: spread the step's runs over the lanes, 32
+// pixels at a time; pixels of one tetrahedron in a step get consecutive
+// slots (ballot, match), so stores coalesce, in the order coverPixels visits
+// them.
 template <bool Emit>
 __device__ inline void walkWork(const Frame& f, const Region& r, uint32_t total, RasterShared& sh,
   const EmitTarget& out)
@@ -60,44 +76,59 @@ __device__ inline void walkWork(const Frame& f, const Region& r, uint32_t total,
   for (uint32_t base = 0; base < total; base += 32)
   {
     const uint32_t item = base + lane;
-    bool hit = false;
-    int owner = 0, x = 0, y = 0;
-    uint32_t pixel = 0;
+    RowRun run = {0, 0u};
+    int owner = 0, ly = 0;
     if (item < total)
-      hit = locateItem(sh, r, item, owner, x, y, pixel);
-    const unsigned hits = __ballot_sync(0xffffffffu, hit);
-    if (hit)
+      run = locateRow(sh, r, item, owner, ly);
+    if constexpr (!Emit)
     {
-      const unsigned peers = __match_any_sync(hits, owner);
-      const uint32_t c = sh.cursor[owner];
-      __syncwarp(hits);
-      if (static_cast<int>(lane) == __ffs(peers) - 1)
-        sh.cursor[owner] = c + static_cast<uint32_t>(__popc(peers));
-      if constexpr (Emit)
+      if (run.n)
+        atomicAdd(&sh.cursor[owner], run.n);
+      continue;
+    }
+    else
+    {
+      uint32_t pixels = 0;
+      sh.runs.start[lane] = laneScan(run.n, lane, pixels);
+      sh.runs.lx0[lane] = run.lx0;
+      sh.runs.ly[lane] = ly;
+      sh.runs.owner[lane] = owner;
+      __syncwarp();
+      for (uint32_t pb = 0; pb < pixels; pb += 32)
       {
-        const uint32_t slot = c + static_cast<uint32_t>(__popc(peers & ((1u << lane) - 1u)));
-        if (slot < sh.end[owner])
-          emitRecord(sh.tet[owner].t, f.perspective, f.width, f.nearDepth, out.maxDepth, x, y, pixel,
-            slot, out.keys, out.values, out.segments);
+        const uint32_t p = pb + lane;
+        const bool active = p < pixels;
+        int x = 0, y = 0, o = 0;
+        uint32_t pixel = 0;
+        if (active)
+          o = locateRunPixel(sh.runs, r, p, x, y, pixel);
+        const unsigned live = __ballot_sync(0xffffffffu, active);
+        if (active)
+        {
+          const unsigned peers = __match_any_sync(live, o);
+          const uint32_t c = sh.cursor[o];
+          __syncwarp(live);
+          if (static_cast<int>(lane) == __ffs(peers) - 1)
+            sh.cursor[o] = c + static_cast<uint32_t>(__popc(peers));
+          const uint32_t slot = c + static_cast<uint32_t>(__popc(peers & ((1u << lane) - 1u)));
+          if (slot < sh.end[o])
+            emitRecord(sh.tet[o].t, f.perspective, f.width, f.nearDepth, out.maxDepth, x, y, pixel, slot,
+              out.keys, out.values, out.segments);
+        }
+        __syncwarp();
       }
     }
-    __syncwarp();
   }
+  __syncwarp();
 }
 
 // Where each lane's work starts in the warp's concatenated list (an
 // exclusive scan over the lanes, into sh.start); returns the warp's total.
 __device__ inline uint32_t listWork(uint32_t work, unsigned lane, RasterShared& sh)
 {
-  uint32_t incl = work;
-  for (int o = 1; o < 32; o <<= 1)
-  {
-    const uint32_t v = __shfl_up_sync(0xffffffffu, incl, o);
-    if (static_cast<int>(lane) >= o)
-      incl += v;
-  }
-  sh.start[lane] = incl - work;
-  return __shfl_sync(0xffffffffu, incl, 31);
+  uint32_t total = 0;
+  sh.start[lane] = laneScan(work, lane, total);
+  return total;
 }
 
 __global__ void __launch_bounds__(RasterWarps * 32) countKernel(const CountItem c, uint32_t n, Tally* tally)

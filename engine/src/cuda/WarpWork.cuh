@@ -15,9 +15,16 @@ struct LaneTet
 {
   TetSetup t;
   FaceBox box[3];       // a tetrahedron has at most three coverage faces
-  uint32_t faceStart[3]; // work items before face k
+  uint32_t faceStart[3]; // work items (rows) before face k
   uint8_t face[3];
   uint8_t faces;
+};
+
+// One step's rows as the emit kernel spreads their pixels over the lanes.
+struct StepRuns
+{
+  uint32_t start[32]; // exclusive prefix of the rows' pixel counts
+  int lx0[32], ly[32], owner[32];
 };
 
 struct RasterShared
@@ -26,10 +33,11 @@ struct RasterShared
   uint32_t start[32];  // exclusive prefix of the lanes' work
   uint32_t cursor[32]; // count: hits so far; emit: next slot
   uint32_t end[32];    // emit: the slot after the last
+  StepRuns runs;
 };
 
 // Sets up tetrahedron id and lists its work in region r; returns the number
-// of work items (pixels to test). pbox: its pixel bounds; degenerate: set up
+// of work items (rows of its coverage faces). pbox: its pixel bounds; degenerate: set up
 // failed on a tetrahedron with pixels in the region.
 CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& r, int constant,
   uint32_t id, LaneTet& lt, PixelBox& pbox, bool& degenerate)
@@ -61,7 +69,7 @@ CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& 
       lt.box[k] = b;
       lt.face[k] = static_cast<uint8_t>(face);
       lt.faceStart[k] = work;
-      work += static_cast<uint32_t>(b.nx) * static_cast<uint32_t>(b.ny);
+      work += static_cast<uint32_t>(b.ny);
       ++k;
     }
   }
@@ -71,10 +79,9 @@ CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& 
 
 // Work item `item` of the warp: which lane's tetrahedron owns it (the last
 // lane whose work starts at or before it; lanes without work share the next
-// lane's start and are passed over), its pixel, and whether the pixel's
-// centre lies in the face (the CPU's test).
-CP_INLINE bool locateItem(const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& x,
-  int& y, uint32_t& pixel)
+// lane's start and are passed over), the lattice row, and the run of that
+// row the face covers (coverRow, as coverPixels finds it).
+CP_INLINE RowRun locateRow(const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& ly)
 {
   int lo = 0, hi = 32;
   while (lo < hi)
@@ -87,21 +94,41 @@ CP_INLINE bool locateItem(const RasterShared& sh, const Region& r, uint32_t item
   }
   owner = lo - 1;
   const LaneTet& lt = sh.tet[owner];
-  uint32_t local = item - sh.start[owner];
+  const uint32_t local = item - sh.start[owner];
   int k = 0;
   while (k + 1 < lt.faces && local >= lt.faceStart[k + 1])
     ++k;
-  local -= lt.faceStart[k];
   const FaceBox& b = lt.box[k];
-  const int lx = b.lx0 + static_cast<int>(local % static_cast<uint32_t>(b.nx));
-  const int ly = b.ly0 + static_cast<int>(local / static_cast<uint32_t>(b.nx));
-  x = r.bx + lx * r.side;
-  y = r.by + ly * r.side;
-  pixel = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw) + static_cast<uint32_t>(lx);
+  ly = b.ly0 + static_cast<int>(local - lt.faceStart[k]);
   int fv[3];
   faceVertices(lt.face[k], fv);
   const TriangleTest tri = makeTriangleTest(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]]);
-  return triangleContains(tri, x + 0.5, y + 0.5);
+  const bool spans = faceUsesSpans(b);
+  const RowTest rt = spans ? makeRowTest(tri) : RowTest();
+  return coverRow(tri, rt, spans, r, b.lx0, b.lx0 + b.nx - 1, ly);
+}
+
+// Pixel `p` of a step's runs: the run holding it (as locateRow finds lanes),
+// its owner and pixel.
+CP_INLINE int locateRunPixel(const StepRuns& runs, const Region& r, uint32_t p, int& x, int& y,
+  uint32_t& pixel)
+{
+  int lo = 0, hi = 32;
+  while (lo < hi)
+  {
+    const int mid = (lo + hi) / 2;
+    if (runs.start[mid] <= p)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  const int j = lo - 1;
+  const int lx = runs.lx0[j] + static_cast<int>(p - runs.start[j]);
+  const int ly = runs.ly[j];
+  x = r.bx + lx * r.side;
+  y = r.by + ly * r.side;
+  pixel = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw) + static_cast<uint32_t>(lx);
+  return runs.owner[j];
 }
 
 } // namespace gpu
