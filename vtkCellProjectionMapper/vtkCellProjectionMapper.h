@@ -155,7 +155,8 @@ public:
   /**
    * Working memory (bytes) the renderer keeps to beyond the mesh, whatever
    * the image size, by choosing tile sizes, hash blocks and passes itself.
-   * 0 (default) means 1 GiB.
+   * 0 (default) means 1 GiB on the CPU and a quarter of the device's memory
+   * (at least 1 GiB, at most half of what is free) with the CUDA backend.
    */
   vtkSetClampMacro(MemoryBudget, vtkTypeInt64, 0, VTK_TYPE_INT64_MAX);
   vtkGetMacro(MemoryBudget, vtkTypeInt64);

@@ -9,7 +9,7 @@
 //
 // Extent E gives (2E)^3 cubes, each split into 5 tetrahedra (the split
 // alternates with the cube's parity so faces match): E = 32 -> 1,310,720
-// tetrahedra, E = 64 -> 10,485,760. Budgets are in MiB (0: the default 1 GiB).
+// tetrahedra, E = 64 -> 10,485,760. Budgets are in MiB (0: the default, a quarter of the card).
 #include "cellproj/Backend.h"
 
 #include <algorithm>
@@ -284,7 +284,7 @@ std::string markdown(const std::vector<Row>& rows)
     std::snprintf(buf, sizeof buf,
       "| %.2fM | %d^2 | %s | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
       "%.0f | %s | %s | %s |\n",
-      r.tets / 1e6, r.res, r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "1024 (default)",
+      r.tets / 1e6, r.res, r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default",
       r.passes, r.records / 1e6, r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
       1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer, r.deviceMiB,
       r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",

@@ -73,6 +73,7 @@ public:
     return a.Cap * sizeof(T);
   }
   size_t bytesInUse() const { return InUse; }
+  uint64_t defaultBudget() const { return uint64_t(1) << 30; }
   size_t peakBytes() const { return Peak; }
   size_t scratchBytes() const { return 0; }
 

@@ -132,7 +132,8 @@ struct RenderOptions
   // Render only the first blocksToRender blocks in progressive order and fill
   // the other pixels from their nearest computed one (-1: all blocks).
   int blocksToRender = -1;
-  // Working memory the backend may use beyond the mesh (bytes; 0: 1 GiB).
+  // Working memory the backend may use beyond the mesh (bytes; 0: 1 GiB on
+  // the CPU, a quarter of the card's memory, at least 1 GiB, on CUDA).
   uint64_t memoryBudget = 0;
   // CUDA device ordinal (the mapper picks one per MPI rank); -1: device 0.
   int device = -1;

@@ -127,6 +127,7 @@ public:
       return;
     close();
     open(device);
+    DefaultBudget = 0;
   }
 
   DeviceExec(const DeviceExec&) = delete;
@@ -195,6 +196,19 @@ public:
     return a.Cap * sizeof(T);
   }
   size_t bytesInUse() const { return InUse; }
+  // MemoryBudget 0: a quarter of the card (half of what is free, if less),
+  // at least 1 GiB. A fixed 1 GiB cut a 1.3M-tetrahedron frame at 1024² into
+  // passes on an 80 GB card, each counting every tetrahedron again.
+  uint64_t defaultBudget()
+  {
+    if (!DefaultBudget)
+    {
+      size_t free = 0, total = 0;
+      check(cudaMemGetInfo(&free, &total), "cudaMemGetInfo");
+      DefaultBudget = std::max<uint64_t>(uint64_t(1) << 30, std::min<uint64_t>(total / 4, free / 2));
+    }
+    return DefaultBudget;
+  }
   size_t peakBytes() const { return Peak; }
   size_t scratchBytes() const { return bytes(Temp); }
 
@@ -368,6 +382,7 @@ private:
   cudaStream_t Stream = nullptr;
   Array<unsigned char> Temp;
   size_t InUse = 0, Peak = 0;
+  uint64_t DefaultBudget = 0;
   std::vector<cudaEvent_t> Events;
   std::vector<Mark> Marks;
   int NextEvent = 0;

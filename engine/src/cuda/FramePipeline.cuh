@@ -322,7 +322,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   const size_t npix = static_cast<size_t>(W) * H;
   Ex.beginFrame();
   // If the budget shrank below what earlier frames kept, start over.
-  const uint64_t budget = options.memoryBudget ? options.memoryBudget : (uint64_t(1) << 30);
+  const uint64_t budget = options.memoryBudget ? options.memoryBudget : Ex.defaultBudget();
   if (Ex.bytesInUse() > residentBytes() + budget)
     releaseWork();
 
