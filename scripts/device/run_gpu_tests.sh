@@ -10,7 +10,8 @@
 #   NCU=1: also profile one frame's kernels with Nsight Compute (ncu.txt)
 #   BASELINE=program: also run another bench_gpu build (e.g. one made with
 #   -DCELLPROJ_PER_THREAD_RASTER) on the 1024^2 frames, for a same-card
-#   comparison (appended to bench.log and summary.txt)
+#   comparison (appended to bench.log and summary.txt); BASELINE_ARGS: its
+#   arguments (default: the 1024^2 frames of the full benchmark)
 #   PREBUILT=.device/bin: use the programs prepare.sh --prebuilt carried
 #   DEADLINE: seconds the whole script may take (default 560); each step's
 #   timeout is cut to what is left, so logs come back within the call.
@@ -102,8 +103,8 @@ if [ -z "${SKIP_SORTLAST:-}" ] && [ -x "$bin/cellproj_sort_last" ]; then
 fi
 if [ -n "${BASELINE:-}" ] && [ -x "$BASELINE" ]; then
   start=$(date +%s)
-  timeout "$(left 120)" "$BASELINE" --extents 32,64 --res 1024 --frames 12 --cpu-frames 0 \
-    --budgets 0,16384 --hires 0 >"$OUT/baseline.md" 2>>"$OUT/bench.log"
+  timeout "$(left 120)" "$BASELINE" ${BASELINE_ARGS:---extents 32,64 --res 1024 --frames 12 --cpu-frames 0 --budgets 0,16384 --hires 0} \
+    >"$OUT/baseline.md" 2>>"$OUT/bench.log"
   note "baseline $BASELINE rc=$? in $(( $(date +%s) - start )) s"
   cat "$OUT/baseline.md" >>"$summary"
   cat "$OUT/baseline.md" >>"$OUT/bench.log"
