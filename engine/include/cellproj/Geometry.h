@@ -271,11 +271,13 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], int perspective, int
   const double bc[3] = {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2],
     b[0] * c[1] - b[1] * c[0]};
   const double det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
-  const double la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-  const double lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-  const double lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-  if (!(fabs(det) > 1e-7 * la * lb * lc) || !isfinite(st[0] + st[1] + st[2] + st[3]))
+  // |det| > 1e-7 |a| |b| |c|, squared: no square roots (slow on GPUs in FP64).
+  const double la2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+  const double lb2 = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+  const double lc2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  if (!(det * det > 1e-14 * la2 * lb2 * lc2) || !isfinite(st[0] + st[1] + st[2] + st[3]))
     return SetupDegenerate;
+  const double invDet = 1.0 / det;
   const double r1 = st[1] - st[0], r2 = st[2] - st[0], r3 = st[3] - st[0];
   const double ca[3] = {c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2],
     c[0] * a[1] - c[1] * a[0]};
@@ -283,7 +285,7 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], int perspective, int
     a[0] * b[1] - a[1] * b[0]};
   // g = (r1 (b x c) + r2 (c x a) + r3 (a x b)) / det  (Cramer)
   for (int i = 0; i < 3; ++i)
-    t.grad[i] = static_cast<float>((r1 * bc[i] + r2 * ca[i] + r3 * ab[i]) / det);
+    t.grad[i] = static_cast<float>((r1 * bc[i] + r2 * ca[i] + r3 * ab[i]) * invDet);
   t.grad[3] = static_cast<float>(st[0]);
 
   t.cover = 0;
@@ -300,14 +302,16 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], int perspective, int
     const double w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
     const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
       u[0] * w[1] - u[1] * w[0]};
-    const double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(fabs(n[2]) > 1e-9 * nl))
+    // |n_z| > 1e-9 |n|, squared.
+    const double nl2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    if (!(n[2] * n[2] > 1e-18 * nl2))
     {
       t.kind[f] = 0;
       t.plane[f][0] = t.plane[f][1] = t.plane[f][2] = 0.0f;
       continue;
     }
-    const double pa = -n[0] / n[2], pb = -n[1] / n[2];
+    const double invN = -1.0 / n[2];
+    const double pa = n[0] * invN, pb = n[1] * invN;
     const double pc = p0[2] - pa * p0[0] - pb * p0[1];
     t.plane[f][0] = static_cast<float>(pa);
     t.plane[f][1] = static_cast<float>(pb);
