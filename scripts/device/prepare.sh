@@ -23,5 +23,7 @@ if [ "${1:-}" = "--prebuilt" ]; then
   for p in CellProjectionEngineTests CellProjectionMemoryTests bench_gpu cellproj_sort_last; do
     [ -x "$2/bin/$p" ] && cp "$2/bin/$p" .device/bin/
   done
+  # Symbols off: the programs and the VTK archive must fit one call's carry.
+  strip .device/bin/*
 fi
 du -sh .device
