@@ -268,6 +268,9 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     I.MemorySize[1] = mh;
     I.Texture.assign(static_cast<size_t>(mw) * mh * 4, 0);
   }
+  // In parallel: at 1024² this conversion took 5.7 ms on one core of the
+  // development machine (3.3 ms on two), about as long as a GPU frame.
+#pragma omp parallel for schedule(static) if (inUse[1] >= 64)
   for (int j = 0; j < inUse[1]; ++j)
   {
     const float* src = &I.Image.rgba[static_cast<size_t>(j) * inUse[0] * 4];
