@@ -56,12 +56,15 @@ struct MinBlocks<EmitItem>
 {
   static constexpr int value = 2;
 };
-// The composite waits on its gathers: it needs warps in flight more than
-// registers (the window would otherwise take 146, one block per SM).
+// The composite waits on its gathers: it needs warps in flight, within
+// registers that keep the window (116 at two blocks of 256, no spills).
+#ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
+#define CELLPROJ_COMPOSITE_MIN_BLOCKS 2
+#endif
 template <>
 struct MinBlocks<CompositeItem>
 {
-  static constexpr int value = 2;
+  static constexpr int value = CELLPROJ_COMPOSITE_MIN_BLOCKS;
 };
 
 template <class F>

@@ -492,8 +492,12 @@ CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
   }
 }
 
-// How many records the composite holds back to put in order.
-constexpr int WindowSize = 8;
+// How many records the composite holds back to put in order (a build
+// option only for tuning runs, bench/gpu/RESULTS.md).
+#ifndef CELLPROJ_COMPOSITE_WINDOW
+#define CELLPROJ_COMPOSITE_WINDOW 8
+#endif
+constexpr int WindowSize = CELLPROJ_COMPOSITE_WINDOW;
 
 // One pixel: its records front to back, with early termination. They come
 // in extraction order (DepthOrderItem), nearly sorted: a window of the

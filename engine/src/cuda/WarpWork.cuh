@@ -77,22 +77,28 @@ CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& 
   return work;
 }
 
+// The last of 32 ascending starts at or before v (start[0] = 0 <= v).
+CP_INLINE int lastStartingBy(const uint32_t* start, uint32_t v)
+{
+  int lo = 0, hi = 32;
+  while (lo < hi)
+  {
+    const int mid = (lo + hi) / 2;
+    if (start[mid] <= v)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo - 1;
+}
+
 // Work item `item` of the warp: which lane's tetrahedron owns it (the last
 // lane whose work starts at or before it; lanes without work share the next
 // lane's start and are passed over), the lattice row, and the run of that
 // row the face covers (coverRow, as coverPixels finds it).
 CP_INLINE RowRun locateRow(const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& ly)
 {
-  int lo = 0, hi = 32;
-  while (lo < hi)
-  {
-    const int mid = (lo + hi) / 2;
-    if (sh.start[mid] <= item)
-      lo = mid + 1;
-    else
-      hi = mid;
-  }
-  owner = lo - 1;
+  owner = lastStartingBy(sh.start, item);
   const LaneTet& lt = sh.tet[owner];
   const uint32_t local = item - sh.start[owner];
   int k = 0;
@@ -113,16 +119,7 @@ CP_INLINE RowRun locateRow(const RasterShared& sh, const Region& r, uint32_t ite
 CP_INLINE int locateRunPixel(const StepRuns& runs, const Region& r, uint32_t p, int& x, int& y,
   uint32_t& pixel)
 {
-  int lo = 0, hi = 32;
-  while (lo < hi)
-  {
-    const int mid = (lo + hi) / 2;
-    if (runs.start[mid] <= p)
-      lo = mid + 1;
-    else
-      hi = mid;
-  }
-  const int j = lo - 1;
+  const int j = lastStartingBy(runs.start, p);
   const int lx = runs.lx0[j] + static_cast<int>(p - runs.start[j]);
   const int ly = runs.ly[j];
   x = r.bx + lx * r.side;
