@@ -56,10 +56,11 @@ struct MinBlocks<EmitItem>
 {
   static constexpr int value = 2;
 };
-// The composite waits on its gathers: it needs warps in flight, within
-// registers that keep the window (116 at two blocks of 256, no spills).
+// The composite waits on its gathers: it needs warps in flight more than
+// registers. Three blocks of 256 (80 registers, a few spilled) beat two
+// (116, none spilled) by 7% on the composite (bench/gpu/RESULTS.md, run 4).
 #ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
-#define CELLPROJ_COMPOSITE_MIN_BLOCKS 2
+#define CELLPROJ_COMPOSITE_MIN_BLOCKS 3
 #endif
 template <>
 struct MinBlocks<CompositeItem>

@@ -492,10 +492,12 @@ CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
   }
 }
 
-// How many records the composite holds back to put in order (a build
-// option only for tuning runs, bench/gpu/RESULTS.md).
+// How many records the composite holds back to put in order: 4 repairs
+// every pixel of the benchmark's frames (none re-sorted) in fewer registers
+// than 8 or 16, which were slower (bench/gpu/RESULTS.md, run 4). A build
+// option only for such tuning runs.
 #ifndef CELLPROJ_COMPOSITE_WINDOW
-#define CELLPROJ_COMPOSITE_WINDOW 8
+#define CELLPROJ_COMPOSITE_WINDOW 4
 #endif
 constexpr int WindowSize = CELLPROJ_COMPOSITE_WINDOW;
 
