@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Run here: builds bench_gpu once per composite setting (the build options
+# CELLPROJ_COMPOSITE_WINDOW and CELLPROJ_COMPOSITE_MIN_BLOCKS) for sm_90
+# into .device/variants/bench_gpu_<name>, for a same-call comparison on the
+# GPU machine (bench/gpu/RESULTS.md, run 4). Then call the device tool with
+# carry [".device/variants"] and run each program with the same arguments.
+#
+#   prepare_variants.sh [name:window:blocks ...]   (default: run 4's a b c d)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+specs=("$@")
+[ ${#specs[@]} -gt 0 ] || specs=(a:8:2 b:8:3 c:4:3 d:16:2)
+rm -rf .device/variants
+mkdir -p .device/variants
+for spec in "${specs[@]}"; do
+  IFS=: read -r name window blocks <<<"$spec"
+  dir="build-variant-$name"
+  cmake -S scripts/device/engine-only -B "$dir" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_CUDA_ARCHITECTURES=90 -DCELLPROJ_GTEST_DIR="${GTEST_SOURCES:-/usr/src/googletest}" \
+    "-DCMAKE_CUDA_FLAGS=-DCELLPROJ_COMPOSITE_WINDOW=$window -DCELLPROJ_COMPOSITE_MIN_BLOCKS=$blocks" >/dev/null
+  cmake --build "$dir" -j"$(nproc)" --target bench_gpu >/dev/null
+  cp "$dir/bin/bench_gpu" ".device/variants/bench_gpu_$name"
+done
+strip .device/variants/*
+du -sh .device/variants
