@@ -87,9 +87,7 @@ public:
     {
       tally->a += t.a;
       tally->b += t.b;
-      tally->max = std::max(tally->max, t.max);
     }
-    ++Launches;
   }
   // The warp kernels of WarpRaster.cuh, one warp after another: lane by
   // lane for the set-up, item by item for the walk. A tetrahedron's hits take
@@ -147,12 +145,10 @@ public:
         for (uint32_t i = 0; i < run.n; ++i)
         {
           const int lx = run.lx0 + static_cast<int>(i);
-          const uint32_t pixel = static_cast<uint32_t>(ly - e.r.ly0) * static_cast<uint32_t>(e.r.lw) +
-            static_cast<uint32_t>(lx);
           const uint32_t slot = Warp->cursor[owner]++;
           if (slot < Warp->end[owner])
             emitRecord(Warp->tet[owner].t, e.f.perspective, e.f.width, e.f.nearDepth, e.maxDepth,
-              e.r.bx + lx * e.r.side, e.r.by + ly * e.r.side, pixel, slot, e.keys, e.values, e.segments);
+              e.r.x(lx), e.r.y(ly), e.r.index(lx, ly), slot, e.keys, e.values, e.segments);
         }
       });
       for (int lane = 0; lane < 32; ++lane)
@@ -187,7 +183,6 @@ public:
       values[1][i] = values[0][order[i]];
     }
     current = 1;
-    SortedBits = std::max(SortedBits, endBit);
   }
   void zero(void* p, size_t bytes)
   {
@@ -210,8 +205,6 @@ public:
   void endFrame(cellproj::RenderStats&) {}
   void recover() {}
 
-  int Launches = 0;
-  int SortedBits = 0;
   bool WarpRaster = true;
 
 private:

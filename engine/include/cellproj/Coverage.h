@@ -20,6 +20,14 @@ struct Region
   int lw; // lattice columns of the image
   int lx0 = 0, lx1 = 1 << 30;
   CP_HD uint32_t pixels() const { return static_cast<uint32_t>(lw) * static_cast<uint32_t>(ly1 - ly0); }
+  // Image column and row of lattice column lx and row ly, and the pixel's
+  // index in the pass.
+  CP_HD int x(int lx) const { return bx + lx * side; }
+  CP_HD int y(int ly) const { return by + ly * side; }
+  CP_HD uint32_t index(int lx, int ly) const
+  {
+    return static_cast<uint32_t>(ly - ly0) * static_cast<uint32_t>(lw) + static_cast<uint32_t>(lx);
+  }
 };
 
 // Smallest l >= 0 with b + l s >= v, and largest l with b + l s <= v.
@@ -62,6 +70,12 @@ CP_INLINE PixelBox pixelBox(const ProjectedVertex v[4], int width, int height)
   pixelSpan(xl, xh, width, b.x0, b.x1);
   pixelSpan(yl, yh, height, b.y0, b.y1);
   return b;
+}
+
+// Whether a pixel box reaches the image rows a region's lattice rows span.
+CP_INLINE bool boxMeetsRows(const PixelBox& b, const Region& r)
+{
+  return !b.empty() && b.y1 >= r.y(r.ly0) && b.y0 <= r.y(r.ly1 - 1);
 }
 
 // The lattice pixels of region r that can hold face (a, b, c): its pixel
@@ -182,38 +196,53 @@ struct RowRun
   uint32_t n;
 };
 
-CP_INLINE bool rowColumnInside(const TriangleTest& tri, const RowSpan& s, const Region& r, int lx, double py)
+// A coverage face prepared for its rows (coverRow): the exact test, the
+// row test where the face is more than a few columns wide (worth it there),
+// and the face box's columns [L, R]. The CPU's coverPixels and the GPU's
+// warp walk both set faces up here.
+struct FaceRows
 {
-  return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(tri, r.bx + lx * r.side + 0.5, py);
+  TriangleTest tri;
+  RowTest rt;
+  bool spans;
+  int L, R;
+};
+
+CP_INLINE FaceRows makeFaceRows(
+  const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c, const FaceBox& box)
+{
+  FaceRows f;
+  f.tri = makeTriangleTest(a, b, c);
+  f.spans = box.nx > 6;
+  f.rt = f.spans ? makeRowTest(f.tri) : RowTest();
+  f.L = box.lx0;
+  f.R = box.lx0 + box.nx - 1;
+  return f;
 }
 
-// spans: use rowSpan (worth it for faces more than a few columns wide);
-// [L, R]: the face box's columns.
-CP_INLINE RowRun coverRow(const TriangleTest& tri, const RowTest& rt, bool spans, const Region& r, int L,
-  int R, int ly)
+CP_INLINE bool rowColumnInside(const FaceRows& f, const RowSpan& s, const Region& r, int lx, double py)
 {
-  const double py = r.by + ly * r.side + 0.5;
-  RowSpan s = {L, R, 1, 0};
+  return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(f.tri, r.x(lx) + 0.5, py);
+}
+
+CP_INLINE RowRun coverRow(const FaceRows& f, const Region& r, int ly)
+{
+  const double py = r.y(ly) + 0.5;
+  RowSpan s = {f.L, f.R, 1, 0};
   RowRun run = {0, 0u};
-  if (spans && !rowSpan(tri, rt, py, r.bx, r.side, L, R, s))
+  if (f.spans && !rowSpan(f.tri, f.rt, py, r.bx, r.side, f.L, f.R, s))
     return run;
   int a = s.lo;
-  while (a <= s.hi && !rowColumnInside(tri, s, r, a, py))
+  while (a <= s.hi && !rowColumnInside(f, s, r, a, py))
     ++a;
   if (a > s.hi)
     return run;
   int b = s.hi;
-  while (b > a && !rowColumnInside(tri, s, r, b, py))
+  while (b > a && !rowColumnInside(f, s, r, b, py))
     --b;
   run.lx0 = a;
   run.n = static_cast<uint32_t>(b - a + 1);
   return run;
-}
-
-// A coverage face's row test, as coverPixels and the GPU's warp walk set it up.
-CP_INLINE bool faceUsesSpans(const FaceBox& box)
-{
-  return box.nx > 6;
 }
 
 // Calls f(x, y, pixelInPass) for every pixel of the region whose centre lies
@@ -235,16 +264,12 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
     FaceBox box;
     if (!faceBox(a, b, c, width, height, r, box))
       continue;
-    const TriangleTest tri = makeTriangleTest(a, b, c);
-    const bool spans = faceUsesSpans(box);
-    const RowTest rt = spans ? makeRowTest(tri) : RowTest();
+    const FaceRows rows = makeFaceRows(a, b, c, box);
     for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
     {
-      const RowRun run = coverRow(tri, rt, spans, r, box.lx0, box.lx0 + box.nx - 1, ly);
-      const int y = r.by + ly * r.side;
-      const uint32_t row = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw);
+      const RowRun run = coverRow(rows, r, ly);
       for (int lx = run.lx0; lx < run.lx0 + static_cast<int>(run.n); ++lx)
-        f(r.bx + lx * r.side, y, row + static_cast<uint32_t>(lx));
+        f(r.x(lx), r.y(ly), r.index(lx, ly));
       n += run.n;
     }
   }

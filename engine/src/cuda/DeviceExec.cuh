@@ -8,7 +8,6 @@
 #include "WarpRaster.cuh"
 
 #include <cub/cub.cuh>
-#include <cuda/functional>
 #include <cuda_runtime.h>
 
 #include <cstdint>
@@ -77,24 +76,7 @@ __global__ void __launch_bounds__(ThreadsPerBlock, MinBlocks<F>::value)
   if (i < n)
     f(i, t);
   if (tally)
-  {
-    using Reduce = cub::BlockReduce<unsigned long long, ThreadsPerBlock>;
-    __shared__ typename Reduce::TempStorage scratch;
-    const unsigned long long a = Reduce(scratch).Sum(t.a);
-    __syncthreads();
-    const unsigned long long b = Reduce(scratch).Sum(t.b);
-    __syncthreads();
-    const unsigned long long m = Reduce(scratch).Reduce(static_cast<unsigned long long>(t.max), ::cuda::maximum<>{});
-    if (threadIdx.x == 0)
-    {
-      if (a)
-        atomicAdd(&tally->a, a);
-      if (b)
-        atomicAdd(&tally->b, b);
-      if (m)
-        atomicMax(&tally->max, static_cast<unsigned int>(m));
-    }
-  }
+    reduceTally<ThreadsPerBlock>(t, tally);
 }
 
 class DeviceExec

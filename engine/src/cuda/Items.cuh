@@ -29,12 +29,11 @@ using cellproj::PixelBox;
 using cellproj::pixelBox;
 using cellproj::Region;
 
-// What a launch adds up over its items: two sums and a maximum (reduced per
-// block on the device, then one atomic per block and field).
+// What a launch adds up over its items: two sums (reduced per block on the
+// device, then one atomic per block and field).
 struct Tally
 {
   unsigned long long a = 0, b = 0;
-  unsigned int max = 0;
 };
 
 CP_INLINE void atomicAddU64(unsigned long long* p, unsigned long long v)
@@ -293,8 +292,7 @@ struct CountItem
     if (gatherTet(m, tetAt(order, i), v, cell))
     {
       const PixelBox box = pixelBox(v, f.width, f.height);
-      const int ry0 = r.by + r.ly0 * r.side, ry1 = r.by + (r.ly1 - 1) * r.side;
-      if (!box.empty() && box.y1 >= ry0 && box.y0 <= ry1)
+      if (boxMeetsRows(box, r))
       {
         TetSetup t;
         if (setupTetrahedron(v, f.perspective, constant, cell, t) == SetupOk)
@@ -588,8 +586,8 @@ struct CompositeItem
 
   CP_HD void operator()(uint32_t p, Tally& tally) const
   {
-    const int x = r.bx + static_cast<int>(p % static_cast<uint32_t>(r.lw)) * r.side;
-    const int y = r.by + (r.ly0 + static_cast<int>(p / static_cast<uint32_t>(r.lw))) * r.side;
+    const int x = r.x(static_cast<int>(p % static_cast<uint32_t>(r.lw)));
+    const int y = r.y(r.ly0 + static_cast<int>(p / static_cast<uint32_t>(r.lw)));
     Rgba acc = {0.0f, 0.0f, 0.0f, 0.0f};
     const uint32_t b = first[p], e = last[p];
     if (e > b)

@@ -13,7 +13,6 @@
 #include "WarpWork.cuh"
 
 #include <cub/cub.cuh>
-#include <cuda/functional>
 
 namespace cellproj
 {
@@ -22,10 +21,11 @@ namespace gpu
 
 constexpr int RasterWarps = 4; // warps per block
 
-// Sum (a, b) and max over the block into tally, one atomic per field.
+// Sum (a, b) over a block of Threads into tally, one atomic per field.
+template <int Threads>
 __device__ inline void reduceTally(const Tally& t, Tally* tally)
 {
-  using Reduce = cub::BlockReduce<unsigned long long, RasterWarps * 32>;
+  using Reduce = cub::BlockReduce<unsigned long long, Threads>;
   __shared__ typename Reduce::TempStorage scratch;
   const unsigned long long a = Reduce(scratch).Sum(t.a);
   __syncthreads();
@@ -157,7 +157,7 @@ __global__ void __launch_bounds__(RasterWarps * 32) countKernel(const CountItem 
       atomicAdd(&c.rowRecords[(pbox.y0 + pbox.y1) / 2], static_cast<unsigned long long>(hitsHere));
   }
   if (tally)
-    reduceTally(t, tally);
+    reduceTally<RasterWarps * 32>(t, tally);
 }
 
 __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e, uint32_t n)

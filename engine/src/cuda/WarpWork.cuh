@@ -47,8 +47,7 @@ CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& 
   if (!gatherTet(m, id, v, cell))
     return 0;
   pbox = pixelBox(v, f.width, f.height);
-  const int ry0 = r.by + r.ly0 * r.side, ry1 = r.by + (r.ly1 - 1) * r.side;
-  if (pbox.empty() || pbox.y1 < ry0 || pbox.y0 > ry1)
+  if (!boxMeetsRows(pbox, r))
     return 0;
   if (setupTetrahedron(v, f.perspective, constant, cell, lt.t) != SetupOk)
   {
@@ -108,10 +107,7 @@ CP_INLINE RowRun locateRow(const RasterShared& sh, const Region& r, uint32_t ite
   ly = b.ly0 + static_cast<int>(local - lt.faceStart[k]);
   int fv[3];
   faceVertices(lt.face[k], fv);
-  const TriangleTest tri = makeTriangleTest(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]]);
-  const bool spans = faceUsesSpans(b);
-  const RowTest rt = spans ? makeRowTest(tri) : RowTest();
-  return coverRow(tri, rt, spans, r, b.lx0, b.lx0 + b.nx - 1, ly);
+  return coverRow(makeFaceRows(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]], b), r, ly);
 }
 
 // Pixel `p` of a step's runs: the run holding it (as locateRow finds lanes),
@@ -122,9 +118,9 @@ CP_INLINE int locateRunPixel(const StepRuns& runs, const Region& r, uint32_t p, 
   const int j = lastStartingBy(runs.start, p);
   const int lx = runs.lx0[j] + static_cast<int>(p - runs.start[j]);
   const int ly = runs.ly[j];
-  x = r.bx + lx * r.side;
-  y = r.by + ly * r.side;
-  pixel = static_cast<uint32_t>(ly - r.ly0) * static_cast<uint32_t>(r.lw) + static_cast<uint32_t>(lx);
+  x = r.x(lx);
+  y = r.y(ly);
+  pixel = r.index(lx, ly);
   return runs.owner[j];
 }
 
