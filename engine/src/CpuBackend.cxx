@@ -47,15 +47,6 @@ inline uint64_t effectKey(float dIn, uint32_t index)
   return (static_cast<uint64_t>(bits) << 32) | index;
 }
 
-// A float's bits as an unsigned integer of the same order (negative values
-// too).
-inline uint32_t orderedBits(float v)
-{
-  uint32_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  return (bits & 0x80000000u) ? ~bits : (bits | 0x80000000u);
-}
-
 // An intersection effect waiting in a tile: its pixel and segment.
 struct Item
 {

@@ -15,6 +15,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 namespace cellproj
 {
@@ -188,6 +189,15 @@ CP_INLINE bool insideTriangle(const ProjectedVertex& a, const ProjectedVertex& b
   const ProjectedVertex& c, double px, double py)
 {
   return triangleContains(makeTriangleTest(a, b, c), px, py);
+}
+
+// A float's bits as an unsigned integer that orders like the float (negative
+// values too; NaN aside): sort keys of depths on the CPU and the GPU.
+CP_INLINE uint32_t orderedBits(float v)
+{
+  uint32_t u;
+  memcpy(&u, &v, 4);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
 }
 
 // Floor and ceiling of l clamped to [lo, hi] (NaN to lo), without the

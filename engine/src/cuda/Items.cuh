@@ -45,16 +45,6 @@ CP_INLINE void atomicAddU64(unsigned long long* p, unsigned long long v)
 #endif
 }
 
-// A float's bits as an unsigned integer that orders like the float (NaN
-// aside): the depth keys of the tetrahedron order and of the composite's
-// re-sort.
-CP_INLINE uint32_t orderedBits(float d)
-{
-  uint32_t u;
-  memcpy(&u, &d, 4);
-  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
-}
-
 // A record's clipped segment and an image pixel: 16 bytes, aligned, so each
 // moves as one vector access.
 struct alignas(16) Seg4
