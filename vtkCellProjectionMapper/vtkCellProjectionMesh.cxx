@@ -235,42 +235,19 @@ bool FastTetrahedra(vtkDataSet* ds, std::vector<cellproj::Tetrahedron>& out)
     cells->GetOffsetsArray32()->GetPointer(0), nc, np, out);
 }
 
-// The points as floats: straight from float or double storage, else
-// through the generic interface.
-void CopyPoints(vtkDataSet* ds, std::vector<cellproj::Vertex>& out)
-{
-  const vtkIdType np = static_cast<vtkIdType>(out.size());
-  auto* ps = vtkPointSet::SafeDownCast(ds);
-  vtkDataArray* data = ps && ps->GetPoints() ? ps->GetPoints()->GetData() : nullptr;
-  auto copy = [&](const auto* p) {
-    for (vtkIdType i = 0; i < np; ++i)
-      out[i] = {static_cast<float>(p[3 * i]), static_cast<float>(p[3 * i + 1]),
-        static_cast<float>(p[3 * i + 2]), 0.0f};
-  };
-  if (auto* f = vtkFloatArray::FastDownCast(data))
-    return copy(f->GetPointer(0));
-  if (auto* d = vtkDoubleArray::FastDownCast(data))
-    return copy(d->GetPointer(0));
-  for (vtkIdType i = 0; i < np; ++i)
-  {
-    double p[3];
-    ds->GetPoint(i, p);
-    out[i] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), 0.0f};
-  }
-}
-
-// Component 0 of an array's tuples: straight from float or double storage,
+// Component k of an array's tuples: straight from float or double storage,
 // else through the generic interface.
-struct Component0
+struct Component
 {
-  explicit Component0(vtkDataArray* a)
+  Component(vtkDataArray* a, int k)
     : Array(a)
+    , K(k)
     , Stride(a->GetNumberOfComponents())
   {
     if (auto* f = vtkFloatArray::FastDownCast(a))
-      Floats = f->GetPointer(0);
+      Floats = f->GetPointer(0) + k;
     else if (auto* d = vtkDoubleArray::FastDownCast(a))
-      Doubles = d->GetPointer(0);
+      Doubles = d->GetPointer(0) + k;
   }
   float operator()(vtkIdType i) const
   {
@@ -278,13 +255,35 @@ struct Component0
       return Floats[i * Stride];
     if (Doubles)
       return static_cast<float>(Doubles[i * Stride]);
-    return static_cast<float>(Array->GetComponent(i, 0));
+    return static_cast<float>(Array->GetComponent(i, K));
   }
   vtkDataArray* Array;
+  int K;
   vtkIdType Stride;
   const float* Floats = nullptr;
   const double* Doubles = nullptr;
 };
+
+// The points as floats: from the point array (Component) where the data
+// set has one, else through GetPoint.
+void CopyPoints(vtkDataSet* ds, std::vector<cellproj::Vertex>& out)
+{
+  const vtkIdType np = static_cast<vtkIdType>(out.size());
+  auto* ps = vtkPointSet::SafeDownCast(ds);
+  if (vtkDataArray* data = ps && ps->GetPoints() ? ps->GetPoints()->GetData() : nullptr)
+  {
+    const Component x(data, 0), y(data, 1), z(data, 2);
+    for (vtkIdType i = 0; i < np; ++i)
+      out[i] = {x(i), y(i), z(i), 0.0f};
+    return;
+  }
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    double p[3];
+    ds->GetPoint(i, p);
+    out[i] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), 0.0f};
+  }
+}
 
 } // namespace
 
@@ -349,7 +348,7 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
   const vtkIdType np = ds->GetNumberOfPoints();
   cache.vertices.resize(np);
   CopyPoints(ds, cache.vertices);
-  const Component0 scalar(scalars);
+  const Component scalar(scalars, 0);
   if (!cellFlag)
     for (vtkIdType i = 0; i < np; ++i)
       cache.vertices[i].s = scalar(i);
