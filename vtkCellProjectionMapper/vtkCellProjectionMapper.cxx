@@ -46,7 +46,8 @@ struct vtkCellProjectionMapper::Internals
   std::string EngineProblem; // why the chosen backend is unavailable, said once
   const cellproj::Image* Partial = nullptr; // the image being rendered, during ProgressEvent
   cellproj::Image Image;
-  std::vector<unsigned char> Texture;
+  std::vector<unsigned char> Texture; // the image padded to powers of two
+  std::vector<float> DeviceFloats;   // GetImage()'s copy of a GPU frame's floats
   std::vector<float> Depth;
   int MemorySize[2] = {0, 0};
   std::map<std::pair<vtkRenderer*, vtkVolume*>, double> RenderTimes;
@@ -202,6 +203,8 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   options.device = vtkCellProjection::SelectDevice(
     this->CUDADevice, vtkCellProjection::LocalRank(), cellproj::cudaDeviceCount());
   options.hashBlocks = this->NumberOfHashBlocks;
+  // The texture is bytes: the GPU converts and sends only those.
+  options.bytes = true;
   options.blocksToRender = this->BlocksForThisFrame(ren, vol);
   if (options.blocksToRender > 0 && options.hashBlocks == 0)
     options.hashBlocks = 16;
@@ -229,6 +232,7 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     I.EngineProblem = why;
   }
   const cellproj::Mesh mesh = I.Mesh.view();
+  const double engineStart = vtkTimerLog::GetUniversalTime();
   cellproj::RenderStats stats;
   std::string error;
   bool ok = I.Engine && I.Engine->render(mesh, I.Colors.map, view, options, I.Image, stats, error);
@@ -256,35 +260,34 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       return;
     }
   }
+  const double displayStart = vtkTimerLog::GetUniversalTime();
+  this->LastEngineTime = displayStart - engineStart;
   this->NumberOfIntersectionRecords = static_cast<vtkIdType>(stats.records);
   this->NumberOfBlocks = stats.hashBlocks;
   this->NumberOfBlocksRendered = stats.blocksRendered;
 
-  // The display helper wants a power-of-two RGBA8 texture.
+  // The display helper wants a power-of-two RGBA8 texture: the engine's
+  // bytes themselves when the image is one, else copied into one.
   const int mw = NextPowerOfTwo(inUse[0]), mh = NextPowerOfTwo(inUse[1]);
-  if (mw != I.MemorySize[0] || mh != I.MemorySize[1])
+  I.MemorySize[0] = mw;
+  I.MemorySize[1] = mh;
+  unsigned char* texture = I.Image.rgba8.data();
+  if (mw != inUse[0] || mh != inUse[1])
   {
-    I.MemorySize[0] = mw;
-    I.MemorySize[1] = mh;
-    I.Texture.assign(static_cast<size_t>(mw) * mh * 4, 0);
-  }
-  // In parallel: at 1024² this conversion took 5.7 ms on one core of the
-  // development machine (3.3 ms on two), about as long as a GPU frame.
-#pragma omp parallel for schedule(static) if (inUse[1] >= 64)
-  for (int j = 0; j < inUse[1]; ++j)
-  {
-    const float* src = &I.Image.rgba[static_cast<size_t>(j) * inUse[0] * 4];
-    unsigned char* dst = &I.Texture[static_cast<size_t>(j) * mw * 4];
-    for (int k = 0; k < inUse[0] * 4; ++k)
-      dst[k] = static_cast<unsigned char>(std::min(255.0f, std::max(0.0f, src[k] * 255.0f + 0.5f)));
+    I.Texture.resize(static_cast<size_t>(mw) * mh * 4);
+    for (int j = 0; j < inUse[1]; ++j)
+      std::copy_n(&I.Image.rgba8[static_cast<size_t>(j) * inUse[0] * 4], inUse[0] * 4,
+        &I.Texture[static_cast<size_t>(j) * mw * 4]);
+    texture = I.Texture.data();
   }
   delete[] zbuffer;
 
   if (!ren->GetRenderWindow()->GetAbortRender())
   {
     const float depth = this->IntermixIntersectingGeometry ? MinimumBoundsDepth(ren, vol) : -1.0f;
-    I.Display->RenderTexture(vol, ren, I.MemorySize, viewportSize, inUse, origin, depth, I.Texture.data());
+    I.Display->RenderTexture(vol, ren, I.MemorySize, viewportSize, inUse, origin, depth, texture);
     I.Timer->StopTimer();
+    this->LastDisplayTime = vtkTimerLog::GetUniversalTime() - displayStart;
     this->LastRenderTime = I.Timer->GetElapsedTime();
     this->TimeToDraw = this->LastRenderTime;
     I.RenderTimes[{ren, vol}] = this->LastRenderTime;
@@ -321,12 +324,26 @@ vtkImageData* vtkCellProjectionMapper::GetImage()
 {
   Internals& I = *this->Impl;
   const cellproj::Image& img = I.Partial ? *I.Partial : I.Image;
+  const size_t floats = static_cast<size_t>(img.width) * img.height * 4;
+  // A GPU frame left its floats on the device (only the bytes came back).
+  const std::vector<float>* src = &img.rgba;
+  if (img.rgba.size() != floats)
+  {
+    if (I.Engine && I.Engine->readFloatImage(I.DeviceFloats) && I.DeviceFloats.size() == floats)
+      src = &I.DeviceFloats;
+    else
+    {
+      vtkErrorMacro("The float image of the last frame is not available.");
+      I.Result->Initialize();
+      return I.Result;
+    }
+  }
   I.Result->SetDimensions(img.width, img.height, 1);
   vtkNew<vtkFloatArray> rgba;
   rgba->SetName("RGBA");
   rgba->SetNumberOfComponents(4);
   rgba->SetNumberOfTuples(static_cast<vtkIdType>(img.width) * img.height);
-  std::copy(img.rgba.begin(), img.rgba.end(), rgba->GetPointer(0));
+  std::copy(src->begin(), src->end(), rgba->GetPointer(0));
   I.Result->GetPointData()->SetScalars(rgba);
   return I.Result;
 }
@@ -347,6 +364,8 @@ void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
   os << indent << "IntermixIntersectingGeometry: " << this->IntermixIntersectingGeometry << "\n";
   os << indent << "LastRenderTime: " << this->LastRenderTime << "\n";
+  os << indent << "LastEngineTime: " << this->LastEngineTime << "\n";
+  os << indent << "LastDisplayTime: " << this->LastDisplayTime << "\n";
   os << indent << "NumberOfIntersectionRecords: " << this->NumberOfIntersectionRecords << "\n";
   os << indent << "NumberOfTetrahedra: " << this->NumberOfTetrahedra << "\n";
   os << indent << "NumberOfHashBlocks: " << this->NumberOfHashBlocks << "\n";

@@ -197,9 +197,13 @@ public:
 
   ///@{
   /**
-   * Statistics of the last frame.
+   * Statistics of the last frame. LastEngineTime is the part of
+   * LastRenderTime the backend took (the image computed and in host memory),
+   * LastDisplayTime the part that turned it into a texture and drew it.
    */
   vtkGetMacro(LastRenderTime, double);
+  vtkGetMacro(LastEngineTime, double);
+  vtkGetMacro(LastDisplayTime, double);
   vtkGetMacro(NumberOfIntersectionRecords, vtkIdType);
   vtkGetMacro(NumberOfTetrahedra, vtkIdType);
   vtkGetMacro(NumberOfBlocksRendered, int);
@@ -237,6 +241,8 @@ protected:
   int NumberOfBlocks = 0;
 
   double LastRenderTime = 0.0;
+  double LastEngineTime = 0.0;
+  double LastDisplayTime = 0.0;
   vtkIdType NumberOfIntersectionRecords = 0;
   vtkIdType NumberOfTetrahedra = 0;
 

@@ -5,7 +5,11 @@
 //
 //   bench_gpu [--extents 32,64] [--res 1024] [--frames 12] [--cpu-frames 3]
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
-//             [--image first.ppm] [--main cuda|openmp]
+//             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
+//
+// --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
+// mapper asks for them (RenderOptions::bytes: the device converts the image
+// to 8-bit RGBA and only that comes back; "bytes" beside the image size).
 //
 // Extent E gives (2E)^3 cubes, each split into 5 tetrahedra (the split
 // alternates with the cube's parity so faces match): E = 32 -> 1,310,720
@@ -151,7 +155,7 @@ struct Options
 {
   std::vector<int> extents = {32, 64};
   std::vector<int> budgetsMiB = {0, 16384};
-  int res = 1024, frames = 12, cpuFrames = 3, hires = 4096;
+  int res = 1024, frames = 12, cpuFrames = 3, hires = 4096, bytes = 0;
   std::string out, image, main = "cuda";
 };
 
@@ -161,6 +165,7 @@ struct Row
   int64_t tets = 0;
   int res = 0;
   uint64_t budgetMiB = 0;
+  bool bytes = false;
   double wall = 0, project = 0, extract = 0, effect = 0, sort = 0, composite = 0, transfer = 0;
   double records = 0, composited = 0, resorted = 0, passes = 0, deviceMiB = 0, cpu = 0, diff = -1;
   int frames = 0, cpuFramesRun = 0;
@@ -190,7 +195,7 @@ void writePpm(const std::string& path, const Image& img)
 
 // GPU frames (after two warm-ups) and, on the first of them, OpenMP frames.
 Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t budgetMiB, int frames,
-  int cpuFrames, const std::string& imagePath = std::string())
+  int cpuFrames, const std::string& imagePath = std::string(), bool bytes = false)
 {
   Row row;
   row.tets = static_cast<int64_t>(w.tetrahedra.size());
@@ -200,6 +205,8 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   const ColorMap cm = waveletColorMap();
   RenderOptions opt;
   opt.memoryBudget = budgetMiB << 20;
+  opt.bytes = bytes;
+  row.bytes = bytes;
   std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, rsp, pa, dev;
   Image img, first;
   std::string error;
@@ -219,6 +226,11 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     if (f == 0)
     {
       first = img;
+      if (bytes && first.rgba.empty() && !gpu.readFloatImage(first.rgba))
+      {
+        std::cerr << "the bytes-only frame's float image is not on the device\n";
+        std::exit(1);
+      }
       if (!imagePath.empty())
         writePpm(imagePath, img);
     }
@@ -282,9 +294,9 @@ std::string markdown(const std::vector<Row>& rows)
   for (const Row& r : rows)
   {
     std::snprintf(buf, sizeof buf,
-      "| %.2fM | %d^2 | %s | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
+      "| %.2fM | %d^2%s | %s | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
       "%.0f | %s | %s | %s |\n",
-      r.tets / 1e6, r.res, r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default",
+      r.tets / 1e6, r.res, r.bytes ? " bytes" : "", r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default",
       r.passes, r.records / 1e6, r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
       1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer, r.deviceMiB,
       r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
@@ -321,6 +333,8 @@ int main(int argc, char** argv)
       o.image = b;
     else if (a == "--main")
       o.main = b;
+    else if (a == "--bytes")
+      o.bytes = std::atoi(b.c_str());
   }
   std::string why;
   // --main openmp: the same frames without a GPU, to check the scene here.
@@ -346,6 +360,12 @@ int main(int argc, char** argv)
       rows.push_back(run(*gpu, b == 0 ? cpu.get() : nullptr, w, e, o.res,
         static_cast<uint64_t>(o.budgetsMiB[b]), o.frames, o.cpuFrames,
         (b == 0 && e == o.extents.front()) ? o.image : std::string()));
+      std::cerr << markdown({rows.back()});
+    }
+    if (o.bytes && !o.budgetsMiB.empty())
+    {
+      rows.push_back(run(*gpu, nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[0]), o.frames,
+        0, std::string(), true));
       std::cerr << markdown({rows.back()});
     }
     if (o.hires > 0 && e == o.extents.front())

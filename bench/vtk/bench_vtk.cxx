@@ -44,6 +44,8 @@ struct Result
 {
   std::string name, used;
   double first = 0, median = 0;
+  // CellProjection only: medians of the mapper's engine and display parts.
+  double engine = 0, display = 0, window = 0;
   int frames = 0;
   long long records = 0;
 };
@@ -94,25 +96,42 @@ Result run(const std::string& name, vtkUnstructuredGridVolumeMapper* mapper, vtk
     win->WaitForCompletion();
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  auto* cp = vtkCellProjectionMapper::SafeDownCast(mapper);
   Result r;
   r.name = name;
   r.first = timed();
-  std::vector<double> t;
+  std::vector<double> t, engine, display;
   for (int i = 0; i < frames; ++i)
   {
     ren->GetActiveCamera()->Azimuth(5);
     ren->ResetCameraClippingRange();
     t.push_back(timed());
+    if (cp)
+    {
+      engine.push_back(cp->GetLastEngineTime());
+      display.push_back(cp->GetLastDisplayTime());
+    }
   }
   r.median = median(t);
+  r.engine = median(engine);
+  r.display = median(display);
   r.frames = frames;
-  if (auto* cp = vtkCellProjectionMapper::SafeDownCast(mapper))
+  if (cp)
   {
     r.used = cp->GetLastBackendUsed();
     r.records = cp->GetNumberOfIntersectionRecords();
   }
   else
     r.used = "ray cast";
+  if (frames > 0)
+  {
+    // What the window costs without the volume: the floor under every row.
+    volume->VisibilityOff();
+    std::vector<double> w;
+    for (int i = 0; i < frames; ++i)
+      w.push_back(timed());
+    r.window = median(w);
+  }
   std::cout << name << ": first " << r.first << " s, rotated median " << r.median << " s over "
             << frames << " frames (" << r.used << ")" << std::endl;
   return r;
@@ -183,12 +202,17 @@ int main(int argc, char* argv[])
 
   const Result& rc = results.back();
   std::ostringstream md;
-  md << "| mapper | backend used | first (s) | rotated median (s) | frames | ray-cast / this, rotated | records |\n"
-     << "|---|---|---:|---:|---:|---:|---:|\n";
+  md << "| mapper | backend used | first (s) | rotated median (s) | frames | ray-cast / this, rotated | "
+        "records | engine (s) | texture + draw (s) | window alone (s) |\n"
+     << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const Result& r : results)
     md << "| " << r.name << " | " << r.used << " | " << std::setprecision(4) << r.first << " | "
        << r.median << " | " << r.frames << " | " << std::setprecision(3)
-       << (r.median > 0 ? rc.median / r.median : 0) << " | " << r.records << " |\n";
+       << (r.median > 0 ? rc.median / r.median : 0) << " | " << r.records << " | "
+       << std::setprecision(4) << r.engine << " | " << r.display << " | " << r.window << " |\n";
+  md << "\nengine: the mapper's backend call (image in host memory); texture + draw: "
+               "the rest of the mapper's Render(); window alone: the same window's frame with "
+               "the volume hidden.\n";
   std::cout << md.str();
   if (!out.empty())
     std::ofstream(out) << "wavelet extent " << extent << " (" << grid->GetNumberOfCells()

@@ -11,6 +11,7 @@
 #include "cellproj/Coverage.h"
 #include "cellproj/Frame.h"
 #include "cellproj/HashBlocks.h"
+#include "cellproj/ImageBytes.h"
 #include "cellproj/Integration.h"
 #include "cellproj/NearClip.h"
 
@@ -584,7 +585,11 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   image.height = view.height;
   image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
   if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
+  {
+    if (options.bytes)
+      fillImageBytes(image);
     return true;
+  }
   if (mesh.numTetrahedra >= (int64_t(1) << 31))
   {
     error = "more than 2^31 tetrahedra";
@@ -664,6 +669,8 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
     }
   }
   fillFromRenderedBlocks(image.rgba.data(), view.width, view.height, S, done);
+  if (options.bytes)
+    fillImageBytes(image);
   stats.tileSeconds = since(t2);
   stats.hashBlocks = blocks;
   stats.blocksRendered = done;

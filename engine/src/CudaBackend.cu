@@ -47,6 +47,8 @@ public:
       image.width = view.width;
       image.height = view.height;
       image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
+      if (options.bytes)
+        image.rgba8.assign(image.rgba.size(), 0);
       return true;
     }
     if (mesh.numTetrahedra >= (int64_t(1) << 31) || mesh.numVertices >= (int64_t(1) << 31))
@@ -87,6 +89,19 @@ public:
     stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return true;
+  }
+
+  bool readFloatImage(std::vector<float>& rgba) override
+  {
+    try
+    {
+      Exec.makeCurrent();
+      return Pipeline.readFloatImage(rgba);
+    }
+    catch (const std::exception&)
+    {
+      return false;
+    }
   }
 
 private:

@@ -270,6 +270,8 @@ public:
       image.width = view.width;
       image.height = view.height;
       image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
+      if (options.bytes)
+        image.rgba8.assign(image.rgba.size(), 0);
       return true;
     }
     try
@@ -284,6 +286,7 @@ public:
     }
     return true;
   }
+  bool readFloatImage(std::vector<float>& rgba) override { return Pipeline.readFloatImage(rgba); }
   HostExec Exec;
 
 private:

@@ -7,6 +7,7 @@
 #include "Scenes.h"
 #include "cellproj/Backend.h"
 #include "cellproj/HashBlocks.h"
+#include "cellproj/ImageBytes.h"
 
 #include <gtest/gtest.h>
 
@@ -142,6 +143,50 @@ TEST_P(CudaBackendTest, Perspective)
   const auto v = scenes::makeView(64, 60, Eye, Origin, true, 45.0);
   expectMatchesSerial(m.view(), cm, v, baseOptions());
   expectMatchesSerial(m.view(), cm, v, baseOptions(2.0f)); // no early termination
+}
+
+// As the VTK mapper asks: the device converts to the display's bytes and
+// sends only those; the floats stay there until asked for.
+TEST_P(CudaBackendTest, BytesOnlyMatchSerialAndKeepTheFloats)
+{
+  const auto m = smoothGrid(5, 0.25, 8);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  const auto v = scenes::makeView(64, 60, Eye, Origin, true, 45.0);
+  auto o = baseOptions();
+  o.bytes = true;
+  const Image serial = renderSerial(m.view(), cm, v, o);
+  ASSERT_EQ(serial.rgba8.size(), serial.rgba.size());
+  Image img = render(m.view(), cm, v, o);
+  ASSERT_EQ(img.rgba8.size(), static_cast<size_t>(64 * 60 * 4));
+  EXPECT_TRUE(img.rgba.empty()) << "the floats should have stayed on the device";
+  ASSERT_TRUE(Backend->readFloatImage(img.rgba));
+  EXPECT_LE(maxDiff(img, serial), GetParam() == "cuda" ? 1.0 / 255.0 : 1e-5);
+  int worst = 0;
+  for (size_t i = 0; i < img.rgba8.size(); ++i)
+  {
+    EXPECT_EQ(img.rgba8[i], cellproj::unitToByte(img.rgba[i])) << "byte " << i;
+    worst = std::max(worst, std::abs(int(img.rgba8[i]) - int(serial.rgba8[i])));
+  }
+  EXPECT_LE(worst, 1);
+  EXPECT_GT(alphaSum(img), 1.0);
+
+  // Watched block by block, the floats come back too, and so do the bytes.
+  o.hashBlocks = 16;
+  o.onBlock = [](int, int, const Image&) { return true; };
+  Image blocks = render(m.view(), cm, v, o);
+  EXPECT_EQ(blocks.rgba.size(), blocks.rgba8.size());
+  EXPECT_LE(maxDiff(blocks, serial), GetParam() == "cuda" ? 1.0 / 255.0 : 1e-5);
+  for (size_t i = 0; i < blocks.rgba8.size() && i < blocks.rgba.size(); ++i)
+    ASSERT_EQ(blocks.rgba8[i], cellproj::unitToByte(blocks.rgba[i])) << "byte " << i;
+
+  // Nothing to draw: bytes of zero.
+  cellproj::Mesh none = m.view();
+  none.numTetrahedra = 0;
+  o = baseOptions();
+  o.bytes = true;
+  const Image empty = render(none, cm, v, o);
+  ASSERT_EQ(empty.rgba8.size(), static_cast<size_t>(64 * 60 * 4));
+  EXPECT_EQ(*std::max_element(empty.rgba8.begin(), empty.rgba8.end()), 0);
 }
 
 TEST_P(CudaBackendTest, Parallel)

@@ -4,6 +4,7 @@
 #include "Reference.h"
 #include "Scenes.h"
 #include "cellproj/Backend.h"
+#include "cellproj/ImageBytes.h"
 
 #include <gtest/gtest.h>
 
@@ -406,4 +407,42 @@ TEST(Render, TransparentTetrahedraAreSkippedExactly)
   EXPECT_EQ(fullStats.transparentTetrahedra, 0);
   EXPECT_LT(compare(skipped, full).max, 1e-6);
   EXPECT_LT(stats.records, fullStats.records);
+}
+
+// The display's bytes: the nearest of 0..255, NaN and negatives 0, above
+// one 255; the CPU backends fill them beside the floats when asked.
+TEST(Render, BytesRoundToNearest)
+{
+  using cellproj::unitToByte;
+  EXPECT_EQ(unitToByte(0.0f), 0);
+  EXPECT_EQ(unitToByte(1.0f), 255);
+  EXPECT_EQ(unitToByte(0.5f), 128);
+  EXPECT_EQ(unitToByte(1.49f / 255), 1);
+  EXPECT_EQ(unitToByte(1.51f / 255), 2);
+  EXPECT_EQ(unitToByte(-0.5f), 0);
+  EXPECT_EQ(unitToByte(7.0f), 255);
+  EXPECT_EQ(unitToByte(std::numeric_limits<float>::quiet_NaN()), 0);
+  EXPECT_EQ(unitToByte(std::numeric_limits<float>::infinity()), 255);
+
+  const auto m = smoothGrid(4, 0.2, 3);
+  const double eye[3] = {1.3, 1.0, 3.0}, target[3] = {0, 0, 0};
+  std::string why, error;
+  auto backend = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+  ASSERT_TRUE(backend) << why;
+  cellproj::RenderOptions opt;
+  opt.bytes = true;
+  cellproj::Image img;
+  cellproj::RenderStats stats;
+  ASSERT_TRUE(backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f),
+    scenes::makeView(40, 36, eye, target, true, 45.0), opt, img, stats, error))
+    << error;
+  ASSERT_EQ(img.rgba8.size(), img.rgba.size());
+  int lit = 0;
+  for (size_t i = 0; i < img.rgba.size(); ++i)
+  {
+    const double v = std::min(1.0, std::max(0.0, static_cast<double>(img.rgba[i])));
+    ASSERT_EQ(img.rgba8[i], static_cast<int>(std::floor(v * 255.0 + 0.5))) << "byte " << i;
+    lit += img.rgba8[i] > 0;
+  }
+  EXPECT_GT(lit, 100);
 }

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace cellproj
 {
@@ -27,6 +28,14 @@ public:
   // fall back to another backend); never throws.
   virtual bool render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
     const RenderOptions& options, Image& image, RenderStats& stats, std::string& error) = 0;
+  // The float image of the last frame, for a render() that left
+  // Image::rgba empty (RenderOptions::bytes on the GPU); false when no such
+  // frame is held.
+  virtual bool readFloatImage(std::vector<float>& rgba)
+  {
+    (void)rgba;
+    return false;
+  }
 };
 
 // nullptr (with why) when the kind is not available in this build/machine.

@@ -105,11 +105,14 @@ struct View
   const float* maxDepth = nullptr;
 };
 
-// Premultiplied RGBA, 4 floats a pixel, row-major from the bottom row.
+// Premultiplied RGBA, row-major from the bottom row: 4 floats a pixel and,
+// when RenderOptions::bytes asks for it, the display's 4 bytes a pixel
+// (unitToByte of each float, ImageBytes.h).
 struct Image
 {
   int width = 0, height = 0;
   std::vector<float> rgba;
+  std::vector<uint8_t> rgba8;
 };
 
 enum class Integration
@@ -137,6 +140,10 @@ struct RenderOptions
   uint64_t memoryBudget = 0;
   // CUDA device ordinal (the mapper picks one per MPI rank); -1: device 0.
   int device = -1;
+  // Fill Image::rgba8 too. The CUDA backend then converts on the device and
+  // sends only the bytes to the host (a quarter of the floats), leaving
+  // Image::rgba empty: Backend::readFloatImage fetches it when wanted.
+  bool bytes = false;
   // Called on the rendering thread after each hash block with the blocks
   // done, their number and the image so far (its other pixels not yet
   // filled); return false to stop there (the rest is filled from the blocks

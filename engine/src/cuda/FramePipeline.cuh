@@ -91,6 +91,17 @@ public:
   void render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
     const RenderOptions& options, Image& image, RenderStats& stats);
 
+  // The last frame's float image, which render() left on the device when
+  // asked for bytes only; false when it holds none.
+  bool readFloatImage(std::vector<float>& rgba)
+  {
+    if (!FloatHeld)
+      return false;
+    rgba.resize(FloatPixels * 4);
+    Ex.download(rgba.data(), ImageBuf.data(), FloatPixels * sizeof(Pixel4));
+    return true;
+  }
+
 private:
   void releaseWork()
   {
@@ -111,6 +122,8 @@ private:
     Ex.release(First);
     Ex.release(Last);
     Ex.release(ImageBuf);
+    Ex.release(ImageBytes);
+    FloatHeld = false;
     Ex.release(MaxDepth);
     Ex.release(RowRecords);
     Ex.release(Tallies);
@@ -154,6 +167,9 @@ private:
   Array<Seg4> Segments;
   Array<uint32_t> First, Last;
   Array<Pixel4> ImageBuf;
+  Array<uint32_t> ImageBytes;
+  bool FloatHeld = false; // ImageBuf is the last frame's, not downloaded
+  size_t FloatPixels = 0;
   Array<float> MaxDepth;
   Array<unsigned long long> RowRecords;
   Array<Tally> Tallies;
@@ -321,6 +337,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   const int W = view.width, H = view.height;
   const size_t npix = static_cast<size_t>(W) * H;
   Ex.beginFrame();
+  FloatHeld = false;
   // If the budget shrank below what earlier frames kept, start over.
   const uint64_t budget = options.memoryBudget ? options.memoryBudget : Ex.defaultBudget();
   if (Ex.bytesInUse() > residentBytes() + budget)
@@ -417,7 +434,12 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   image.width = W;
   image.height = H;
-  image.rgba.resize(npix * 4);
+  // Bytes alone come from the device; the floats then stay there.
+  const bool bytesOnly = merge && options.bytes;
+  if (bytesOnly)
+    image.rgba.clear();
+  else
+    image.rgba.resize(npix * 4);
   uint64_t records = 0;
   int passes = 0, done = 0;
   while (!queue.empty())
@@ -470,7 +492,17 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   else
   {
     Ex.begin(Stage::Transfer);
-    Ex.download(image.rgba.data(), ImageBuf.data(), npix * sizeof(Pixel4));
+    if (bytesOnly)
+    {
+      Ex.reserve(ImageBytes, npix);
+      Ex.forEach(BytesItem{ImageBuf.data(), ImageBytes.data()}, npix, nullptr);
+      image.rgba8.resize(npix * 4);
+      Ex.download(image.rgba8.data(), ImageBytes.data(), npix * sizeof(uint32_t));
+      FloatHeld = true;
+      FloatPixels = npix;
+    }
+    else
+      Ex.download(image.rgba.data(), ImageBuf.data(), npix * sizeof(Pixel4));
     Ex.end(Stage::Transfer);
     if (options.onBlock) // one block: the CPU backends call it once too
       options.onBlock(1, 1, image);
@@ -478,6 +510,8 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   const Tally composited = readTally(TallyComposite);
   if (rendered < blocks)
     fillFromRenderedBlocks(image.rgba.data(), W, H, side, rendered);
+  if (options.bytes && !bytesOnly)
+    fillImageBytes(image);
 
   stats.records = records;
   stats.recordsComposited = composited.a;

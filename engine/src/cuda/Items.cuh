@@ -8,6 +8,7 @@
 
 #include "cellproj/Integration.h"
 #include "cellproj/Coverage.h"
+#include "cellproj/ImageBytes.h"
 #include "cellproj/NearClip.h"
 
 #include <stdint.h>
@@ -54,6 +55,21 @@ struct alignas(16) Seg4
 struct alignas(16) Pixel4
 {
   float r, g, b, a;
+};
+
+// The display's bytes of a pixel, converted as the CPU converts them;
+// packed r | g << 8 | b << 16 | a << 24, i.e. in memory order r, g, b, a on
+// the little-endian hosts and devices this runs on.
+struct BytesItem
+{
+  const Pixel4* image;
+  uint32_t* out;
+  CP_HD void operator()(uint32_t p, Tally&) const
+  {
+    const Pixel4 c = image[p];
+    out[p] = uint32_t(unitToByte(c.r)) | uint32_t(unitToByte(c.g)) << 8 |
+      uint32_t(unitToByte(c.b)) << 16 | uint32_t(unitToByte(c.a)) << 24;
+  }
 };
 
 // The mesh as the kernels see it: resident arrays and this frame's

@@ -1,0 +1,22 @@
+// The display's 8-bit RGBA from the engine's float image: one rounding rule
+// for every backend, so a GPU frame converted on the device matches a CPU
+// frame converted on the host byte for byte.
+#pragma once
+
+#include "Config.h"
+#include "Types.h"
+
+#include <stdint.h>
+
+namespace cellproj
+{
+// Rounds to the nearest of 0..255; NaN and negatives give 0.
+CP_INLINE uint8_t unitToByte(float v)
+{
+  const float x = v * 255.0f + 0.5f;
+  return !(x > 0.0f) ? uint8_t(0) : (x >= 255.0f ? uint8_t(255) : static_cast<uint8_t>(x));
+}
+
+// image.rgba8 from image.rgba (on the host, in parallel where OpenMP is on).
+void fillImageBytes(Image& image);
+} // namespace cellproj
