@@ -203,16 +203,19 @@ int main(int argc, char* argv[])
   const Result& rc = results.back();
   std::ostringstream md;
   md << "| mapper | backend used | first (s) | rotated median (s) | frames | ray-cast / this, rotated | "
-        "records | engine (s) | texture + draw (s) | window alone (s) |\n"
-     << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+        "records | engine (s) | texture + draw (s) | window alone (s) | ray-cast / this, window "
+        "excluded |\n"
+     << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const Result& r : results)
     md << "| " << r.name << " | " << r.used << " | " << std::setprecision(4) << r.first << " | "
        << r.median << " | " << r.frames << " | " << std::setprecision(3)
        << (r.median > 0 ? rc.median / r.median : 0) << " | " << r.records << " | "
-       << std::setprecision(4) << r.engine << " | " << r.display << " | " << r.window << " |\n";
+       << std::setprecision(4) << r.engine << " | " << r.display << " | " << r.window << " | "
+       << std::setprecision(3)
+       << (r.median > r.window ? (rc.median - rc.window) / (r.median - r.window) : 0) << " |\n";
   md << "\nengine: the mapper's backend call (image in host memory); texture + draw: "
                "the rest of the mapper's Render(); window alone: the same window's frame with "
-               "the volume hidden.\n";
+               "the volume hidden; window excluded: each frame less its window's own.\n";
   std::cout << md.str();
   if (!out.empty())
     std::ofstream(out) << "wavelet extent " << extent << " (" << grid->GetNumberOfCells()
