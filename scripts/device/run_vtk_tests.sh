@@ -61,14 +61,16 @@ for c in empty nontetra missing nonnumeric nan degenerate inverted badids nogpu;
   run "BadInput-$c" TestCellProjectionBadInput "$c"
 done
 # The VTK-level benchmark: CUDA and OpenMP (all cores) beside the ray-cast
-# mapper (all cores), same scene and image, in one run.
+# mapper (all cores), same scene and image, in one run. VTK_BENCH_EXTENTS
+# picks the meshes (32: 1.31M tetrahedra; 66: 11.5M, whose first ray-cast
+# frame alone takes ~90 s).
 if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
-  {
-    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent 32 --size 1024 --frames 10 --raycast-frames 2 \
-      --backends CUDA,OpenMP --out "$OUT/vtk-bench-32.md"
-    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent 66 --size 1024 --frames 5 --raycast-frames 1 \
-      --backends CUDA,OpenMP --out "$OUT/vtk-bench-66.md"
-  } >"$OUT/vtk-bench.log" 2>&1
+  for e in ${VTK_BENCH_EXTENTS:-32 66}; do
+    if [ "$e" -le 32 ]; then frames="--frames 10 --raycast-frames 2"; else frames="--frames 5 --raycast-frames 1"; fi
+    # shellcheck disable=SC2086
+    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent "$e" --size 1024 $frames \
+      --backends CUDA,OpenMP --out "$OUT/vtk-bench-$e.md"
+  done >"$OUT/vtk-bench.log" 2>&1
   cat "$OUT"/vtk-bench-*.md >>"$summary" 2>/dev/null
 fi
 kill "$xvfb" 2>/dev/null
