@@ -9,7 +9,9 @@
 #include "vtkCamera.h"
 #include "vtkCellProjectionMapper.h"
 #include "vtkDataSetTriangleFilter.h"
+#include "vtkDataArray.h"
 #include "vtkImageData.h"
+#include "vtkPointData.h"
 #include "vtkNew.h"
 #include "vtkRTAnalyticSource.h"
 #include "vtkRenderWindow.h"
@@ -92,5 +94,27 @@ int TestCellProjectionProgressive(int, char*[])
   win->SetDesiredUpdateRate(0.0001);
   win->Render();
   check(mapper->GetNumberOfBlocksRendered() == 16, "the still render after interaction is full");
+
+  // One block: a GPU frame then sends only the display's bytes to the host,
+  // and GetImage() fetches the floats from the device.
+  mapper->SetNumberOfHashBlocks(1);
+  mapper->SetProgressiveRendering(false);
+  win->Render();
+  vtkImageData* image = mapper->GetImage();
+  vtkDataArray* rgba = image->GetPointData()->GetScalars();
+  int lit = 0;
+  bool inRange = rgba && rgba->GetNumberOfComponents() == 4;
+  for (vtkIdType i = 0; inRange && i < rgba->GetNumberOfTuples(); ++i)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      const double v = rgba->GetComponent(i, c);
+      inRange = inRange && v >= 0.0 && v <= 1.0;
+    }
+    lit += rgba->GetComponent(i, 3) > 0.01;
+  }
+  check(image->GetDimensions()[0] == 256 && image->GetDimensions()[1] == 256 && inRange &&
+      lit > 256 * 256 / 10,
+    "GetImage() after the frame: the float RGBA of the whole image");
   return failures ? EXIT_FAILURE : EXIT_SUCCESS;
 }
