@@ -87,7 +87,7 @@ fi
 if [ -z "${SKIP_BENCH:-}" ]; then
   start=$(date +%s)
   # shellcheck disable=SC2086
-  timeout "$(left 300)" "$bin/bench_gpu" ${BENCH_ARGS:---extents 32,64 --res 1024 --frames 12 --cpu-frames 3 --budgets 0,16384 --hires 4096} \
+  timeout "$(left 300)" "$bin/bench_gpu" ${BENCH_ARGS:---extents 32,66 --res 1024 --frames 12 --cpu-frames 3 --budgets 0,1024 --hires 4096 --bytes 1} \
     --out "$OUT/bench.md" >"$OUT/bench.log" 2>&1
   note "bench rc=$? in $(( $(date +%s) - start )) s"
   cat "$OUT/bench.md" >>"$summary" 2>/dev/null
