@@ -179,6 +179,17 @@ TEST_P(CudaBackendTest, BytesOnlyMatchSerialAndKeepTheFloats)
   for (size_t i = 0; i < blocks.rgba8.size() && i < blocks.rgba.size(); ++i)
     ASSERT_EQ(blocks.rgba8[i], cellproj::unitToByte(blocks.rgba[i])) << "byte " << i;
 
+  // Some blocks, nobody watching: the host fills the others from the floats.
+  o.onBlock = nullptr;
+  o.blocksToRender = 3;
+  const Image some = render(m.view(), cm, v, o);
+  ASSERT_EQ(some.rgba.size(), some.rgba8.size());
+  for (size_t i = 0; i < some.rgba8.size(); ++i)
+    ASSERT_EQ(some.rgba8[i], cellproj::unitToByte(some.rgba[i])) << "byte " << i;
+  auto floatsOnly = o;
+  floatsOnly.bytes = false;
+  EXPECT_EQ(maxDiff(some, render(m.view(), cm, v, floatsOnly)), 0.0);
+
   // Nothing to draw: bytes of zero.
   cellproj::Mesh none = m.view();
   none.numTetrahedra = 0;

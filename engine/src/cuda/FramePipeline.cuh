@@ -434,8 +434,9 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   image.width = W;
   image.height = H;
-  // Bytes alone come from the device; the floats then stay there.
-  const bool bytesOnly = merge && options.bytes;
+  // Bytes alone come from the device, the floats then staying there, unless
+  // the host needs the floats (per block, or to fill blocks not rendered).
+  const bool bytesOnly = merge && options.bytes && rendered == blocks;
   if (bytesOnly)
     image.rgba.clear();
   else
