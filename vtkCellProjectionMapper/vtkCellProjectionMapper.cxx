@@ -49,7 +49,6 @@ struct vtkCellProjectionMapper::Internals
   std::vector<unsigned char> Texture; // the image padded to powers of two
   std::vector<float> DeviceFloats;   // GetImage()'s copy of a GPU frame's floats
   std::vector<float> Depth;
-  int MemorySize[2] = {0, 0};
   std::map<std::pair<vtkRenderer*, vtkVolume*>, double> RenderTimes;
   vtkSmartPointer<vtkRayCastImageDisplayHelper> Display;
   vtkNew<vtkTimerLog> Timer;
@@ -269,8 +268,7 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   // The display helper wants a power-of-two RGBA8 texture: the engine's
   // bytes themselves when the image is one, else copied into one.
   const int mw = NextPowerOfTwo(inUse[0]), mh = NextPowerOfTwo(inUse[1]);
-  I.MemorySize[0] = mw;
-  I.MemorySize[1] = mh;
+  int memorySize[2] = {mw, mh};
   unsigned char* texture = I.Image.rgba8.data();
   if (mw != inUse[0] || mh != inUse[1])
   {
@@ -285,7 +283,7 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   if (!ren->GetRenderWindow()->GetAbortRender())
   {
     const float depth = this->IntermixIntersectingGeometry ? MinimumBoundsDepth(ren, vol) : -1.0f;
-    I.Display->RenderTexture(vol, ren, I.MemorySize, viewportSize, inUse, origin, depth, texture);
+    I.Display->RenderTexture(vol, ren, memorySize, viewportSize, inUse, origin, depth, texture);
     I.Timer->StopTimer();
     this->LastDisplayTime = vtkTimerLog::GetUniversalTime() - displayStart;
     this->LastRenderTime = I.Timer->GetElapsedTime();
