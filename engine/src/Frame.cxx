@@ -166,7 +166,7 @@ void fillImageBytes(Image& image)
   image.rgba8.resize(static_cast<size_t>(n));
   const float* src = image.rgba.data();
   uint8_t* dst = image.rgba8.data();
-  // A 1024^2 frame's conversion took 5.7 ms on one core: split it by rows.
+  // A 1024^2 frame's conversion took 5.7 ms on one core: share it out.
 #pragma omp parallel for schedule(static) if (n >= (int64_t(1) << 16))
   for (int64_t i = 0; i < n; ++i)
     dst[i] = unitToByte(src[i]);
