@@ -6,6 +6,8 @@
 #include "cuda/DeviceExec.cuh"
 #include "cuda/FramePipeline.cuh"
 
+#include "cellproj/ImageBytes.h"
+
 #include <chrono>
 #include <memory>
 #include <new>
@@ -44,11 +46,7 @@ public:
     }
     if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
     {
-      image.width = view.width;
-      image.height = view.height;
-      image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
-      if (options.bytes)
-        image.rgba8.assign(image.rgba.size(), 0);
+      blankImage(image, view.width, view.height, options.bytes);
       return true;
     }
     if (mesh.numTetrahedra >= (int64_t(1) << 31) || mesh.numVertices >= (int64_t(1) << 31))

@@ -172,4 +172,13 @@ void fillImageBytes(Image& image)
     dst[i] = unitToByte(src[i]);
 }
 
+void blankImage(Image& image, int width, int height, bool bytes)
+{
+  image.width = width;
+  image.height = height;
+  image.rgba.assign(static_cast<size_t>(width) * height * 4, 0.0f);
+  if (bytes)
+    image.rgba8.assign(image.rgba.size(), 0);
+}
+
 } // namespace cellproj

@@ -267,11 +267,7 @@ public:
     stats = cellproj::RenderStats();
     if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
     {
-      image.width = view.width;
-      image.height = view.height;
-      image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
-      if (options.bytes)
-        image.rgba8.assign(image.rgba.size(), 0);
+      cellproj::blankImage(image, view.width, view.height, options.bytes);
       return true;
     }
     try

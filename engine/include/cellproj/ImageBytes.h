@@ -19,4 +19,8 @@ CP_INLINE uint8_t unitToByte(float v)
 
 // image.rgba8 from image.rgba (on the host, in parallel where OpenMP is on).
 void fillImageBytes(Image& image);
+
+// A transparent width x height image (a frame with nothing to draw), with
+// its bytes when asked for them.
+void blankImage(Image& image, int width, int height, bool bytes);
 } // namespace cellproj
