@@ -66,7 +66,7 @@ done
 # frame alone takes ~90 s).
 if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
   for e in ${VTK_BENCH_EXTENTS:-32 66}; do
-    if [ "$e" -le 32 ]; then frames="--frames 10 --raycast-frames 2"; else frames="--frames 5 --raycast-frames 1"; fi
+    if [ "$e" -le 32 ]; then frames="--frames 10 --raycast-frames 3"; else frames="--frames 5 --raycast-frames 1"; fi
     # shellcheck disable=SC2086
     timeout 240 "$rt/bin/cellproj_bench_vtk" --extent "$e" --size 1024 $frames \
       --backends CUDA,OpenMP --out "$OUT/vtk-bench-$e.md"
