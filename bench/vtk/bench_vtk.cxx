@@ -50,6 +50,20 @@ struct Result
   long long records = 0;
 };
 
+// The window's OpenGL renderer (llvmpipe or a GPU's): it draws every
+// mapper's frame, so the rows' window costs depend on it.
+std::string GLRenderer;
+
+void NoteRenderer(vtkRenderWindow* win)
+{
+  if (!GLRenderer.empty())
+    return;
+  std::istringstream caps(win->ReportCapabilities());
+  for (std::string line; std::getline(caps, line);)
+    if (line.rfind("OpenGL renderer string:", 0) == 0)
+      GLRenderer = line.substr(line.find_first_not_of(' ', line.find(':') + 1));
+}
+
 double median(std::vector<double> v)
 {
   if (v.empty())
@@ -100,6 +114,7 @@ Result run(const std::string& name, vtkUnstructuredGridVolumeMapper* mapper, vtk
   Result r;
   r.name = name;
   r.first = timed();
+  NoteRenderer(win);
   std::vector<double> t, engine, display;
   for (int i = 0; i < frames; ++i)
   {
@@ -216,10 +231,11 @@ int main(int argc, char* argv[])
   md << "\nengine: the mapper's backend call (image in host memory); texture + draw: "
                "the rest of the mapper's Render(); window alone: the same window's frame with "
                "the volume hidden; window excluded: each frame less its window's own.\n";
-  std::cout << md.str();
+  std::cout << "window's OpenGL renderer: " << GLRenderer << "\n" << md.str();
   if (!out.empty())
     std::ofstream(out) << "wavelet extent " << extent << " (" << grid->GetNumberOfCells()
-                       << " tetrahedra), " << size << "^2, " << threads << " CPU threads\n\n"
+                       << " tetrahedra), " << size << "^2, " << threads << " CPU threads, window: "
+                       << GLRenderer << "\n\n"
                        << md.str();
   return 0;
 }
