@@ -9,7 +9,10 @@
 //
 //   cellproj_bench_vtk [--extent 32] [--size 1024] [--frames 10]
 //     [--raycast-frames 3] [--threads 0 (all)] [--backends CUDA,OpenMP]
-//     [--out table.md]
+//     [--offscreen 0] [--out table.md]
+// --offscreen 1 draws every mapper's frames into an offscreen window (as
+// pvbatch does), which leaves out the copy to the X server that an on-screen
+// window pays each frame; the images are the same.
 #include "vtkCellProjectionMapper.h"
 
 #include "vtkCamera.h"
@@ -73,7 +76,7 @@ double median(std::vector<double> v)
 }
 
 Result run(const std::string& name, vtkUnstructuredGridVolumeMapper* mapper, vtkUnstructuredGrid* grid,
-  int size, int frames)
+  int size, int frames, bool offscreen)
 {
   vtkNew<vtkColorTransferFunction> color;
   color->AddRGBPoint(37.35, 0.23, 0.30, 0.75);
@@ -98,6 +101,7 @@ Result run(const std::string& name, vtkUnstructuredGridVolumeMapper* mapper, vtk
   vtkNew<vtkRenderWindow> win;
   win->SetSize(size, size);
   win->SetMultiSamples(0);
+  win->SetOffScreenRendering(offscreen);
   win->AddRenderer(ren);
   ren->ResetCamera();
   ren->GetActiveCamera()->Azimuth(30);
@@ -155,7 +159,7 @@ Result run(const std::string& name, vtkUnstructuredGridVolumeMapper* mapper, vtk
 
 int main(int argc, char* argv[])
 {
-  int extent = 32, size = 1024, frames = 10, rcFrames = 3, threads = 0;
+  int extent = 32, size = 1024, frames = 10, rcFrames = 3, threads = 0, offscreen = 0;
   std::string backends = "CUDA,OpenMP", out;
   for (int i = 1; i + 1 < argc; i += 2)
   {
@@ -170,6 +174,8 @@ int main(int argc, char* argv[])
       rcFrames = std::atoi(b.c_str());
     else if (a == "--threads")
       threads = std::atoi(b.c_str());
+    else if (a == "--offscreen")
+      offscreen = std::atoi(b.c_str());
     else if (a == "--backends")
       backends = b;
     else if (a == "--out")
@@ -203,7 +209,7 @@ int main(int argc, char* argv[])
     m->SetNumberOfThreads(threads);
     m->AutoAdjustSampleDistancesOff();
     m->SetProgressiveRendering(false);
-    results.push_back(run("vtkCellProjectionMapper " + b, m, grid, size, frames));
+    results.push_back(run("vtkCellProjectionMapper " + b, m, grid, size, frames, offscreen != 0));
   }
   {
     vtkNew<vtkUnstructuredGridVolumeRayCastMapper> rc;
@@ -212,7 +218,7 @@ int main(int argc, char* argv[])
     rc->SetNumberOfThreads(threads);
     rc->AutoAdjustSampleDistancesOff();
     rc->SetImageSampleDistance(1.0);
-    results.push_back(run("vtkUnstructuredGridVolumeRayCastMapper", rc, grid, size, rcFrames));
+    results.push_back(run("vtkUnstructuredGridVolumeRayCastMapper", rc, grid, size, rcFrames, offscreen != 0));
   }
 
   const Result& rc = results.back();
@@ -231,11 +237,12 @@ int main(int argc, char* argv[])
   md << "\nengine: the mapper's backend call (image in host memory); texture + draw: "
                "the rest of the mapper's Render(); window alone: the same window's frame with "
                "the volume hidden; window excluded: each frame less its window's own.\n";
-  std::cout << "window's OpenGL renderer: " << GLRenderer << "\n" << md.str();
+  std::cout << "window's OpenGL renderer: " << GLRenderer << (offscreen ? ", offscreen" : ", on screen")
+            << "\n" << md.str();
   if (!out.empty())
     std::ofstream(out) << "wavelet extent " << extent << " (" << grid->GetNumberOfCells()
                        << " tetrahedra), " << size << "^2, " << threads << " CPU threads, window: "
-                       << GLRenderer << "\n\n"
+                       << GLRenderer << (offscreen ? ", offscreen" : ", on screen") << "\n\n"
                        << md.str();
   return 0;
 }

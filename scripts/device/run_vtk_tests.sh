@@ -63,8 +63,8 @@ done
 # The VTK-level benchmark: CUDA and OpenMP (all cores) beside the ray-cast
 # mapper (all cores), same scene and image, in one run. VTK_BENCH_EXTENTS
 # picks the meshes (32: 1.31M tetrahedra; 66: 11.5M, whose first ray-cast
-# frame alone takes ~90 s). VTK_BENCH_NVIDIA_GLX=1: the 1.31M one again
-# with the window on the GPU's OpenGL.
+# frame alone takes ~90 s). The 1.31M one runs again offscreen, and with
+# VTK_BENCH_NVIDIA_GLX=1 also with the window on the GPU's OpenGL.
 if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
   for e in ${VTK_BENCH_EXTENTS:-32 66}; do
     if [ "$e" -le 32 ]; then frames="--frames 10 --raycast-frames 3"; else frames="--frames 5 --raycast-frames 1"; fi
@@ -72,6 +72,9 @@ if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
     timeout 240 "$rt/bin/cellproj_bench_vtk" --extent "$e" --size 1024 $frames \
       --backends CUDA,OpenMP --out "$OUT/vtk-bench-$e.md"
   done >"$OUT/vtk-bench.log" 2>&1
+  # The 1.31M bench offscreen (as pvbatch draws): no copy to the X server.
+  timeout 150 "$rt/bin/cellproj_bench_vtk" --extent 32 --size 1024 --frames 10 --raycast-frames 3 \
+    --backends CUDA,OpenMP --offscreen 1 --out "$OUT/vtk-bench-32-offscreen.md" >>"$OUT/vtk-bench.log" 2>&1
   # The same 1.31M bench with the window drawn by the card's own OpenGL
   # (NVIDIA's GLX vendor library beside the carried Xvfb), as a user with
   # this GPU would have it; llvmpipe above is what the tests use.
