@@ -581,15 +581,13 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
     error = "empty view";
     return false;
   }
-  image.width = view.width;
-  image.height = view.height;
-  image.rgba.assign(static_cast<size_t>(view.width) * view.height * 4, 0.0f);
   if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
   {
-    if (options.bytes)
-      fillImageBytes(image);
+    blankImage(image, view.width, view.height, options.bytes);
     return true;
   }
+  // The blocks composite into a cleared image; the bytes follow at the end.
+  blankImage(image, view.width, view.height, false);
   if (mesh.numTetrahedra >= (int64_t(1) << 31))
   {
     error = "more than 2^31 tetrahedra";
