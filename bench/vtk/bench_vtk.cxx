@@ -47,7 +47,8 @@ struct Result
 {
   std::string name, used;
   double first = 0, median = 0;
-  // CellProjection only: medians of the mapper's engine and display parts.
+  // Medians of the mapper's engine and display parts (CellProjection only)
+  // and of the same window's frames with the volume hidden.
   double engine = 0, display = 0, window = 0;
   int frames = 0;
   long long records = 0;
@@ -237,12 +238,12 @@ int main(int argc, char* argv[])
   md << "\nengine: the mapper's backend call (image in host memory); texture + draw: "
                "the rest of the mapper's Render(); window alone: the same window's frame with "
                "the volume hidden; window excluded: each frame less its window's own.\n";
-  std::cout << "window's OpenGL renderer: " << GLRenderer << (offscreen ? ", offscreen" : ", on screen")
-            << "\n" << md.str();
+  const std::string window = GLRenderer + (offscreen ? ", offscreen" : ", on screen");
+  std::cout << "window: " << window << "\n" << md.str();
   if (!out.empty())
     std::ofstream(out) << "wavelet extent " << extent << " (" << grid->GetNumberOfCells()
                        << " tetrahedra), " << size << "^2, " << threads << " CPU threads, window: "
-                       << GLRenderer << (offscreen ? ", offscreen" : ", on screen") << "\n\n"
+                       << window << "\n\n"
                        << md.str();
   return 0;
 }

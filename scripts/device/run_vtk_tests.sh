@@ -66,23 +66,28 @@ done
 # frame alone takes ~90 s). The 1.31M one runs again offscreen, and with
 # VTK_BENCH_NVIDIA_GLX=1 also with the window on the GPU's OpenGL.
 if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
-  for e in ${VTK_BENCH_EXTENTS:-32 66}; do
-    if [ "$e" -le 32 ]; then frames="--frames 10 --raycast-frames 3"; else frames="--frames 5 --raycast-frames 1"; fi
+  # bench EXTENT TABLE [more arguments]: one comparison at 1024^2, within
+  # LIMIT seconds (default 240).
+  bench() {
+    local e=$1 table=$2 frames="--frames 5 --raycast-frames 1"
+    shift 2
+    [ "$e" -le 32 ] && frames="--frames 10 --raycast-frames 3"
     # shellcheck disable=SC2086
-    timeout 240 "$rt/bin/cellproj_bench_vtk" --extent "$e" --size 1024 $frames \
-      --backends CUDA,OpenMP --out "$OUT/vtk-bench-$e.md"
+    timeout "${LIMIT:-240}" "$rt/bin/cellproj_bench_vtk" --extent "$e" --size 1024 $frames \
+      --backends CUDA,OpenMP --out "$OUT/vtk-bench-$table.md" "$@"
+  }
+  for e in ${VTK_BENCH_EXTENTS:-32 66}; do
+    bench "$e" "$e"
   done >"$OUT/vtk-bench.log" 2>&1
   # The 1.31M bench offscreen (as pvbatch draws): no copy to the X server.
-  timeout 150 "$rt/bin/cellproj_bench_vtk" --extent 32 --size 1024 --frames 10 --raycast-frames 3 \
-    --backends CUDA,OpenMP --offscreen 1 --out "$OUT/vtk-bench-32-offscreen.md" >>"$OUT/vtk-bench.log" 2>&1
+  LIMIT=150 bench 32 32-offscreen --offscreen 1 >>"$OUT/vtk-bench.log" 2>&1
   # The same 1.31M bench with the window drawn by the card's own OpenGL
   # (NVIDIA's GLX vendor library beside the carried Xvfb), as a user with
   # this GPU would have it; llvmpipe above is what the tests use.
   nvglx=$(ldconfig -p | awk '/libGLX_nvidia.so.0/ {print $NF; exit}')
   if [ -n "${VTK_BENCH_NVIDIA_GLX:-}" ] && [ -n "$nvglx" ]; then
-    LD_LIBRARY_PATH="$rt/lib:$(dirname "$nvglx")" __GLX_VENDOR_LIBRARY_NAME=nvidia \
-      timeout 150 "$rt/bin/cellproj_bench_vtk" --extent 32 --size 1024 --frames 10 --raycast-frames 3 \
-      --backends CUDA,OpenMP --out "$OUT/vtk-bench-32-nvidia-glx.md" >>"$OUT/vtk-bench.log" 2>&1 ||
+    LD_LIBRARY_PATH="$rt/lib:$(dirname "$nvglx")" __GLX_VENDOR_LIBRARY_NAME=nvidia LIMIT=150 \
+      bench 32 32-nvidia-glx >>"$OUT/vtk-bench.log" 2>&1 ||
       echo "bench with NVIDIA's GLX failed (vtk-bench.log)" >>"$summary"
   elif [ -n "${VTK_BENCH_NVIDIA_GLX:-}" ]; then
     echo "no libGLX_nvidia.so.0 on this machine: no bench with the GPU's OpenGL" >>"$summary"
