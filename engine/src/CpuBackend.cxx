@@ -576,16 +576,9 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
 {
   const auto t0 = Clock::now();
   stats = RenderStats();
-  if (view.width <= 0 || view.height <= 0)
-  {
-    error = "empty view";
-    return false;
-  }
-  if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
-  {
-    blankImage(image, view.width, view.height, options.bytes);
-    return true;
-  }
+  bool ok = false;
+  if (answerTrivialFrame(mesh, colorMap, view, options, image, error, ok))
+    return ok;
   // The blocks composite into a cleared image; the bytes follow at the end.
   blankImage(image, view.width, view.height, false);
   if (mesh.numTetrahedra >= (int64_t(1) << 31))

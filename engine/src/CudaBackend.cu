@@ -39,16 +39,9 @@ public:
   {
     const auto t0 = std::chrono::steady_clock::now();
     stats = RenderStats();
-    if (view.width <= 0 || view.height <= 0)
-    {
-      error = "empty view";
-      return false;
-    }
-    if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
-    {
-      blankImage(image, view.width, view.height, options.bytes);
-      return true;
-    }
+    bool ok = false;
+    if (answerTrivialFrame(mesh, colorMap, view, options, image, error, ok))
+      return ok;
     if (mesh.numTetrahedra >= (int64_t(1) << 31) || mesh.numVertices >= (int64_t(1) << 31))
     {
       error = "more than 2^31 tetrahedra or vertices";

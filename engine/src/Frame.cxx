@@ -181,4 +181,20 @@ void blankImage(Image& image, int width, int height, bool bytes)
     image.rgba8.assign(image.rgba.size(), 0);
 }
 
+bool answerTrivialFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+  const RenderOptions& options, Image& image, std::string& error, bool& ok)
+{
+  ok = false;
+  if (view.width <= 0 || view.height <= 0)
+  {
+    error = "empty view";
+    return true;
+  }
+  if (mesh.numTetrahedra != 0 && !colorMap.nodes.empty())
+    return false;
+  blankImage(image, view.width, view.height, options.bytes);
+  ok = true;
+  return true;
+}
+
 } // namespace cellproj

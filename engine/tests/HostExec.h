@@ -265,11 +265,9 @@ public:
     cellproj::RenderStats& stats, std::string& error) override
   {
     stats = cellproj::RenderStats();
-    if (mesh.numTetrahedra == 0 || colorMap.nodes.empty())
-    {
-      cellproj::blankImage(image, view.width, view.height, options.bytes);
-      return true;
-    }
+    bool ok = false;
+    if (cellproj::answerTrivialFrame(mesh, colorMap, view, options, image, error, ok))
+      return ok;
     try
     {
       Pipeline.render(mesh, colorMap, view, options, image, stats);

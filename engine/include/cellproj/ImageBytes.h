@@ -8,6 +8,8 @@
 
 #include <stdint.h>
 
+#include <string>
+
 namespace cellproj
 {
 // Rounds to the nearest of 0..255; NaN and negatives give 0.
@@ -23,4 +25,10 @@ void fillImageBytes(Image& image);
 // A transparent width x height image (a frame with nothing to draw), with
 // its bytes when asked for them.
 void blankImage(Image& image, int width, int height, bool bytes);
+
+// The frames every backend answers before its pipeline: an empty view fails
+// with a message, a frame with no tetrahedra or no colour map is blank. True
+// when the frame is answered, with render()'s result in ok.
+bool answerTrivialFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+  const RenderOptions& options, Image& image, std::string& error, bool& ok);
 } // namespace cellproj
