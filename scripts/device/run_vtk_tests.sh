@@ -84,13 +84,15 @@ if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
   # The same 1.31M bench with the window drawn by the card's own OpenGL
   # (NVIDIA's GLX vendor library beside the carried Xvfb), as a user with
   # this GPU would have it; llvmpipe above is what the tests use.
-  nvglx=$(ldconfig -p | awk '/libGLX_nvidia.so.0/ {print $NF; exit}')
-  if [ -n "${VTK_BENCH_NVIDIA_GLX:-}" ] && [ -n "$nvglx" ]; then
-    LD_LIBRARY_PATH="$rt/lib:$(dirname "$nvglx")" __GLX_VENDOR_LIBRARY_NAME=nvidia LIMIT=150 \
-      bench 32 32-nvidia-glx >>"$OUT/vtk-bench.log" 2>&1 ||
-      echo "bench with NVIDIA's GLX failed (vtk-bench.log)" >>"$summary"
-  elif [ -n "${VTK_BENCH_NVIDIA_GLX:-}" ]; then
-    echo "no libGLX_nvidia.so.0 on this machine: no bench with the GPU's OpenGL" >>"$summary"
+  if [ -n "${VTK_BENCH_NVIDIA_GLX:-}" ]; then
+    nvglx=$(ldconfig -p | awk '/libGLX_nvidia.so.0/ {print $NF; exit}')
+    if [ -n "$nvglx" ]; then
+      LD_LIBRARY_PATH="$rt/lib:$(dirname "$nvglx")" __GLX_VENDOR_LIBRARY_NAME=nvidia LIMIT=150 \
+        bench 32 32-nvidia-glx >>"$OUT/vtk-bench.log" 2>&1 ||
+        echo "bench with NVIDIA's GLX failed (vtk-bench.log)" >>"$summary"
+    else
+      echo "no libGLX_nvidia.so.0 on this machine: no bench with the GPU's OpenGL" >>"$summary"
+    fi
   fi
   cat "$OUT"/vtk-bench-*.md >>"$summary" 2>/dev/null
 fi
