@@ -494,8 +494,9 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     EXPECT_EQ(ts.b, 0u);
     EXPECT_GT(want.a, 0.1f);
     std::vector<uint32_t> near = sorted;
-    for (uint32_t i = 0; i + 4 < n; i += 4) // moves of up to 3 places
-      std::reverse(near.begin() + i, near.begin() + i + 4);
+    const uint32_t w = static_cast<uint32_t>(WindowSize); // moves the window repairs
+    for (uint32_t i = 0; i + w < n; i += w)
+      std::reverse(near.begin() + i, near.begin() + i + w);
     std::vector<uint32_t> shuffled = sorted;
     std::shuffle(shuffled.begin(), shuffled.end(), rng);
     std::vector<uint32_t> reversed(sorted.rbegin(), sorted.rend());

@@ -56,10 +56,10 @@ struct MinBlocks<EmitItem>
   static constexpr int value = 2;
 };
 // The composite waits on its gathers: it needs warps in flight more than
-// registers. Three blocks of 256 (80 registers, a few spilled) beat two
-// (116, none spilled) by 7% on the composite (bench/gpu/RESULTS.md, run 4).
+// registers. Three blocks of 256 beat two by 7% (run 4, H200), and with the
+// 2-record window four beat three (run 5, H100: bench/gpu/RESULTS.md).
 #ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
-#define CELLPROJ_COMPOSITE_MIN_BLOCKS 3
+#define CELLPROJ_COMPOSITE_MIN_BLOCKS 4
 #endif
 template <>
 struct MinBlocks<CompositeItem>

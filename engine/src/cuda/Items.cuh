@@ -496,12 +496,12 @@ CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
   }
 }
 
-// How many records the composite holds back to put in order: 4 repairs
-// every pixel of the benchmark's frames (none re-sorted) in fewer registers
-// than 8 or 16, which were slower (bench/gpu/RESULTS.md, run 4). A build
-// option only for such tuning runs.
+// How many records the composite holds back to put in order: 2 still
+// repairs every pixel of the benchmark's frames (none re-sorted) and, in
+// the fewest registers, was the fastest of 2, 4, 8 and 16 (bench/gpu/
+// RESULTS.md, runs 4 and 5). A build option only for such tuning runs.
 #ifndef CELLPROJ_COMPOSITE_WINDOW
-#define CELLPROJ_COMPOSITE_WINDOW 4
+#define CELLPROJ_COMPOSITE_WINDOW 2
 #endif
 constexpr int WindowSize = CELLPROJ_COMPOSITE_WINDOW;
 
