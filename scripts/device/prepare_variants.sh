@@ -5,7 +5,10 @@
 # GPU machine (bench/gpu/RESULTS.md, run 4). Then call the device tool with
 # carry [".device/variants"] and run each program with the same arguments.
 #
-#   prepare_variants.sh [name:window:blocks ...]   (default: run 4's a b c d)
+#   prepare_variants.sh [name:window:blocks[:threads[:tile]] ...]
+#     (default: run 4's a b c d; threads per composite block, default 256;
+#     tile: the width of a warp's tile of pixels, CELLPROJ_COMPOSITE_TILE,
+#     default 8; 0 for rows)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 specs=("$@")
@@ -13,11 +16,13 @@ specs=("$@")
 rm -rf .device/variants
 mkdir -p .device/variants
 for spec in "${specs[@]}"; do
-  IFS=: read -r name window blocks <<<"$spec"
+  IFS=: read -r name window blocks threads tile <<<"$spec"
   dir="build-variant-$name"
+  flags="-DCELLPROJ_COMPOSITE_WINDOW=$window -DCELLPROJ_COMPOSITE_MIN_BLOCKS=$blocks"
+  flags="$flags -DCELLPROJ_COMPOSITE_THREADS=${threads:-256} -DCELLPROJ_COMPOSITE_TILE=${tile:-8}"
   cmake -S scripts/device/engine-only -B "$dir" -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_CUDA_ARCHITECTURES=90 -DCELLPROJ_GTEST_DIR="${GTEST_SOURCES:-/usr/src/googletest}" \
-    "-DCMAKE_CUDA_FLAGS=-DCELLPROJ_COMPOSITE_WINDOW=$window -DCELLPROJ_COMPOSITE_MIN_BLOCKS=$blocks" >/dev/null
+    "-DCMAKE_CUDA_FLAGS=$flags" >/dev/null
   cmake --build "$dir" -j"$(nproc)" --target bench_gpu >/dev/null
   cp "$dir/bin/bench_gpu" ".device/variants/bench_gpu_$name"
 done

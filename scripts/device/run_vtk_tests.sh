@@ -51,15 +51,18 @@ run() {
   [ $ok = PASS ] && pass=$((pass + 1)) || fail=$((fail + 1))
   echo "$ok $name: $(grep -hE '^Scene .*backend|backend used|ImageError|CELLPROJ_TEST_BACKEND' "$one" | sed 's/<[^>]*>//g' | tr '\n' ' ' | cut -c1-300)" >>"$summary"
 }
-for s in Wavelet Mandelbrot ThresholdNonConvex PerspectiveInside OpaqueSphere CellScalars; do
-  run "$s" "TestCellProjection$s" -D "$PWD/Testing" -T "$tmp" -V "$PWD/Testing/Data/Baseline/TestCellProjection$s.png"
-done
-for t in NoCracks Progressive Properties Devices; do
-  run "$t" "TestCellProjection$t" -D "$PWD/Testing" -T "$tmp"
-done
-for c in empty nontetra missing nonnumeric nan degenerate inverted badids nogpu; do
-  run "BadInput-$c" TestCellProjectionBadInput "$c"
-done
+# SKIP_VTK_TESTS=1: only the benchmark (a later call on the same machine).
+if [ -z "${SKIP_VTK_TESTS:-}" ]; then
+  for s in Wavelet Mandelbrot ThresholdNonConvex PerspectiveInside OpaqueSphere CellScalars; do
+    run "$s" "TestCellProjection$s" -D "$PWD/Testing" -T "$tmp" -V "$PWD/Testing/Data/Baseline/TestCellProjection$s.png"
+  done
+  for t in NoCracks Progressive Properties Devices; do
+    run "$t" "TestCellProjection$t" -D "$PWD/Testing" -T "$tmp"
+  done
+  for c in empty nontetra missing nonnumeric nan degenerate inverted badids nogpu; do
+    run "BadInput-$c" TestCellProjectionBadInput "$c"
+  done
+fi
 # The VTK-level benchmark: CUDA and OpenMP (all cores) beside the ray-cast
 # mapper (all cores), same scene and image, in one run. VTK_BENCH_EXTENTS
 # picks the meshes (32: 1.31M tetrahedra; 66: 11.5M, whose first ray-cast
@@ -81,6 +84,12 @@ if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
   done >"$OUT/vtk-bench.log" 2>&1
   # The 1.31M bench offscreen (as pvbatch draws): no copy to the X server.
   LIMIT=150 bench 32 32-offscreen --offscreen 1 >>"$OUT/vtk-bench.log" 2>&1
+  # VTK_BENCH_REPEAT=N: rounds 2..N of the 1.31M comparison, on screen then
+  # offscreen, to show how much the ratio moves from run to run.
+  for r in $(seq 2 "${VTK_BENCH_REPEAT:-1}"); do
+    LIMIT=150 bench 32 "32-r$r" >>"$OUT/vtk-bench.log" 2>&1
+    LIMIT=150 bench 32 "32-offscreen-r$r" --offscreen 1 >>"$OUT/vtk-bench.log" 2>&1
+  done
   # The same 1.31M bench with the window drawn by the card's own OpenGL
   # (NVIDIA's GLX vendor library beside the carried Xvfb), as a user with
   # this GPU would have it; llvmpipe above is what the tests use.
@@ -98,5 +107,9 @@ if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
 fi
 kill "$xvfb" 2>/dev/null
 (cd "$tmp" && ls ./*.png >/dev/null 2>&1 && tar -cf "$OUT/vtk-images.tar" ./*.png)
-echo "VTK tests with Backend = $CELLPROJ_TEST_BACKEND: $pass passed, $fail failed" | tee -a "$summary"
+if [ -n "${SKIP_VTK_TESTS:-}" ]; then
+  echo "VTK tests skipped (SKIP_VTK_TESTS)" | tee -a "$summary"
+else
+  echo "VTK tests with Backend = $CELLPROJ_TEST_BACKEND: $pass passed, $fail failed" | tee -a "$summary"
+fi
 [ "$fail" -eq 0 ]

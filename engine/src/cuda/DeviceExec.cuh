@@ -50,6 +50,12 @@ struct MinBlocks
 {
   static constexpr int value = 1;
 };
+// Threads per block of a generic kernel.
+template <class F>
+struct BlockThreads
+{
+  static constexpr int value = ThreadsPerBlock;
+};
 template <>
 struct MinBlocks<EmitItem>
 {
@@ -58,25 +64,37 @@ struct MinBlocks<EmitItem>
 // The composite waits on its gathers: it needs warps in flight more than
 // registers. Three blocks of 256 beat two by 7% (run 4, H200), and with the
 // 2-record window four beat three (run 5, H100: bench/gpu/RESULTS.md).
+// A block retires when its slowest pixel is done: smaller blocks free
+// their registers sooner (CELLPROJ_COMPOSITE_THREADS; blocks per SM scale
+// so that the register cap stays that of MIN_BLOCKS blocks of 256).
 #ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
 #define CELLPROJ_COMPOSITE_MIN_BLOCKS 4
+#endif
+#ifndef CELLPROJ_COMPOSITE_THREADS
+#define CELLPROJ_COMPOSITE_THREADS 256
 #endif
 template <>
 struct MinBlocks<CompositeItem>
 {
-  static constexpr int value = CELLPROJ_COMPOSITE_MIN_BLOCKS;
+  static constexpr int value = CELLPROJ_COMPOSITE_MIN_BLOCKS * 256 / CELLPROJ_COMPOSITE_THREADS;
+};
+template <>
+struct BlockThreads<CompositeItem>
+{
+  static constexpr int value = CELLPROJ_COMPOSITE_THREADS;
 };
 
 template <class F>
-__global__ void __launch_bounds__(ThreadsPerBlock, MinBlocks<F>::value)
+__global__ void __launch_bounds__(BlockThreads<F>::value, MinBlocks<F>::value)
   forEachKernel(const F f, uint32_t n, Tally* tally)
 {
-  const uint32_t i = blockIdx.x * ThreadsPerBlock + threadIdx.x;
+  constexpr int Threads = BlockThreads<F>::value;
+  const uint32_t i = blockIdx.x * Threads + threadIdx.x;
   Tally t;
   if (i < n)
     f(i, t);
   if (tally)
-    reduceTally<ThreadsPerBlock>(t, tally);
+    reduceTally<Threads>(t, tally);
 }
 
 class DeviceExec
@@ -205,8 +223,9 @@ public:
       return;
     if (n > 0xffffffffull)
       throw CudaError("launch over more than 2^32 items");
-    const unsigned blocks = static_cast<unsigned>((n + ThreadsPerBlock - 1) / ThreadsPerBlock);
-    forEachKernel<F><<<blocks, ThreadsPerBlock, 0, Stream>>>(f, static_cast<uint32_t>(n), tally);
+    constexpr int Threads = BlockThreads<F>::value;
+    const unsigned blocks = static_cast<unsigned>((n + Threads - 1) / Threads);
+    forEachKernel<F><<<blocks, Threads, 0, Stream>>>(f, static_cast<uint32_t>(n), tally);
     check(cudaGetLastError(), "kernel launch");
   }
 

@@ -326,7 +326,7 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.forEach(CompositeItem{f, r, cm, options.integration == Integration::Exact ? 1 : 0,
                std::max(1, options.samplesPerCell), options.terminationAlpha, keys[current],
                values[current], Segments.data(), First.data(), Last.data(), ImageBuf.data()},
-    pixels, Tallies.data() + TallyComposite);
+    CompositeItem::items(r), Tallies.data() + TallyComposite);
   Ex.end(Stage::Composite);
 }
 

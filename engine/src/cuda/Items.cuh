@@ -503,6 +503,11 @@ CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
 #ifndef CELLPROJ_COMPOSITE_WINDOW
 #define CELLPROJ_COMPOSITE_WINDOW 2
 #endif
+// The width of a warp's tile of pixels (4, 8, 16 or 32; 0 for rows of the
+// pass, as before run 8).
+#ifndef CELLPROJ_COMPOSITE_TILE
+#define CELLPROJ_COMPOSITE_TILE 8
+#endif
 constexpr int WindowSize = CELLPROJ_COMPOSITE_WINDOW;
 
 // One pixel: its records front to back, with early termination. They come
@@ -590,8 +595,34 @@ struct CompositeItem
     return true;
   }
 
-  CP_HD void operator()(uint32_t p, Tally& tally) const
+  // Item i's pixel: a warp takes a TileW x (32 / TileW) tile rather than 32
+  // pixels of a row, so its lanes have more alike record counts and share
+  // more tetrahedra (bench/gpu/RESULTS.md, run 8); ~0u for the padding past
+  // the pass's edges.
+  static constexpr uint32_t TileW = CELLPROJ_COMPOSITE_TILE > 0 ? CELLPROJ_COMPOSITE_TILE : 32;
+  static constexpr uint32_t TileH = 32 / TileW;
+  CP_HD static uint32_t items(const Region& r)
   {
+    const uint32_t rows = static_cast<uint32_t>(r.ly1 - r.ly0), cols = static_cast<uint32_t>(r.lw);
+    if (CELLPROJ_COMPOSITE_TILE <= 0)
+      return r.pixels();
+    return (cols + TileW - 1) / TileW * TileW * ((rows + TileH - 1) / TileH * TileH);
+  }
+  CP_HD uint32_t pixelOf(uint32_t i) const
+  {
+    if (CELLPROJ_COMPOSITE_TILE <= 0)
+      return i;
+    const uint32_t rows = static_cast<uint32_t>(r.ly1 - r.ly0), cols = static_cast<uint32_t>(r.lw);
+    const uint32_t tilesX = (cols + TileW - 1) / TileW, tile = i / 32, lane = i % 32;
+    const uint32_t lx = tile % tilesX * TileW + lane % TileW, ly = tile / tilesX * TileH + lane / TileW;
+    return lx < cols && ly < rows ? ly * cols + lx : ~0u;
+  }
+
+  CP_HD void operator()(uint32_t item, Tally& tally) const
+  {
+    const uint32_t p = pixelOf(item);
+    if (p == ~0u)
+      return;
     const int x = r.x(static_cast<int>(p % static_cast<uint32_t>(r.lw)));
     const int y = r.y(r.ly0 + static_cast<int>(p / static_cast<uint32_t>(r.lw)));
     Rgba acc = {0.0f, 0.0f, 0.0f, 0.0f};
