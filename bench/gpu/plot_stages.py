@@ -6,6 +6,7 @@ The numbers are read from the result files the runs left, not typed in:
   run 2 code, same call as run 3: results/2026-12-15-h100/summary.txt (baseline rows)
   run 3 (H100):                   results/2026-12-15-h100/bench.md
   run 4 variant c (H200):         results/2026-12-15-h200-variants.txt
+  run 10 (H100), floats and bytes: results/2026-12-15-h100-run10/bench.md
 
     /usr/bin/python3 bench/gpu/plot_stages.py   # writes results/2026-12-15-stages.png
 """
@@ -49,12 +50,16 @@ def main():
     run3 = rows(res / "2026-12-15-h100" / "bench.md")
     run4 = [r for r in rows(res / "2026-12-15-h200-variants.txt")
             if r["variant, round"].startswith("c")]
+    run10 = rows(res / "2026-12-15-h100-run10" / "bench.md")
+    bytes10 = [dict(r, image="1024^2") for r in run10 if r["image"] == "1024^2 bytes"]
     bars = []
     for tets in ["1.31M", "11.50M"]:
         bars.append((f"{tets}\nrun 2 code\nH100", pick(base, tets, lambda b: True)))
         bars.append((f"{tets}\nrun 3\nH100", pick(run3, tets, lambda b: b == "default")))
         bars.append((f"{tets}\nrun 4 (c)\nH200", pick(run4, tets, lambda b: b == "default")))
-    fig, ax = plt.subplots(figsize=(9, 5))
+        bars.append((f"{tets}\nrun 10\nH100", pick(run10, tets, lambda b: b == "default")))
+        bars.append((f"{tets}\nrun 10 bytes\nH100", pick(bytes10, tets, lambda b: b == "default")))
+    fig, ax = plt.subplots(figsize=(12, 5))
     colors = ["#999999", "#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974"]
     for i, (label, r) in enumerate(bars):
         bottom = 0.0

@@ -352,6 +352,12 @@ TEST_P(CudaBackendTest, MeshStaysResident)
   EXPECT_GT(s1.meshUploadBytes, 0u);
   EXPECT_EQ(s2.meshUploadBytes, 0u);
   EXPECT_EQ(maxDiff(a, b), 0.0);
+  // What stays on the device between frames: at most 32 B a tetrahedron
+  // and 16 B a vertex (issue 4's bound), and the colour map's nodes.
+  const uint64_t resident = s2.deviceBytes - s2.peakWorkBytes;
+  EXPECT_GT(resident, 0u);
+  EXPECT_LE(resident, 32u * m.tetrahedra.size() + 16u * m.vertices.size() +
+      cm.nodes.size() * sizeof(cellproj::ColorMapNode));
   const double eye2[3] = {-1.0, 0.7, 3.1};
   v = scenes::makeView(64, 60, eye2, Origin, true, 45.0);
   render(m.view(), cm, v, baseOptions(), &s3);
@@ -365,7 +371,9 @@ TEST_P(CudaBackendTest, MeshStaysResident)
   EXPECT_GT(s4.meshUploadBytes, 0u);
   EXPECT_LE(maxDiff(c, renderSerial(changed, cm, v, baseOptions())), 1.0 / 255.0);
   std::cout << "[" << GetParam() << "] first frame transfer " << s1.transferSeconds
-            << " s, second " << s2.transferSeconds << " s, device bytes " << s2.deviceBytes << "\n";
+            << " s, second " << s2.transferSeconds << " s, device bytes " << s2.deviceBytes
+            << ", resident " << resident << " for " << m.tetrahedra.size() << " tetrahedra and "
+            << m.vertices.size() << " vertices\n";
 }
 
 TEST_P(CudaBackendTest, ColorMapChangeIsSeen)

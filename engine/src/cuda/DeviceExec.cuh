@@ -61,14 +61,13 @@ struct MinBlocks<EmitItem>
 {
   static constexpr int value = 2;
 };
-// The composite waits on its gathers: it needs warps in flight more than
-// registers. Three blocks of 256 beat two by 7% (run 4, H200), and with the
-// 2-record window four beat three (run 5, H100: bench/gpu/RESULTS.md).
-// A block retires when its slowest pixel is done: smaller blocks free
-// their registers sooner (CELLPROJ_COMPOSITE_THREADS; blocks per SM scale
-// so that the register cap stays that of MIN_BLOCKS blocks of 256).
+// The composite waits on its gathers: it needs warps in flight, but not at
+// any price in registers. Three blocks of 256 beat two (run 4, H200); with
+// tiles of pixels three beat four, equal at 1.31M and 13% faster at 11.5M
+// (run 9, H100: bench/gpu/RESULTS.md). Smaller blocks (blocks per SM scaled
+// to keep the register cap of MIN_BLOCKS blocks of 256) were slower (run 8).
 #ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
-#define CELLPROJ_COMPOSITE_MIN_BLOCKS 4
+#define CELLPROJ_COMPOSITE_MIN_BLOCKS 3
 #endif
 #ifndef CELLPROJ_COMPOSITE_THREADS
 #define CELLPROJ_COMPOSITE_THREADS 256
