@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Run here: builds bench_gpu once per composite setting (the build options
-# CELLPROJ_COMPOSITE_WINDOW and CELLPROJ_COMPOSITE_MIN_BLOCKS) for sm_90
+# CELLPROJ_COMPOSITE_WINDOW, _MIN_BLOCKS, _THREADS and _TILE) for sm_90
 # into .device/variants/bench_gpu_<name>, for a same-call comparison on the
-# GPU machine (bench/gpu/RESULTS.md, run 4). Then call the device tool with
+# GPU machine (bench/gpu/RESULTS.md, runs 4-10). Then call the device tool with
 # carry [".device/variants"] and run each program with the same arguments.
 #
 #   prepare_variants.sh [name:window:blocks[:threads[:tile]] ...]

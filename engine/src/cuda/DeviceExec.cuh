@@ -75,7 +75,7 @@ struct MinBlocks<EmitItem>
 template <>
 struct MinBlocks<CompositeItem>
 {
-  static constexpr int value = CELLPROJ_COMPOSITE_MIN_BLOCKS * 256 / CELLPROJ_COMPOSITE_THREADS;
+  static constexpr int value = CELLPROJ_COMPOSITE_MIN_BLOCKS * ThreadsPerBlock / CELLPROJ_COMPOSITE_THREADS;
 };
 template <>
 struct BlockThreads<CompositeItem>

@@ -595,36 +595,47 @@ struct CompositeItem
     return true;
   }
 
-  // Item i's pixel: a warp takes a TileW x (32 / TileW) tile rather than 32
-  // pixels of a row, so its lanes have more alike record counts and share
-  // more tetrahedra (bench/gpu/RESULTS.md, run 8); ~0u for the padding past
-  // the pass's edges.
+  // Item i's lattice column and row: a warp takes a TileW x (32 / TileW)
+  // tile rather than 32 pixels of a row, so its lanes have more alike record
+  // counts and share more tetrahedra (bench/gpu/RESULTS.md, run 8); false
+  // for the padding past the pass's edges.
   static constexpr uint32_t TileW = CELLPROJ_COMPOSITE_TILE > 0 ? CELLPROJ_COMPOSITE_TILE : 32;
   static constexpr uint32_t TileH = 32 / TileW;
+  static_assert(TileW * TileH == 32, "a tile is one warp of pixels");
   CP_HD static uint32_t items(const Region& r)
   {
-    const uint32_t rows = static_cast<uint32_t>(r.ly1 - r.ly0), cols = static_cast<uint32_t>(r.lw);
     if (CELLPROJ_COMPOSITE_TILE <= 0)
       return r.pixels();
+    const uint32_t rows = static_cast<uint32_t>(r.ly1 - r.ly0), cols = static_cast<uint32_t>(r.lw);
     return (cols + TileW - 1) / TileW * TileW * ((rows + TileH - 1) / TileH * TileH);
   }
-  CP_HD uint32_t pixelOf(uint32_t i) const
+  CP_HD bool latticeOf(uint32_t i, int& lx, int& ly) const
   {
-    if (CELLPROJ_COMPOSITE_TILE <= 0)
-      return i;
     const uint32_t rows = static_cast<uint32_t>(r.ly1 - r.ly0), cols = static_cast<uint32_t>(r.lw);
-    const uint32_t tilesX = (cols + TileW - 1) / TileW, tile = i / 32, lane = i % 32;
-    const uint32_t lx = tile % tilesX * TileW + lane % TileW, ly = tile / tilesX * TileH + lane / TileW;
-    return lx < cols && ly < rows ? ly * cols + lx : ~0u;
+    uint32_t cx, cy;
+    if (CELLPROJ_COMPOSITE_TILE > 0)
+    {
+      const uint32_t tilesX = (cols + TileW - 1) / TileW, tile = i / 32, lane = i % 32;
+      cx = tile % tilesX * TileW + lane % TileW;
+      cy = tile / tilesX * TileH + lane / TileW;
+    }
+    else
+    {
+      cx = i % cols;
+      cy = i / cols;
+    }
+    lx = static_cast<int>(cx);
+    ly = r.ly0 + static_cast<int>(cy);
+    return cx < cols && cy < rows;
   }
 
   CP_HD void operator()(uint32_t item, Tally& tally) const
   {
-    const uint32_t p = pixelOf(item);
-    if (p == ~0u)
+    int lx, ly;
+    if (!latticeOf(item, lx, ly))
       return;
-    const int x = r.x(static_cast<int>(p % static_cast<uint32_t>(r.lw)));
-    const int y = r.y(r.ly0 + static_cast<int>(p / static_cast<uint32_t>(r.lw)));
+    const int x = r.x(lx), y = r.y(ly);
+    const uint32_t p = r.index(lx, ly);
     Rgba acc = {0.0f, 0.0f, 0.0f, 0.0f};
     const uint32_t b = first[p], e = last[p];
     if (e > b)
