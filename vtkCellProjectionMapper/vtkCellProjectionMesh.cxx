@@ -20,6 +20,7 @@
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGridVolumeMapper.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vtkCellProjection
@@ -27,7 +28,10 @@ namespace vtkCellProjection
 
 cellproj::Mesh MeshCache::view() const
 {
-  return cellproj::meshView(vertices, tetrahedra, cellScalars, version);
+  cellproj::Mesh m = cellproj::meshView(vertices, tetrahedra, cellScalars, version);
+  std::copy_n(placement.origin, 3, m.origin);
+  std::copy_n(placement.bounds, 6, m.bounds);
+  return m;
 }
 
 namespace
@@ -100,6 +104,7 @@ void ForEachCell(vtkDataSet* ds, F&& f)
 struct CellCensus
 {
   vtkIdType badIds = 0, nonTetra3D = 0, lowerDimensional = 0;
+  vtkIdType badTetra = 0; // VTK_TETRA with other than 4 point ids
 };
 
 // Which cells are unusable as they are.
@@ -113,6 +118,8 @@ CellCensus TakeCensus(vtkDataSet* ds)
       bad = bad || ids[k] < 0 || ids[k] >= np;
     if (bad)
       ++c.badIds;
+    else if (type == VTK_TETRA && n != 4)
+      ++c.badTetra;
     else if (type != VTK_TETRA)
     {
       if (CellDimension(type) == 3)
@@ -164,6 +171,12 @@ vtkSmartPointer<vtkDataSet> UsableGrid(vtkObject* self, vtkDataSet* input)
                                     << " cell(s) reference point ids outside [0, "
                                     << input->GetNumberOfPoints() << "); they are ignored.");
     ds = DropBadCells(input);
+  }
+  if (c.badTetra)
+  {
+    vtkWarningWithObjectMacro(self, << c.badTetra
+                                    << " VTK_TETRA cell(s) have a number of point ids other "
+                                       "than 4; they are ignored.");
   }
   if (c.lowerDimensional)
   {
@@ -249,14 +262,15 @@ struct Component
     else if (auto* d = vtkDoubleArray::FastDownCast(a))
       Doubles = d->GetPointer(0) + k;
   }
-  float operator()(vtkIdType i) const
+  double value(vtkIdType i) const
   {
     if (Floats)
       return Floats[i * Stride];
     if (Doubles)
-      return static_cast<float>(Doubles[i * Stride]);
-    return static_cast<float>(Array->GetComponent(i, K));
+      return Doubles[i * Stride];
+    return Array->GetComponent(i, K);
   }
+  float operator()(vtkIdType i) const { return static_cast<float>(value(i)); }
   vtkDataArray* Array;
   int K;
   vtkIdType Stride;
@@ -264,25 +278,28 @@ struct Component
   const double* Doubles = nullptr;
 };
 
-// The points as floats: from the point array (Component) where the data
-// set has one, else through GetPoint.
-void CopyPoints(vtkDataSet* ds, std::vector<cellproj::Vertex>& out)
+// The points in double, from the point array (Component) where the data set
+// has one, else through GetPoint; then as floats relative to the middle of
+// their bounds (placeVertices), which keeps meshes far from zero precise.
+cellproj::Placement CopyPoints(vtkDataSet* ds, std::vector<cellproj::Vertex>& out)
 {
   const vtkIdType np = static_cast<vtkIdType>(out.size());
+  std::vector<double> xyz(3 * static_cast<size_t>(np));
   auto* ps = vtkPointSet::SafeDownCast(ds);
   if (vtkDataArray* data = ps && ps->GetPoints() ? ps->GetPoints()->GetData() : nullptr)
   {
     const Component x(data, 0), y(data, 1), z(data, 2);
     for (vtkIdType i = 0; i < np; ++i)
-      out[i] = {x(i), y(i), z(i), 0.0f};
-    return;
+    {
+      xyz[3 * i] = x.value(i);
+      xyz[3 * i + 1] = y.value(i);
+      xyz[3 * i + 2] = z.value(i);
+    }
   }
-  for (vtkIdType i = 0; i < np; ++i)
-  {
-    double p[3];
-    ds->GetPoint(i, p);
-    out[i] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), 0.0f};
-  }
+  else
+    for (vtkIdType i = 0; i < np; ++i)
+      ds->GetPoint(i, &xyz[3 * i]);
+  return cellproj::placeVertices(xyz.data(), np, out.data());
 }
 
 } // namespace
@@ -346,8 +363,19 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
   }
 
   const vtkIdType np = ds->GetNumberOfPoints();
+  const vtkIdType need = cellFlag ? ds->GetNumberOfCells() : np;
+  if (scalars->GetNumberOfTuples() < need)
+  {
+    vtkErrorWithObjectMacro(mapper, "Scalars '" << (scalars->GetName() ? scalars->GetName() : "")
+                                                << "' have " << scalars->GetNumberOfTuples()
+                                                << " tuples for " << need
+                                                << (cellFlag ? " cells" : " points")
+                                                << "; nothing is rendered.");
+    cache.tetrahedra.clear();
+    return false;
+  }
   cache.vertices.resize(np);
-  CopyPoints(ds, cache.vertices);
+  cache.placement = CopyPoints(ds, cache.vertices);
   const Component scalar(scalars, 0);
   if (!cellFlag)
     for (vtkIdType i = 0; i < np; ++i)
@@ -382,9 +410,15 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
   const cellproj::MeshCheck check =
     cellproj::keepUsableTetrahedra(cache.vertices, cache.tetrahedra, cache.cellScalars);
   const vtkIdType nonFinite = check.nonFinite, degenerate = check.degenerate,
-                  inverted = check.inverted;
+                  inverted = check.inverted, nonFinitePositions = check.nonFinitePositions;
   cache.scalarRange[0] = check.range[0];
   cache.scalarRange[1] = check.range[1];
+  if (nonFinitePositions)
+  {
+    vtkWarningWithObjectMacro(mapper, << nonFinitePositions
+                                      << " tetrahedra have a NaN or infinite point coordinate; "
+                                         "they are not rendered.");
+  }
   if (nonFinite)
   {
     vtkWarningWithObjectMacro(mapper, << nonFinite

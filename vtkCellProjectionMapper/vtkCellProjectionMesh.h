@@ -4,6 +4,7 @@
 #ifndef vtkCellProjectionMesh_h
 #define vtkCellProjectionMesh_h
 
+#include "cellproj/MeshCheck.h"
 #include "cellproj/Types.h"
 
 #include "vtkType.h"
@@ -23,6 +24,7 @@ struct MeshCache
   std::vector<cellproj::Vertex> vertices;
   std::vector<cellproj::Tetrahedron> tetrahedra;
   std::vector<float> cellScalars; // empty for point scalars
+  cellproj::Placement placement;  // the float positions' origin and bounds
   double scalarRange[2] = {0.0, 0.0};
   // What the cache was built from: rebuilt when any of it changes.
   vtkMTimeType inputMTime = 0, scalarsMTime = 0;

@@ -36,16 +36,12 @@ double since(Clock::time_point t0)
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Sort key of an intersection effect: entry depth (a non-negative float,
-// whose bits order like the number) above the effect's index in the tile,
-// which follows the tetrahedra's deterministic front-to-back order: every run
-// composites in the same order.
+// Sort key of an intersection effect: entry depth above the effect's index
+// in the tile, which follows the tetrahedra's deterministic front-to-back
+// order: every run composites in the same order.
 inline uint64_t effectKey(float dIn, uint32_t index)
 {
-  uint32_t bits;
-  const float d = dIn > 0.0f ? dIn : 0.0f;
-  std::memcpy(&bits, &d, sizeof bits);
-  return (static_cast<uint64_t>(bits) << 32) | index;
+  return (static_cast<uint64_t>(orderedBits(dIn)) << 32) | index;
 }
 
 // An intersection effect waiting in a tile: its pixel and segment.
@@ -322,13 +318,6 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
 // Extract the tile's intersection records: the pixels whose centres lie in a
 // coverage face of each tetrahedron.
 
-// Depth of a tetrahedron's nearest vertex: no record of it starts closer.
-double nearestDepth(const TetSetup& t, int perspective)
-{
-  const double z = static_cast<double>(t.v[0].z) + t.zmax;
-  return perspective ? 1.0 / z : -z;
-}
-
 // Set up the tile's tetrahedra and order them front to back by their nearest
 // vertex (ties by id, so every run is the same).
 void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
@@ -343,7 +332,7 @@ void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, 
     float cell;
     gather(fd, id, v, cell);
     TetSetup t;
-    if (setupTetrahedron(v, fd.frame.perspective, constant, cell, t) != SetupOk)
+    if (setupTetrahedron(v, fd.frame.dm, constant, cell, t) != SetupOk)
     {
       // Count each degenerate tetrahedron once: in the tile of its first pixel.
       const TileRect r = pixelBox(v, fd.frame.width, fd.frame.height);
@@ -351,7 +340,7 @@ void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, 
       continue;
     }
     s.setups.push_back(t);
-    s.nearest.push_back(static_cast<float>(nearestDepth(t, fd.frame.perspective)));
+    s.nearest.push_back(static_cast<float>(nearestRelativeDepth(t, fd.frame.dm)));
   }
   // Sorted as 64-bit keys (depth bits above the set-up's index, which
   // follows the ids: the tile's list is in id order), not through a
@@ -393,11 +382,11 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
         return;
       Item item;
       item.pixel = p;
-      item.seg = evaluateRecord(t, f.perspective, x + 0.5, y + 0.5);
+      item.seg = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
       const double farDepth = fd.view->maxDepth
         ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
         : std::numeric_limits<double>::infinity();
-      if (clipSegment(item.seg, f.nearDepth, farDepth) > 0.0)
+      if (clipSegmentToView(item.seg, f.dm, f.nearDepth, farDepth) > 0.0)
         s.items.push_back(item);
     };
     coverPixels(t, f.width, f.height, region, emit);
@@ -591,7 +580,7 @@ bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& 
   FrameData& fd = *(Data ? Data : (Data = std::make_unique<FrameData>()));
   fd.mesh = &mesh;
   fd.cm = indexedColorMapView(colorMap, fd.cmIndex);
-  fd.frame = makeFrame(view);
+  fd.frame = makeFrame(view, mesh);
   fd.view = &view;
   fd.options = options;
   fd.tileSize = std::max(8, options.tileSize);

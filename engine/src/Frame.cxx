@@ -76,17 +76,94 @@ void rayDirection(const double inv[16], const View& v, double px, double py, dou
 }
 } // namespace
 
-Frame makeFrame(const View& view)
+// The depth map of a frame (see DepthMap): ref at the middle of the mesh's
+// eye depths (perspective: at least the near depth and a quarter of the
+// mesh's depth extent, so that a camera inside the mesh keeps the nearby
+// tetrahedra's w moderate). c is the inverse of the projection's pixels per
+// unit length (parallel) or per unit of x / depth (perspective): a unit of w
+// is then one pixel's length at depth ref.
+DepthMap makeDepthMap(const Frame& f, const MeshBounds& b)
+{
+  double dmin = INFINITY, dmax = -INFINITY;
+  for (int k = 0; k < 8; ++k)
+  {
+    const double q[3] = {(k & 1) ? b.hi[0] : b.lo[0], (k & 2) ? b.hi[1] : b.lo[1],
+      (k & 4) ? b.hi[2] : b.lo[2]};
+    const double d = eyeDepth(f, q);
+    dmin = std::min(dmin, d);
+    dmax = std::max(dmax, d);
+  }
+  DepthMap m;
+  m.perspective = f.perspective;
+  double ref = 0.5 * (dmin + dmax);
+  if (!std::isfinite(ref))
+    ref = f.perspective ? std::max(1.0, f.nearDepth) : 0.0;
+  // Pixels per unit length in x and y (their geometric mean: pixels need
+  // not be square).
+  const double sx = 0.5 * f.width * std::fabs(f.p[0]), sy = 0.5 * f.height * std::fabs(f.p[5]);
+  double pixels = std::sqrt(sx * sy);
+  if (!(pixels > 0.0) || !std::isfinite(pixels))
+    pixels = 1.0;
+  if (f.perspective)
+  {
+    const double extent = std::isfinite(dmax - dmin) ? dmax - dmin : 0.0;
+    ref = std::max(ref, std::max(f.nearDepth, 0.25 * extent));
+    if (!(ref > 0.0))
+      ref = 1.0;
+  }
+  m.c = 1.0 / pixels;
+  m.ref = ref;
+  return m;
+}
+
+MeshBounds meshBounds(const Mesh& mesh)
+{
+  MeshBounds b;
+  if (mesh.bounds[0] <= mesh.bounds[1])
+  {
+    for (int i = 0; i < 3; ++i)
+      b.lo[i] = mesh.bounds[2 * i], b.hi[i] = mesh.bounds[2 * i + 1];
+    return b;
+  }
+  for (int i = 0; i < 3; ++i)
+    b.lo[i] = INFINITY, b.hi[i] = -INFINITY;
+  for (int64_t k = 0; k < mesh.numVertices; ++k)
+  {
+    const float p[3] = {mesh.vertices[k].x, mesh.vertices[k].y, mesh.vertices[k].z};
+    if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+      continue;
+    for (int i = 0; i < 3; ++i)
+      b.lo[i] = std::min<double>(b.lo[i], p[i]), b.hi[i] = std::max<double>(b.hi[i], p[i]);
+  }
+  if (!(b.lo[0] <= b.hi[0]))
+    for (int i = 0; i < 3; ++i)
+      b.lo[i] = b.hi[i] = 0.0;
+  return b;
+}
+
+Frame makeFrame(const View& view, const Mesh& mesh)
+{
+  return makeFrame(view, mesh.origin, meshBounds(mesh));
+}
+
+Frame makeFrame(const View& view, const double origin[3], const MeshBounds& bounds)
 {
   Frame f;
-  for (int i = 0; i < 12; ++i)
-    f.e[i] = view.dataToEye[i];
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 4; ++c)
+      f.e[4 * r + c] = view.dataToEye[4 * r + c];
+    // dataToEye (origin + x) = dataToEye x + the matrix's 3x3 part times origin
+    for (int c = 0; c < 3; ++c)
+      f.e[4 * r + 3] += view.dataToEye[4 * r + c] * origin[c];
+  }
   for (int i = 0; i < 16; ++i)
     f.p[i] = view.eyeToClip[i];
   f.width = view.width;
   f.height = view.height;
   f.perspective = view.projection == Projection::Perspective;
   f.nearDepth = view.nearDepth;
+  f.dm = makeDepthMap(f, bounds);
   double inv[16];
   if (!invert4(view.eyeToClip, inv))
   {

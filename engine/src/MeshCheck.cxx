@@ -16,11 +16,20 @@ enum : uint8_t
   Keep = 0,
   KeepInverted = 1,
   NonFinite = 2,
-  Degenerate = 3
+  Degenerate = 3,
+  NonFinitePosition = 4
 };
+
+bool finitePosition(const Vertex& v)
+{
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 uint8_t classify(const std::vector<Vertex>& v, const Tetrahedron& t, const float* cellScalar)
 {
+  for (int k = 0; k < 4; ++k)
+    if (!finitePosition(v[t.v[k]]))
+      return NonFinitePosition;
   if (cellScalar ? !std::isfinite(*cellScalar)
                  : !(std::isfinite(v[t.v[0]].s) && std::isfinite(v[t.v[1]].s) &&
                      std::isfinite(v[t.v[2]].s) && std::isfinite(v[t.v[3]].s)))
@@ -52,6 +61,39 @@ uint8_t classify(const std::vector<Vertex>& v, const Tetrahedron& t, const float
 }
 } // namespace
 
+Placement placeVertices(const double* xyz, int64_t n, Vertex* out)
+{
+  Placement p;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int64_t i = 0; i < n; ++i)
+  {
+    const double* q = xyz + 3 * i;
+    if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])))
+      continue;
+    for (int k = 0; k < 3; ++k)
+      lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
+  }
+  if (!(lo[0] <= hi[0]))
+    for (int k = 0; k < 3; ++k)
+      lo[k] = hi[k] = 0.0;
+  for (int k = 0; k < 3; ++k)
+    p.origin[k] = 0.5 * lo[k] + 0.5 * hi[k];
+  for (int64_t i = 0; i < n; ++i)
+  {
+    const double* q = xyz + 3 * i;
+    out[i].x = static_cast<float>(q[0] - p.origin[0]);
+    out[i].y = static_cast<float>(q[1] - p.origin[1]);
+    out[i].z = static_cast<float>(q[2] - p.origin[2]);
+  }
+  // The floats' own bounds, rounded outwards by a float step.
+  for (int k = 0; k < 3; ++k)
+  {
+    p.bounds[2 * k] = std::nextafter(static_cast<float>(lo[k] - p.origin[k]), -INFINITY);
+    p.bounds[2 * k + 1] = std::nextafter(static_cast<float>(hi[k] - p.origin[k]), INFINITY);
+  }
+  return p;
+}
+
 MeshCheck keepUsableTetrahedra(const std::vector<Vertex>& vertices,
   std::vector<Tetrahedron>& tetrahedra, std::vector<float>& cellScalars, int threads)
 {
@@ -72,6 +114,11 @@ MeshCheck keepUsableTetrahedra(const std::vector<Vertex>& vertices,
   int64_t out = 0;
   for (int64_t i = 0; i < n; ++i)
   {
+    if (kind[i] == NonFinitePosition)
+    {
+      ++c.nonFinitePositions;
+      continue;
+    }
     if (kind[i] == NonFinite)
     {
       ++c.nonFinite;

@@ -220,6 +220,14 @@ inline bool intersect(const Vec3 p[4], const Vec3& o, const Vec3& d, R& t0, R& t
   return t1 > t0;
 }
 
+// Vertex id's position in mesh coordinates (origin + the stored offset).
+inline Vec3 position(const cellproj::Mesh& mesh, int id)
+{
+  const auto& v = mesh.vertices[id];
+  return {mesh.origin[0] + static_cast<R>(v.x), mesh.origin[1] + static_cast<R>(v.y),
+    mesh.origin[2] + static_cast<R>(v.z)};
+}
+
 // Renders the mesh pixel by pixel; premultiplied RGBA like the engine.
 inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorMap& cm,
   const cellproj::View& view, int steps = 400)
@@ -260,10 +268,10 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
       const int id = mesh.tetrahedra[t].v[k];
       if (id < 0 || id >= mesh.numVertices)
         continue;
-      const auto& v = mesh.vertices[id];
+      const Vec3 q = position(mesh, id);
       R c[4];
       for (int r = 0; r < 4; ++r)
-        c[r] = clipFromData[4 * r] * v.x + clipFromData[4 * r + 1] * v.y + clipFromData[4 * r + 2] * v.z +
+        c[r] = clipFromData[4 * r] * q[0] + clipFromData[4 * r + 1] * q[1] + clipFromData[4 * r + 2] * q[2] +
           clipFromData[4 * r + 3];
       if (!(c[3] > 1e-6L))
       {
@@ -315,9 +323,8 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
             ok = false;
           else
           {
-            const auto& v = mesh.vertices[id];
-            p[k] = {v.x, v.y, v.z};
-            s[k] = mesh.cellScalars ? mesh.cellScalars[t] : v.s;
+            p[k] = position(mesh, id);
+            s[k] = mesh.cellScalars ? mesh.cellScalars[t] : mesh.vertices[id].s;
           }
         }
         R t0, t1, l0[4], l1[4];

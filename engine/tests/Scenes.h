@@ -1,6 +1,7 @@
 // Small meshes, transfer functions and cameras for the engine's tests.
 #pragma once
 
+#include "cellproj/MeshCheck.h"
 #include "cellproj/Types.h"
 
 #include <cmath>
@@ -15,7 +16,16 @@ struct OwnedMesh
   std::vector<cellproj::Vertex> vertices;
   std::vector<cellproj::Tetrahedron> tetrahedra;
   std::vector<float> cellScalars;
-  cellproj::Mesh view() const { return cellproj::meshView(vertices, tetrahedra, cellScalars); }
+  cellproj::Placement placement; // where the float positions are measured from
+  cellproj::Mesh view() const
+  {
+    cellproj::Mesh m = cellproj::meshView(vertices, tetrahedra, cellScalars);
+    for (int k = 0; k < 3; ++k)
+      m.origin[k] = placement.origin[k];
+    for (int k = 0; k < 6; ++k)
+      m.bounds[k] = placement.bounds[k];
+    return m;
+  }
 };
 
 // n^3 cubes of side h from `origin`, each split into the six Kuhn tetrahedra

@@ -470,7 +470,9 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
   const auto cmap = scenes::rampColorMap(-0.5, 1.6, 3.0f);
   const cellproj::ColorMapView cm = {cmap.nodes.data(), static_cast<int>(cmap.nodes.size()), 0, 0};
   const auto view = scenes::makeView(1, 1, Eye, Origin, false, 45.0);
-  const cellproj::Frame f = cellproj::makeFrame(view);
+  const double origin[3] = {0, 0, 0};
+  const cellproj::MeshBounds bounds = {{-1, -1, -1}, {1, 1, 1}};
+  const cellproj::Frame f = cellproj::makeFrame(view, origin, bounds);
   const cellproj::Region r = fullImageRegion(1, 1);
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);

@@ -22,7 +22,9 @@ void checkRandomTetrahedra(bool persp)
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double eye[3] = {0.3, 0.4, 4.0}, target[3] = {0, 0, 0};
   const cellproj::View view = scenes::makeView(96, 80, eye, target, persp, persp ? 40.0 : 1.3);
-  const cellproj::Frame f = cellproj::makeFrame(view);
+  const double origin[3] = {0, 0, 0};
+  const cellproj::MeshBounds bounds = {{-0.8, -0.8, -0.8}, {0.8, 0.8, 0.8}};
+  const cellproj::Frame f = cellproj::makeFrame(view, origin, bounds);
   const reference::Mat4 dataFromClip = reference::inverse(reference::multiply(view.eyeToClip, view.dataToEye));
   reference::Mat4 e{};
   for (int i = 0; i < 16; ++i)
@@ -44,7 +46,7 @@ void checkRandomTetrahedra(bool persp)
       ASSERT_TRUE(cellproj::projectEye(f, ep, v[i].s, pv[i]));
     }
     cellproj::TetSetup t;
-    if (cellproj::setupTetrahedron(pv, f.perspective, 0, 0.0f, t) != cellproj::SetupOk)
+    if (cellproj::setupTetrahedron(pv, f.dm, 0, 0.0f, t) != cellproj::SetupOk)
       continue;
     reference::Vec3 p[4];
     reference::R s[4];
@@ -82,7 +84,7 @@ void checkRandomTetrahedra(bool persp)
         }
         if (!covered)
           continue;
-        const cellproj::Segment seg = cellproj::evaluateRecord(t, f.perspective, cx, cy);
+        const cellproj::Segment seg = cellproj::evaluateRecord(t, f.dm, cx, cy);
         const double scale = cellproj::rayScale(f, cx, cy);
         // Depth of the entry point along the view axis.
         const reference::Vec3 q = {o[0] + t0 * d[0], o[1] + t0 * d[1], o[2] + t0 * d[2]};
@@ -93,7 +95,7 @@ void checkRandomTetrahedra(bool persp)
         reference::R s0 = 0, s1 = 0;
         for (int k = 0; k < 4; ++k)
           s0 += (l0[k] + l1[k] * t0) * s[k], s1 += (l0[k] + l1[k] * t1) * s[k];
-        EXPECT_NEAR(seg.dIn, static_cast<double>(-qe[2]), 2e-5);
+        EXPECT_NEAR(seg.dIn, static_cast<double>(-qe[2]) - f.dm.ref, 2e-5);
         EXPECT_NEAR(seg.length * scale, static_cast<double>(len), 2e-4);
         EXPECT_NEAR(seg.sIn, static_cast<double>(s0), 2e-3);
         EXPECT_NEAR(seg.sOut, static_cast<double>(s1), 2e-3);
@@ -131,7 +133,8 @@ TEST(Geometry, FlatTetrahedronIsDegenerate)
 {
   cellproj::ProjectedVertex pv[4] = {{0, 0, 1, 0}, {10, 0, 1, 0}, {0, 10, 1, 0}, {5, 5, 1, 0}};
   cellproj::TetSetup t;
-  EXPECT_EQ(cellproj::setupTetrahedron(pv, 0, 0, 0.0f, t), cellproj::SetupDegenerate);
+  const cellproj::DepthMap parallel = {0, 0.0, 1.0};
+  EXPECT_EQ(cellproj::setupTetrahedron(pv, parallel, 0, 0.0f, t), cellproj::SetupDegenerate);
 }
 
 // coverPixels tests only the pixels near a face's edges (rowSpan); the set
@@ -198,7 +201,8 @@ TEST(Geometry, RowSpansCoverExactlyTheTestedPixels)
         v[i] = {ux(rng) * 8.0f - 1200.0f, uy(rng) * 8.0f - 800.0f, uz(rng), 0.0f};
     }
     cellproj::TetSetup t;
-    if (cellproj::setupTetrahedron(v, 1, 0, 0.0f, t) != cellproj::SetupOk)
+    const cellproj::DepthMap dm = {1, 1.0, 1.0};
+    if (cellproj::setupTetrahedron(v, dm, 0, 0.0f, t) != cellproj::SetupOk)
       continue;
     const int side = 1 << (trial % 4); // 1, 2, 4, 8
     cellproj::Region r;

@@ -7,7 +7,18 @@
 
 namespace cellproj
 {
-Frame makeFrame(const View& view);
+// The mesh's bounds relative to its origin: Mesh::bounds when set, else
+// from its vertices (non-finite ones left out).
+struct MeshBounds
+{
+  double lo[3], hi[3];
+};
+MeshBounds meshBounds(const Mesh& mesh);
+
+// The frame of a view of a mesh: the mesh origin folded into dataToEye, and
+// the depth map referred to the middle of the mesh's bounds.
+Frame makeFrame(const View& view, const double origin[3], const MeshBounds& bounds);
+Frame makeFrame(const View& view, const Mesh& mesh);
 
 // What indexedColorMapView builds; must outlive the views made from it.
 struct ColorMapIndex

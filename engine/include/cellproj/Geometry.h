@@ -2,12 +2,19 @@
 // (paper section 3.2: screen-space projection, intersection records and
 // intersection effects), shared by every backend.
 //
-// Everything after projection happens in "u-space" (x, y, zeta): screen
-// pixels plus zeta = 1/depth (perspective) or -depth (parallel). The
-// projection maps planes to planes, so a tetrahedron stays a tetrahedron,
-// the ray through a pixel is the vertical line at (x, y), and a scalar that
-// is linear in the mesh, divided by depth (perspective), is linear in
-// u-space. A record therefore costs four plane evaluations and one gradient.
+// Everything after projection happens in "u-space" (x, y, w): screen pixels
+// plus w, an affine function of zeta = 1/depth (perspective) or -depth
+// (parallel). The projection maps planes to planes, so a tetrahedron stays a
+// tetrahedron, the ray through a pixel is the vertical line at (x, y), and a
+// scalar that is linear in the mesh, divided by depth (perspective), is
+// linear in u-space. A record therefore costs four plane evaluations and one
+// gradient.
+//
+// w is 0 at a reference depth in the mesh and measured in pixels there
+// (DepthMap), so a tetrahedron's shape in u-space, and with it every
+// tolerance below, is the same whatever the scene's scale, its distance
+// from the eye or the zoom; and depths are kept relative to the reference,
+// so floats resolve the mesh's own depths even when it is far away.
 #pragma once
 
 #include "Config.h"
@@ -20,29 +27,53 @@
 namespace cellproj
 {
 
+// How w maps to eye depth. ref is the eye depth at w = 0 (in the mesh, in
+// front of the eye); c makes one unit of w one pixel's worth of depth
+// there. Parallel: depth = ref - c w. Perspective: q = ref / depth = 1 + c w
+// (w is affine in 1 / depth).
+struct DepthMap
+{
+  int perspective;
+  double ref, c;
+};
+
+CP_INLINE double wOfDepth(const DepthMap& m, double depth)
+{
+  return m.perspective ? (m.ref - depth) / (depth * m.c) : (m.ref - depth) / m.c;
+}
+
+// q = ref / depth at w (perspective; 1 for parallel): scalars are stored
+// multiplied by it, which makes them linear in u-space.
+CP_INLINE double depthRatio(const DepthMap& m, double w)
+{
+  return m.perspective ? 1.0 + m.c * w : 1.0;
+}
+
+// depth - ref at w, without the cancellation of subtracting two depths.
+CP_INLINE double relativeDepth(const DepthMap& m, double w)
+{
+  return m.perspective ? -m.ref * m.c * w / (1.0 + m.c * w) : -m.c * w;
+}
+
 // View quantities every backend needs, as plain numbers (copyable to a GPU).
 struct Frame
 {
-  double e[12];  // dataToEye, top three rows
+  double e[12];  // dataToEye, top three rows (the mesh origin folded in)
   double p[16];  // eyeToClip
   int width, height;
   int perspective;
   double nearDepth;
+  DepthMap dm;
   // Eye-space ray direction per unit depth at pixel centre (px, py):
   // d0 + px * dx + py * dy (perspective); d0 alone (parallel).
   double d0[3], dx[3], dy[3];
 };
 
-// A projected vertex: screen position, zeta, scalar.
+// A projected vertex: screen position, w, scalar.
 struct ProjectedVertex
 {
   float x, y, z, s;
 };
-
-CP_INLINE double frameDepth(const Frame& f, double zeta)
-{
-  return f.perspective ? 1.0 / zeta : -zeta;
-}
 
 // Eye-space depth (-z_eye) of a mesh point.
 CP_INLINE double eyeDepth(const Frame& f, const double q[3])
@@ -67,7 +98,7 @@ CP_INLINE bool projectEye(const Frame& f, const double ep[3], double s, Projecte
   }
   out.x = static_cast<float>((cx / cw + 1.0) * 0.5 * f.width);
   out.y = static_cast<float>((cy / cw + 1.0) * 0.5 * f.height);
-  out.z = static_cast<float>(f.perspective ? 1.0 / depth : -depth);
+  out.z = static_cast<float>(wOfDepth(f.dm, depth));
   return true;
 }
 
@@ -234,10 +265,10 @@ CP_INLINE void pixelSpan(float lo, float hi, int n, int& first, int& last)
 struct TetSetup
 {
   ProjectedVertex v[4];
-  float plane[4][3];  // zeta - oz = a (x - ox) + b (y - oy) + c
-  float grad[4];      // s~ = g0 (x - ox) + g1 (y - oy) + g2 (zeta - oz) + g3
-  float zmin, zmax;   // zeta range of the vertices, relative to oz
-  uint8_t kind[4];    // 0: face seen edge-on; 1: entry (zeta <= plane); 2: exit
+  float plane[4][3];  // w - oz = a (x - ox) + b (y - oy) + c
+  float grad[4];      // s~ = g0 (x - ox) + g1 (y - oy) + g2 (w - oz) + g3
+  float zmin, zmax;   // w range of the vertices, relative to oz
+  uint8_t kind[4];    // 0: face seen edge-on; 1: entry (w <= plane); 2: exit
   uint8_t cover;      // bit f: face f is a coverage face
   uint8_t constant;   // cell scalars
   float cellScalar;
@@ -249,9 +280,9 @@ enum SetupResult
   SetupDegenerate = 1 // zero volume (or a sliver below float precision)
 };
 
-// s~ is the scalar times zeta (perspective) or the scalar (parallel): linear
-// in u-space. cellScalar is used when constant is set.
-CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], int perspective, int constant,
+// s~ is the scalar times depthRatio (perspective) or the scalar (parallel):
+// linear in u-space. cellScalar is used when constant is set.
+CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], const DepthMap& dm, int constant,
   float cellScalar, TetSetup& t)
 {
   for (int i = 0; i < 4; ++i)
@@ -266,7 +297,7 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], int perspective, int
     P[i][0] = in[i].x - ox;
     P[i][1] = in[i].y - oy;
     P[i][2] = static_cast<double>(in[i].z) - oz;
-    st[i] = perspective ? static_cast<double>(in[i].s) * in[i].z : in[i].s;
+    st[i] = static_cast<double>(in[i].s) * depthRatio(dm, in[i].z);
     zmin = P[i][2] < zmin ? P[i][2] : zmin;
     zmax = P[i][2] > zmax ? P[i][2] : zmax;
   }
@@ -334,15 +365,15 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], int perspective, int
 }
 
 // The intersection effect's geometry: where the pixel's ray enters the
-// tetrahedron (eye depth), how far it travels inside (in depth units; kept
-// apart from dIn so small tetrahedra far away keep their precision), and the
-// scalar at entry and exit.
+// tetrahedron (eye depth less DepthMap::ref), how far it travels inside (in
+// depth units; kept apart from dIn so small tetrahedra far away keep their
+// precision), and the scalar at entry and exit.
 struct Segment
 {
   float dIn, length, sIn, sOut;
 };
 
-CP_INLINE Segment evaluateRecord(const TetSetup& t, int perspective, double px, double py)
+CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double px, double py)
 {
   const double X = px - t.v[0].x, Y = py - t.v[0].y;
   double zin = t.zmax, zout = t.zmin;
@@ -361,20 +392,12 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, int perspective, double px, 
   zout = zout > zin ? zin : zout;
   const double oz = t.v[0].z;
   Segment s;
-  double rin = 1.0, rout = 1.0; // 1 / zeta at entry and exit (perspective)
-  if (perspective)
-  {
-    rin = 1.0 / (oz + zin);
-    rout = 1.0 / (oz + zout);
-    s.dIn = static_cast<float>(rin);
-    // Depth difference from zeta differences, free of cancellation.
-    s.length = static_cast<float>((zin - zout) * rin * rout);
-  }
-  else
-  {
-    s.dIn = static_cast<float>(-(oz + zin));
-    s.length = static_cast<float>(zin - zout);
-  }
+  s.dIn = static_cast<float>(relativeDepth(dm, oz + zin));
+  // The depth difference from the w difference, free of cancellation:
+  // ref (1 / qout - 1 / qin) = ref c (win - wout) / (qin qout).
+  const double qin = depthRatio(dm, oz + zin), qout = depthRatio(dm, oz + zout);
+  s.length = static_cast<float>(
+    dm.perspective ? dm.ref * dm.c * (zin - zout) / (qin * qout) : dm.c * (zin - zout));
   if (t.constant)
   {
     s.sIn = s.sOut = t.cellScalar;
@@ -382,14 +405,22 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, int perspective, double px, 
   else
   {
     const double base = t.grad[0] * X + t.grad[1] * Y + t.grad[3];
-    s.sIn = static_cast<float>((base + t.grad[2] * zin) * rin);
-    s.sOut = static_cast<float>((base + t.grad[2] * zout) * rout);
+    s.sIn = static_cast<float>((base + t.grad[2] * zin) / qin);
+    s.sOut = static_cast<float>((base + t.grad[2] * zout) / qout);
   }
   return s;
 }
 
-// Clip a segment to depths [nearDepth, farDepth]; the scalar is linear in
-// depth along the ray. Returns the remaining length (0 if none is left).
+// Relative depth (as Segment::dIn) of a tetrahedron's nearest vertex: no
+// record of it starts closer.
+CP_INLINE double nearestRelativeDepth(const TetSetup& t, const DepthMap& dm)
+{
+  return relativeDepth(dm, static_cast<double>(t.v[0].z) + t.zmax);
+}
+
+// Clip a segment to relative depths [nearDepth, farDepth] (as Segment::dIn);
+// the scalar is linear in depth along the ray. Returns the remaining length
+// (0 if none is left).
 CP_INLINE double clipSegment(Segment& s, double nearDepth, double farDepth)
 {
   const double d0 = s.dIn, len = s.length;
@@ -407,6 +438,13 @@ CP_INLINE double clipSegment(Segment& s, double nearDepth, double farDepth)
   s.dIn = static_cast<float>(a);
   s.length = static_cast<float>(b - a);
   return b - a;
+}
+
+// Clip to the view's eye depths: rays start at nearDepth and stop at
+// farDepth (opaque geometry; infinity where there is none).
+CP_INLINE double clipSegmentToView(Segment& s, const DepthMap& dm, double nearDepth, double farDepth)
+{
+  return clipSegment(s, nearDepth - dm.ref, farDepth - dm.ref);
 }
 
 } // namespace cellproj

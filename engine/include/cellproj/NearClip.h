@@ -25,7 +25,7 @@ CP_INLINE void nearEdgePoint(const Frame& f, const double ea[3], float sa, const
     e[i] = p[i] + t * (q[i] - p[i]);
   projectEye(f, e, sp + t * (sq - sp), out);
   // Exactly on the near plane, whatever the rounding above.
-  out.z = static_cast<float>(f.perspective ? 1.0 / f.nearDepth : -f.nearDepth);
+  out.z = static_cast<float>(wOfDepth(f.dm, f.nearDepth));
 }
 
 // Returns the number of tetrahedra written to out (0 to 3).

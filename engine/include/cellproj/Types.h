@@ -24,6 +24,13 @@ struct Tetrahedron
 // tetrahedron (constant inside it) and overrides Vertex::s.
 struct Mesh
 {
+  // Vertex positions are relative to origin: a mesh far from zero (UTM or
+  // geocentric coordinates) keeps the precision of its floats when the
+  // origin lies in it. Mesh coordinates = origin + (x, y, z).
+  double origin[3] = {0.0, 0.0, 0.0};
+  // The vertices' bounds relative to origin (x0, x1, y0, y1, z0, z1); empty
+  // (x0 > x1): computed from the vertices when a frame needs them.
+  double bounds[6] = {1.0, 0.0, 1.0, 0.0, 1.0, 0.0};
   const Vertex* vertices = nullptr;
   int64_t numVertices = 0;
   const Tetrahedron* tetrahedra = nullptr;

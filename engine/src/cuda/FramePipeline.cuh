@@ -153,6 +153,7 @@ private:
   Array<float> CellScalars;
   Array<ColorMapNode> Nodes;
   MeshKey Resident;
+  MeshBounds Bounds = {{0, 0, 0}, {0, 0, 0}}; // of the resident mesh
   std::vector<ColorMapNode> NodesHost;
   uint64_t NodesVersion = 0;
   bool NodesValid = false;
@@ -208,6 +209,8 @@ void FramePipeline<Exec>::uploadMesh(const Mesh& mesh, RenderStats& stats)
     Ex.upload(CellScalars.data(), mesh.cellScalars, nt * sizeof(float));
   stats.meshUploadBytes =
     nv * sizeof(Vertex) + nt * sizeof(Tetrahedron) + (mesh.cellScalars ? nt * sizeof(float) : 0);
+  // With the upload, not every frame: without Mesh::bounds it reads every vertex.
+  Bounds = meshBounds(mesh);
   Resident = key;
 }
 
@@ -353,7 +356,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   }
   Ex.end(Stage::Transfer);
 
-  const Frame f = makeFrame(view);
+  const Frame f = makeFrame(view, mesh.origin, Bounds);
   const ColorMapView cm = {Nodes.data(), static_cast<int>(colorMap.nodes.size()),
     colorMap.clampBelow ? 1 : 0, colorMap.clampAbove ? 1 : 0};
   const int constant = mesh.cellScalars ? 1 : 0;

@@ -253,7 +253,7 @@ struct DepthOrderItem
     {
       float d = 0.0f;
       for (int i = 0; i < 4; ++i)
-        d += static_cast<float>(frameDepth(f, v[i].z));
+        d += static_cast<float>(relativeDepth(f.dm, v[i].z));
       key = orderedBits(0.25f * d);
     }
     keys[id] = key;
@@ -301,7 +301,7 @@ struct CountItem
       if (boxMeetsRows(box, r))
       {
         TetSetup t;
-        if (setupTetrahedron(v, f.perspective, constant, cell, t) == SetupOk)
+        if (setupTetrahedron(v, f.dm, constant, cell, t) == SetupOk)
         {
           CountPixel none;
           n = coverPixels(t, f.width, f.height, r, none);
@@ -323,15 +323,15 @@ constexpr uint32_t NoPixel = ~0u;
 // One record of tetrahedron t at pixel (x, y), written to `slot`: key (pixel
 // in pass), value (the slot itself, which the composite breaks depth ties
 // with) and the clipped segment.
-CP_INLINE void emitRecord(const TetSetup& t, int perspective, int width, double nearDepth,
+CP_INLINE void emitRecord(const TetSetup& t, const DepthMap& dm, int width, double nearDepth,
   const float* maxDepth, int x, int y, uint32_t pixel, uint32_t slot, uint32_t* keys,
   uint32_t* values, Seg4* segments)
 {
-  Segment s = evaluateRecord(t, perspective, x + 0.5, y + 0.5);
+  Segment s = evaluateRecord(t, dm, x + 0.5, y + 0.5);
   const double farDepth = maxDepth ? static_cast<double>(maxDepth[static_cast<size_t>(y) * width + x])
                                    : static_cast<double>(INFINITY);
   uint32_t key = NoPixel;
-  if (clipSegment(s, nearDepth, farDepth) > 0.0)
+  if (clipSegmentToView(s, dm, nearDepth, farDepth) > 0.0)
   {
     key = pixel;
     segments[slot] = Seg4{s.dIn, s.length, s.sIn, s.sOut};
@@ -352,7 +352,8 @@ CP_INLINE void padRecord(uint32_t slot, uint32_t* keys, uint32_t* values)
 struct EmitPixel
 {
   const TetSetup* t;
-  int perspective, width;
+  DepthMap dm;
+  int width;
   double nearDepth;
   const float* maxDepth;
   uint32_t next, end;
@@ -363,7 +364,7 @@ struct EmitPixel
   {
     if (next >= end)
       return;
-    emitRecord(*t, perspective, width, nearDepth, maxDepth, x, y, pixel, next, keys, values, segments);
+    emitRecord(*t, dm, width, nearDepth, maxDepth, x, y, pixel, next, keys, values, segments);
     ++next;
   }
 };
@@ -389,9 +390,9 @@ struct EmitItem
     ProjectedVertex v[4];
     float cell;
     TetSetup t;
-    EmitPixel e = {&t, f.perspective, f.width, f.nearDepth, maxDepth, begin, end, keys, values, segments};
+    EmitPixel e = {&t, f.dm, f.width, f.nearDepth, maxDepth, begin, end, keys, values, segments};
     if (gatherTet(m, tetAt(order, i), v, cell) &&
-      setupTetrahedron(v, f.perspective, constant, cell, t) == SetupOk)
+      setupTetrahedron(v, f.dm, constant, cell, t) == SetupOk)
       coverPixels(t, f.width, f.height, r, e);
     for (; e.next < end; ++e.next)
       padRecord(e.next, keys, values);

@@ -49,7 +49,7 @@ CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& 
   pbox = pixelBox(v, f.width, f.height);
   if (!boxMeetsRows(pbox, r))
     return 0;
-  if (setupTetrahedron(v, f.perspective, constant, cell, lt.t) != SetupOk)
+  if (setupTetrahedron(v, f.dm, constant, cell, lt.t) != SetupOk)
   {
     degenerate = true;
     return 0;
