@@ -20,3 +20,11 @@ add_test(NAME CellProjection-Python-InstallPrefix
   COMMAND sh -c "rm -rf '${cellproj_test_prefix}' && '${CMAKE_COMMAND}' --install '${CMAKE_BINARY_DIR}' --prefix '${cellproj_test_prefix}' > /dev/null && PYTHONPATH='${cellproj_test_prefix}/${CELLPROJ_PYTHON_SITE}' '${Python3_EXECUTABLE}' -c 'from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper as M; import sys; m = M(); print(m.GetClassName(), m.GetBackendAsString()); sys.exit(m.GetClassName() != \"vtkCellProjectionMapper\")'")
 set_tests_properties(CellProjection-Python-InstallPrefix PROPERTIES
   LABELS "CellProjection;python" TIMEOUT 120 PASS_REGULAR_EXPRESSION "vtkCellProjectionMapper Auto")
+
+# The brain at every scale and offset gives the same window (issue: wrong
+# pictures at large coordinates).
+add_test(NAME CellProjection-Python-ScaleInvariance
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestCellProjectionScaleInvariance.py")
+set_tests_properties(CellProjection-Python-ScaleInvariance PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${cellproj_pythonpath}" LABELS "CellProjection;python" TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "PASSED")

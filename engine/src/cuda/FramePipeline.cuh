@@ -356,7 +356,8 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   }
   Ex.end(Stage::Transfer);
 
-  const Frame f = makeFrame(view, mesh.origin, Bounds);
+  // Bounds given with the mesh are read every frame (the origin is too).
+  const Frame f = makeFrame(view, mesh.origin, mesh.bounds[0] <= mesh.bounds[1] ? meshBounds(mesh) : Bounds);
   const ColorMapView cm = {Nodes.data(), static_cast<int>(colorMap.nodes.size()),
     colorMap.clampBelow ? 1 : 0, colorMap.clampAbove ? 1 : 0};
   const int constant = mesh.cellScalars ? 1 : 0;
