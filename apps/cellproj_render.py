@@ -20,6 +20,7 @@ Options given on the command line override the scene's values.
 """
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -27,12 +28,30 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import cellproj_scene as scene  # noqa: E402
 
 
+# The largest framebuffer side common OpenGL implementations offer (Mesa's
+# llvmpipe and most GPUs): a window beyond it cannot be drawn.
+MAX_SIDE = 16384
+
+
 def _size(text):
     try:
         w, h = (int(v) for v in text.lower().split("x"))
-        return w, h
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected WxH, got '{text}'") from None
+    if not (0 < w <= MAX_SIDE and 0 < h <= MAX_SIDE):
+        raise argparse.ArgumentTypeError(
+            f"width and height must be 1 to {MAX_SIDE} pixels, got '{text}'")
+    return w, h
+
+
+def _positive(text):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got '{text}'")
+    return v
 
 
 def _rgb(text):
@@ -61,7 +80,7 @@ def build_parser():
                                       "(see --list-colormaps)")
     g.add_argument("--opacity", help="'s0:a0,s1:a1,...' in data units, or a JSON file "
                                      "([[s,a],...], [s,a,...] or ParaView {'Points':...})")
-    g.add_argument("--unit-distance", type=float,
+    g.add_argument("--unit-distance", type=_positive,
                    help="ScalarOpacityUnitDistance (default: diagonal / 100)")
     g.add_argument("--list-colormaps", action="store_true", help="print presets and exit")
     g = p.add_argument_group("view")
@@ -72,7 +91,7 @@ def build_parser():
     g.add_argument("--azimuth", type=float, help="degrees (default: from --scene)")
     g.add_argument("--elevation", type=float, help="degrees (default: from --scene)")
     g.add_argument("--roll", type=float, default=0.0, help="degrees (default 0)")
-    g.add_argument("--zoom", type=float, help="zoom factor (default: from --scene)")
+    g.add_argument("--zoom", type=_positive, help="zoom factor (default: from --scene)")
     g.add_argument("--parallel", action="store_true", help="parallel projection")
     g.add_argument("--background", type=_rgb, default=(0.0, 0.0, 0.0),
                    help="r,g,b in 0..1 (default 0,0,0)")
@@ -132,12 +151,16 @@ def main(argv=None):
         return 0
     apply_scene_defaults(args)
     try:
+        scene.check_writable(args.output)
         window = build_scene(args)
+        with scene.ErrorCollector(window) as errors:
+            times = scene.render_frames(window, args.frames)
+        errors.raise_first("rendering failed")
+        scene.check_drawn(window)
+        scene.save_png(window, args.output)
     except scene.SceneError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    times = scene.render_frames(window, args.frames)
-    scene.save_png(window, args.output)
     if args.time:
         for i, t in enumerate(times):
             print(f"render time frame {i}: {t:.4f} s")

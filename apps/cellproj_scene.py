@@ -20,12 +20,16 @@ ParaView's preset format; they are a subset of ParaView's
 """
 
 import json
+import math
+import os
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import vtk
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.util.vtkConstants import VTK_STRING
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO / "Data" / "mni152_t1_3mm.vtu"
@@ -286,6 +290,9 @@ def parse_opacity(spec, srange=(0.0, 1.0)):
         raise SceneError(f"bad opacity '{spec}': {exc} (expected s0:a0,s1:a1,...)") from None
     if not points:
         raise SceneError(f"bad opacity '{spec}': expected s0:a0,s1:a1,...")
+    bad = [p for p in points if not (math.isfinite(p[0]) and math.isfinite(p[1]))]
+    if bad:
+        raise SceneError(f"bad opacity '{spec}': non-finite value in {bad[0]}")
     return sorted(points)
 
 
@@ -497,8 +504,90 @@ def render_frames(window, frames=1):
     return times
 
 
+class ErrorCollector:
+    """Collects the error messages of VTK objects while in a with block (the
+    window's volume mappers, or the objects given), instead of VTK printing
+    them; raise_first turns the first into a SceneError."""
+
+    def __init__(self, *objects):
+        self.objects = []
+        for o in objects:
+            if isinstance(o, vtk.vtkRenderWindow):
+                for ren in _renderers(o):
+                    self.objects += [v.GetMapper() for v in _volumes(ren) if v.GetMapper()]
+            else:
+                self.objects.append(o)
+        self.messages = []
+        self._tags = []
+
+    def __enter__(self):
+        @calldata_type(VTK_STRING)
+        def on_error(_obj, _event, message):
+            self.messages.append(" ".join(str(message).split()))
+        self._callback = on_error
+        self._tags = [(o, o.AddObserver("ErrorEvent", on_error)) for o in self.objects]
+        return self
+
+    def __exit__(self, *exc):
+        for o, tag in self._tags:
+            o.RemoveObserver(tag)
+        return False
+
+    def raise_first(self, what):
+        if self.messages:
+            # VTK's message starts with where it was raised; keep what it says.
+            text = self.messages[0].split(": ", 1)[-1] if ": " in self.messages[0] else self.messages[0]
+            raise SceneError(f"{what}: {text}")
+
+
+def _renderers(window):
+    rens = window.GetRenderers()
+    return [rens.GetItemAsObject(i) for i in range(rens.GetNumberOfItems())]
+
+
+def _volumes(renderer):
+    vols = renderer.GetVolumes()
+    return [vols.GetItemAsObject(i) for i in range(vols.GetNumberOfItems())]
+
+
+def check_writable(path):
+    """SceneError (one line) unless a file can be written at path."""
+    path = Path(path)
+    blocked = next((p for p in path.parents if p.exists() and not p.is_dir()), None)
+    if blocked is not None:
+        raise SceneError(f"cannot write {path}: {blocked} is not a folder")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SceneError(f"cannot write {path}: {exc.strerror} ({path.parent})") from None
+    if path.is_dir():
+        raise SceneError(f"cannot write {path}: it is a directory")
+    target = path if path.exists() else path.parent
+    if not os.access(target, os.W_OK):
+        raise SceneError(f"cannot write {path}: permission denied")
+
+
+def check_drawn(window):
+    """SceneError when a cellprojection volume that should show drew nothing:
+    no intersection records although its opacity is positive somewhere."""
+    for ren in _renderers(window):
+        for vol in _volumes(ren):
+            mapper = vol.GetMapper()
+            if not (mapper and mapper.IsA("vtkCellProjectionMapper")):
+                continue
+            otf = vol.GetProperty().GetScalarOpacity()
+            node = [0.0] * 4
+            visible = False
+            for i in range(otf.GetSize()):
+                otf.GetNodeValue(i, node)
+                visible = visible or node[1] > 0
+            if visible and mapper.GetNumberOfIntersectionRecords() == 0:
+                raise SceneError("nothing was drawn: the volume gave no intersection records "
+                                 "(is the camera looking at the data?)")
+
+
 def save_png(window, path):
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    check_writable(path)
     grab = vtk.vtkWindowToImageFilter()
     grab.SetInput(window)
     grab.SetInputBufferTypeToRGB()
@@ -507,4 +596,6 @@ def save_png(window, path):
     writer = vtk.vtkPNGWriter()
     writer.SetFileName(str(path))
     writer.SetInputConnection(grab.GetOutputPort())
-    writer.Write()
+    with ErrorCollector(writer) as errors:
+        writer.Write()
+    errors.raise_first(f"cannot write {path}")

@@ -3,9 +3,11 @@
 #include "vtkColorTransferFunction.h"
 #include "vtkObject.h"
 #include "vtkPiecewiseFunction.h"
+#include "vtkSmartPointer.h"
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace vtkCellProjection
@@ -39,6 +41,63 @@ bool LinearNodes(vtkColorTransferFunction* f)
   return true;
 }
 
+// A copy of f without its nodes that hold a NaN or infinite number (which
+// would turn the whole function's values into NaN), or f itself when it
+// has none; dropped counts them.
+vtkSmartPointer<vtkPiecewiseFunction> FiniteNodes(vtkPiecewiseFunction* f, int& dropped)
+{
+  dropped = 0;
+  auto clean = vtkSmartPointer<vtkPiecewiseFunction>::New();
+  for (int i = 0; f && i < f->GetSize(); ++i)
+  {
+    double n[4];
+    f->GetNodeValue(i, n);
+    if (std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2]) && std::isfinite(n[3]))
+      clean->AddPoint(n[0], n[1], n[2], n[3]);
+    else
+      ++dropped;
+  }
+  if (!dropped)
+    return f;
+  clean->SetClamping(f->GetClamping());
+  return clean;
+}
+
+vtkSmartPointer<vtkColorTransferFunction> FiniteNodes(vtkColorTransferFunction* f, int& dropped)
+{
+  dropped = 0;
+  auto clean = vtkSmartPointer<vtkColorTransferFunction>::New();
+  for (int i = 0; f && i < f->GetSize(); ++i)
+  {
+    double n[6];
+    f->GetNodeValue(i, n);
+    if (std::all_of(n, n + 6, [](double v) { return std::isfinite(v); }))
+      clean->AddRGBPoint(n[0], n[1], n[2], n[3], n[4], n[5]);
+    else
+      ++dropped;
+  }
+  if (!dropped)
+    return f;
+  clean->SetColorSpace(f->GetColorSpace());
+  clean->SetHSVWrap(f->GetHSVWrap());
+  clean->SetClamping(f->GetClamping());
+  return clean;
+}
+
+template <class F>
+vtkSmartPointer<F> Finite(vtkObject* self, F* f, const char* what)
+{
+  int dropped = 0;
+  vtkSmartPointer<F> clean = FiniteNodes(f, dropped);
+  if (dropped)
+  {
+    vtkWarningWithObjectMacro(self, "The " << what << " has " << dropped
+                                           << " node(s) with NaN or infinite values; they are "
+                                              "ignored.");
+  }
+  return clean;
+}
+
 } // namespace
 
 bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache& cache)
@@ -49,12 +108,12 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
     return false;
   }
   const bool gray = property->GetColorChannels(0) == 1;
-  vtkColorTransferFunction* ctf = gray ? nullptr : property->GetRGBTransferFunction(0);
-  vtkPiecewiseFunction* gtf = gray ? property->GetGrayTransferFunction(0) : nullptr;
-  vtkPiecewiseFunction* otf = property->GetScalarOpacity(0);
+  vtkColorTransferFunction* userCtf = gray ? nullptr : property->GetRGBTransferFunction(0);
+  vtkPiecewiseFunction* userGtf = gray ? property->GetGrayTransferFunction(0) : nullptr;
+  vtkPiecewiseFunction* userOtf = property->GetScalarOpacity(0);
   vtkMTimeType key = property->GetMTime();
-  for (vtkObject* o : {static_cast<vtkObject*>(ctf), static_cast<vtkObject*>(gtf),
-         static_cast<vtkObject*>(otf)})
+  for (vtkObject* o : {static_cast<vtkObject*>(userCtf), static_cast<vtkObject*>(userGtf),
+         static_cast<vtkObject*>(userOtf)})
     if (o)
       key = std::max(key, o->GetMTime());
   if (key == cache.key && cache.property == property)
@@ -63,6 +122,13 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
   cache.property = property;
   cache.map.nodes.clear();
   ++cache.map.version;
+
+  const auto ctfHeld = userCtf ? Finite(self, userCtf, "colour transfer function") : nullptr;
+  const auto gtfHeld = userGtf ? Finite(self, userGtf, "grey transfer function") : nullptr;
+  const auto otfHeld = userOtf ? Finite(self, userOtf, "scalar opacity function") : nullptr;
+  vtkColorTransferFunction* ctf = ctfHeld;
+  vtkPiecewiseFunction* gtf = gtfHeld;
+  vtkPiecewiseFunction* otf = otfHeld;
 
   if ((!ctf || ctf->GetSize() == 0) && (!gtf || gtf->GetSize() == 0))
   {
@@ -75,9 +141,9 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
     return false;
   }
   double unit = property->GetScalarOpacityUnitDistance(0);
-  if (!(unit > 0.0))
+  if (!(unit > 0.0) || !std::isfinite(unit))
   {
-    vtkWarningWithObjectMacro(self, "ScalarOpacityUnitDistance " << unit << " is not positive; using 1.");
+    vtkWarningWithObjectMacro(self, "ScalarOpacityUnitDistance " << unit << " is not a positive number; using 1.");
     unit = 1.0;
   }
 

@@ -25,6 +25,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -120,13 +122,55 @@ const char* vtkCellProjectionMapper::GetLastBackendUsed()
   return this->Impl->LastBackend.c_str();
 }
 
-void vtkCellProjectionMapper::ReleaseGraphicsResources(vtkWindow*)
+void vtkCellProjectionMapper::SetNumberOfHashBlocks(int blocks)
 {
-  // The image is drawn through the display helper's own texture; the
-  // engine keeps no graphics resources.
+  if (blocks != 0 && blocks != 1 && blocks != 4 && blocks != 16 && blocks != 64)
+  {
+    vtkWarningMacro("NumberOfHashBlocks " << blocks
+                                          << " is not one of 0 (automatic), 1, 4, 16 or 64; keeping "
+                                          << this->NumberOfHashBlocks << ".");
+    return;
+  }
+  if (blocks != this->NumberOfHashBlocks)
+  {
+    this->NumberOfHashBlocks = blocks;
+    this->Modified();
+  }
+}
+
+void vtkCellProjectionMapper::ReleaseGraphicsResources(vtkWindow* win)
+{
+  // The image is drawn through the display helper's texture and shader,
+  // which belong to the window's context: they go with it, and the next
+  // render makes them again. The engine keeps no graphics resources.
+  if (this->Impl->Display)
+    this->Impl->Display->ReleaseGraphicsResources(win);
 }
 
 void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
+{
+  // Nothing may escape into the application's render loop: a frame that
+  // cannot be made (out of memory) is an error, and the window goes on.
+  try
+  {
+    this->RenderFrame(ren, vol);
+  }
+  catch (const std::bad_alloc&)
+  {
+    this->Impl->Texture = std::vector<unsigned char>();
+    this->Impl->Depth = std::vector<float>();
+    int w = 0, h = 0;
+    ren->GetTiledSize(&w, &h);
+    vtkErrorMacro("Out of memory rendering a frame of the " << w << " x " << h
+                                                           << " viewport; nothing is drawn.");
+  }
+  catch (const std::exception& e)
+  {
+    vtkErrorMacro("Rendering failed: " << e.what());
+  }
+}
+
+void vtkCellProjectionMapper::RenderFrame(vtkRenderer* ren, vtkVolume* vol)
 {
   Internals& I = *this->Impl;
   if (!this->GetInput())
@@ -237,6 +281,15 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   bool ok = I.Engine && I.Engine->render(mesh, I.Colors.map, view, options, I.Image, stats, error);
   I.LastBackend = I.Engine ? I.Engine->name() : "";
   this->CUDADeviceUsed = (ok && I.LastBackend == "CUDA") ? options.device : -1;
+  const bool onCpu = I.LastBackend == "OpenMP" || I.LastBackend == "Serial";
+  if (!ok && onCpu)
+  {
+    // The CPU is the fallback: failing there, the frame cannot be made.
+    vtkErrorMacro("Rendering failed: " << error);
+    delete[] zbuffer;
+    this->ImageSampleDistance = oldSampleDistance;
+    return;
+  }
   if (!ok)
   {
     // An unavailable backend was reported when it was chosen; a failing one

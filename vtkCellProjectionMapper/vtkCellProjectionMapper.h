@@ -146,8 +146,9 @@ public:
    * Hash blocks (paper section 4): pixel (x, y) belongs to block
    * (x mod S, y mod S), so each block is a subsampling of the image. 0 (default)
    * lets the renderer choose from the memory budget; else 1, 4, 16 or 64.
+   * Other values are refused with a warning (the value is kept).
    */
-  vtkSetClampMacro(NumberOfHashBlocks, int, 0, 64);
+  virtual void SetNumberOfHashBlocks(int blocks);
   vtkGetMacro(NumberOfHashBlocks, int);
   ///@}
 
@@ -252,6 +253,7 @@ private:
 
   // Blocks to render this frame (-1: all), from the allocated render time.
   int BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol);
+  void RenderFrame(vtkRenderer* ren, vtkVolume* vol);
 
   struct Internals;
   std::unique_ptr<Internals> Impl;

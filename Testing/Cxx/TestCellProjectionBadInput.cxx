@@ -1,12 +1,16 @@
 // One CTest test per kind of bad input: the mapper reports it (error or
 // warning, checked by its text) and renders the rest of the frame.
 //   empty nontetra missing nonnumeric nan degenerate inverted badids nogpu
+//   shortscalars shortcellscalars badtetra nonfinitepoints nanopacity
+//   hashblocks lifecycle
 #include "CellProjectionSceneTest.h"
 #include "CellProjectionTestUtilities.h"
 
 #include "vtkAppendFilter.h"
 #include "vtkCamera.h"
 #include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkCellType.h"
 #include "vtkCellProjectionMapper.h"
 #include "vtkDataSetTriangleFilter.h"
 #include "vtkFloatArray.h"
@@ -186,6 +190,129 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     const Result r = Render(ug, mapper);
     ok = r.warnings && Says(r, "point ids outside") && r.nonBackground > 1000;
   }
+  else if (c == "shortscalars" || c == "shortcellscalars")
+  {
+    // An array shorter than the points (or cells) it describes, as
+    // SetNumberOfTuples leaves it: an error and no volume, never a read past
+    // its end (the sanitizer build checks that too).
+    auto ug = TetBox();
+    vtkNew<vtkFloatArray> s;
+    s->SetName("short");
+    const bool cells = c == "shortcellscalars";
+    s->SetNumberOfTuples((cells ? ug->GetNumberOfCells() : ug->GetNumberOfPoints()) / 2);
+    s->Fill(5.0);
+    if (cells)
+    {
+      ug->GetCellData()->AddArray(s);
+      mapper->SetScalarModeToUseCellFieldData();
+    }
+    else
+    {
+      ug->GetPointData()->AddArray(s);
+      mapper->SetScalarModeToUsePointFieldData();
+    }
+    mapper->SelectScalarArray("short");
+    const Result r = Render(ug, mapper);
+    ok = r.errors && Says(r, "tuples for") && r.nonBackground == 0;
+  }
+  else if (c == "badtetra")
+  {
+    // VTK_TETRA cells with 3 and 5 point ids: said, dropped, the rest drawn.
+    auto ug = TetBox();
+    const vtkIdType three[3] = {0, 1, 7}, five[5] = {0, 1, 7, 8, 49};
+    ug->InsertNextCell(VTK_TETRA, 3, three);
+    ug->InsertNextCell(VTK_TETRA, 5, five);
+    const Result r = Render(ug, mapper);
+    ok = r.warnings && Says(r, "2 VTK_TETRA cell(s) have a number of point ids other than 4") &&
+      r.nonBackground > 1000;
+  }
+  else if (c == "nonfinitepoints")
+  {
+    // A NaN and an infinite coordinate: reported as such (not as
+    // degenerate), those tetrahedra dropped, the rest drawn.
+    auto ug = TetBox();
+    double p[3];
+    ug->GetPoint(10, p);
+    ug->GetPoints()->SetPoint(10, std::numeric_limits<double>::quiet_NaN(), p[1], p[2]);
+    ug->GetPoint(20, p);
+    ug->GetPoints()->SetPoint(20, p[0], std::numeric_limits<double>::infinity(), p[2]);
+    const Result r = Render(ug, mapper);
+    ok = r.warnings && Says(r, "NaN or infinite point coordinate") &&
+      r.messages.find("degenerate") == std::string::npos && r.nonBackground > 1000;
+  }
+  else if (c == "nanopacity")
+  {
+    // A NaN opacity node (and a NaN colour node): said, ignored, the volume
+    // drawn from the other nodes instead of a black frame.
+    vtkNew<vtkTest::ErrorObserver> observer;
+    mapper->AddObserver(vtkCommand::WarningEvent, observer);
+    mapper->SetInputData(TetBox());
+    CellProjectionTest::VolumeScene scene(
+      mapper, 120, {{0, 0.2, 0.4, 1.0, 0.2}, {10, 1.0, 0.8, 0.2, 0.6}});
+    scene.otf->AddPoint(5, std::numeric_limits<double>::quiet_NaN());
+    scene.otf->AddPoint(std::numeric_limits<double>::quiet_NaN(), 0.5);
+    scene.ctf->AddRGBPoint(6, std::numeric_limits<double>::quiet_NaN(), 0, 0);
+    scene.ren->GetActiveCamera()->SetPosition(3, 3, 20);
+    scene.ren->GetActiveCamera()->SetFocalPoint(3, 3, 3);
+    scene.ren->ResetCameraClippingRange();
+    scene.win->Render();
+    const unsigned char black[3] = {0, 0, 0};
+    const int lit = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    Result r;
+    r.warnings = observer->GetWarning();
+    r.messages = observer->GetWarningMessage();
+    std::cout << "messages: " << r.messages << "\nnon-background pixels: " << lit << "\n";
+    vtkNew<vtkCellProjectionMapper> clean;
+    CellProjectionScenes::ApplyTestBackend(clean);
+    const Result t = Render(TetBox(), clean);
+    ok = r.warnings && Says(r, "scalar opacity function has 2 node(s) with NaN") &&
+      Says(r, "colour transfer function has 1 node(s) with NaN") && lit == t.nonBackground;
+  }
+  else if (c == "hashblocks")
+  {
+    // Only the documented values; others keep the old one, with a warning.
+    vtkNew<vtkTest::ErrorObserver> observer;
+    mapper->AddObserver(vtkCommand::WarningEvent, observer);
+    mapper->SetNumberOfHashBlocks(16);
+    bool valid = mapper->GetNumberOfHashBlocks() == 16 && !observer->GetWarning();
+    for (int bad : {3, 5, -1, 65, 1000})
+    {
+      observer->Clear();
+      mapper->SetNumberOfHashBlocks(bad);
+      valid = valid && observer->GetWarning() && mapper->GetNumberOfHashBlocks() == 16;
+    }
+    for (int good : {0, 1, 4, 64})
+    {
+      observer->Clear();
+      mapper->SetNumberOfHashBlocks(good);
+      valid = valid && !observer->GetWarning() && mapper->GetNumberOfHashBlocks() == good;
+    }
+    std::cout << "last warning: " << observer->GetWarningMessage() << "\n";
+    ok = valid;
+  }
+  else if (c == "lifecycle")
+  {
+    // The window's graphics resources released (or the window finalized),
+    // then rendered again: the volume is drawn again, no crash.
+    mapper->SetInputData(TetBox());
+    CellProjectionTest::VolumeScene scene(
+      mapper, 120, {{0, 0.2, 0.4, 1.0, 0.2}, {10, 1.0, 0.8, 0.2, 0.6}});
+    scene.ren->GetActiveCamera()->SetPosition(3, 3, 20);
+    scene.ren->GetActiveCamera()->SetFocalPoint(3, 3, 3);
+    scene.ren->ResetCameraClippingRange();
+    const unsigned char black[3] = {0, 0, 0};
+    scene.win->Render();
+    const int first = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    scene.win->ReleaseGraphicsResources(scene.win);
+    scene.win->Render();
+    const int released = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    scene.win->Finalize();
+    scene.win->Render();
+    const int finalized = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    std::cout << "lit pixels: " << first << ", after release " << released << ", after finalize "
+              << finalized << "\n";
+    ok = first > 1000 && released == first && finalized == first;
+  }
   else if (c == "nogpu")
   {
     // CUDA asked for where this build or machine has none: a warning, and the
@@ -207,7 +334,8 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     std::cerr << "unknown case '" << c << "'\n";
   }
   // Cases that draw a frame must have drawn it with the backend asked for.
-  if (c == "nontetra" || c == "nan" || c == "degenerate" || c == "inverted" || c == "badids")
+  if (c == "nontetra" || c == "nan" || c == "degenerate" || c == "inverted" || c == "badids" ||
+    c == "badtetra" || c == "nonfinitepoints")
     ok = CellProjectionScenes::UsedTestBackend(mapper) && ok;
   std::cout << (ok ? "PASSED " : "FAILED ") << c << "\n";
   return ok ? EXIT_SUCCESS : EXIT_FAILURE;

@@ -20,6 +20,8 @@
 #include <chrono>
 #include <cstring>
 #include <limits>
+#include <new>
+#include <string>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -109,6 +111,8 @@ public:
     const RenderOptions& options, Image& image, RenderStats& stats, std::string& error) override;
 
 private:
+  bool renderFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+    const RenderOptions& options, Image& image, RenderStats& stats, std::string& error);
   struct FrameData;
   bool gather(const FrameData& fd, uint32_t id, ProjectedVertex v[4], float& cell) const;
   bool transparent(const FrameData& fd, const ProjectedVertex v[4], float cell) const;
@@ -560,7 +564,28 @@ int CpuBackend::chooseLayout(
   return threads;
 }
 
+// Backend::render never throws: running out of memory is a failed frame
+// that says what the image needed, and the working memory is given back.
 bool CpuBackend::render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+  const RenderOptions& options, Image& image, RenderStats& stats, std::string& error)
+{
+  try
+  {
+    return renderFrame(mesh, colorMap, view, options, image, stats, error);
+  }
+  catch (const std::bad_alloc&)
+  {
+    Data.reset();
+    Scratches.clear();
+    image = Image();
+    error = "out of memory (the " + std::to_string(view.width) + " x " +
+      std::to_string(view.height) + " image alone needs " +
+      std::to_string(imageBytes(view.width, view.height, options.bytes) >> 20) + " MiB)";
+    return false;
+  }
+}
+
+bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
   const RenderOptions& options, Image& image, RenderStats& stats, std::string& error)
 {
   const auto t0 = Clock::now();

@@ -4,6 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#if defined(__unix__) || defined(__APPLE__)
+#include <unistd.h>
+#endif
 
 namespace cellproj
 {
@@ -237,6 +242,16 @@ ColorMapView indexedColorMapView(const ColorMap& colorMap, ColorMapIndex& index)
   return cm;
 }
 
+uint64_t physicalMemoryBytes()
+{
+#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && size > 0)
+    return static_cast<uint64_t>(pages) * static_cast<uint64_t>(size);
+#endif
+  return 0;
+}
+
 void fillImageBytes(Image& image)
 {
   const int64_t n = static_cast<int64_t>(image.rgba.size());
@@ -258,13 +273,30 @@ void blankImage(Image& image, int width, int height, bool bytes)
     image.rgba8.assign(image.rgba.size(), 0);
 }
 
+uint64_t imageBytes(int width, int height, bool bytes)
+{
+  return static_cast<uint64_t>(width) * static_cast<uint64_t>(height) * (bytes ? 20u : 16u);
+}
+
 bool answerTrivialFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
   const RenderOptions& options, Image& image, std::string& error, bool& ok)
 {
   ok = false;
   if (view.width <= 0 || view.height <= 0)
   {
-    error = "empty view";
+    error = "empty view (" + std::to_string(view.width) + " x " + std::to_string(view.height) + ")";
+    return true;
+  }
+  // An image larger than the host's memory would end the process when it
+  // is touched (or throw); say what it needs instead.
+  const uint64_t need = imageBytes(view.width, view.height, options.bytes);
+  const uint64_t have = physicalMemoryBytes();
+  if (have && need > have / 2)
+  {
+    error = "a " + std::to_string(view.width) + " x " + std::to_string(view.height) +
+      " image needs " + std::to_string(need >> 20) + " MiB (16 bytes a pixel" +
+      (options.bytes ? " and 4 for the display" : "") + "), more than half of this machine's " +
+      std::to_string(have >> 20) + " MiB";
     return true;
   }
   if (mesh.numTetrahedra != 0 && !colorMap.nodes.empty())

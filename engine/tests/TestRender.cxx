@@ -446,3 +446,25 @@ TEST(Render, BytesRoundToNearest)
   }
   EXPECT_GT(lit, 100);
 }
+
+// An image larger than the host could hold: a failed frame that says what
+// it needs, on every host backend, instead of std::bad_alloc escaping
+// render() and ending the process.
+TEST(Render, HugeImageIsAnErrorThatSaysWhatItNeeds)
+{
+  const auto m = smoothGrid(2, 0.0);
+  const double eye[3] = {1.4, 0.9, 3.2}, target[3] = {0, 0, 0};
+  const cellproj::View view = scenes::makeView(100000, 100000, eye, target, true, 45.0);
+  for (auto kind : {cellproj::BackendKind::Serial, cellproj::BackendKind::OpenMP})
+  {
+    std::string why, error;
+    auto backend = cellproj::createBackend(kind, why);
+    cellproj::RenderOptions opt;
+    opt.bytes = true;
+    cellproj::Image img;
+    cellproj::RenderStats stats;
+    EXPECT_FALSE(backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
+    std::cout << backend->name() << ": " << error << "\n";
+    EXPECT_NE(error.find("100000 x 100000 image needs 190734 MiB"), std::string::npos) << error;
+  }
+}

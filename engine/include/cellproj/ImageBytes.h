@@ -26,8 +26,15 @@ void fillImageBytes(Image& image);
 // its bytes when asked for them.
 void blankImage(Image& image, int width, int height, bool bytes);
 
-// The frames every backend answers before its pipeline: an empty view fails
-// with a message, a frame with no tetrahedra or no colour map is blank. True
+// Bytes of a frame's image: 16 a pixel for the floats, 4 more for the bytes.
+uint64_t imageBytes(int width, int height, bool bytes);
+
+// The host's physical memory (0 where it cannot be told).
+uint64_t physicalMemoryBytes();
+
+// The frames every backend answers before its pipeline: an empty view or an
+// image larger than half the host's memory fails with a message saying
+// what it needs, a frame with no tetrahedra or no colour map is blank. True
 // when the frame is answered, with render()'s result in ok.
 bool answerTrivialFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
   const RenderOptions& options, Image& image, std::string& error, bool& ok);
