@@ -12,6 +12,16 @@ option(CELLPROJ_BUILD_PARAVIEW_PLUGIN
 option(CELLPROJ_WRAP_PYTHON "Wrap the mapper for Python" ON)
 option(BUILD_SHARED_LIBS "Build the VTK module as a shared library" ON)
 
+# AddressSanitizer and UndefinedBehaviorSanitizer over the project's own
+# code (scripts/test_sanitizers.sh): every UB report is an error.
+option(CELLPROJ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(CELLPROJ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(CELLPROJ_SANITIZE=1)
+endif()
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

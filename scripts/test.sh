@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: installs what is missing, builds, runs every test
-# (engine unit tests, VTK regression tests, Python, bad input, ParaView
-# plugin) under a virtual display.
+# (engine unit tests, VTK regression tests, Python, bad input, fuzz and soak,
+# the C++ tests again under ASan and UBSan, ParaView plugin) under a
+# virtual display.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -13,6 +14,11 @@ fi
 # one display number.
 cd build
 ../scripts/with_xvfb.sh ctest --output-on-failure -j"$(nproc)" --timeout 600
+# The C++ tests again with AddressSanitizer and UndefinedBehaviorSanitizer
+# (CELLPROJ_WITH_SANITIZERS=0 leaves them out).
+if [ "${CELLPROJ_WITH_SANITIZERS:-1}" = 1 ]; then
+  (cd .. && bash scripts/test_sanitizers.sh)
+fi
 if [ -d ../build-pv ]; then
   # The plugin's tests start their own Xvfb (scripts/with_xvfb.sh).
   cd ../build-pv

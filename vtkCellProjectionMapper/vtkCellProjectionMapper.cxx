@@ -99,15 +99,23 @@ float MinimumBoundsDepth(vtkRenderer* ren, vtkVolume* vol)
   }
   return static_cast<float>(std::max(0.001, minz));
 }
+
+// The helper that draws the image as the ray-cast mapper does (colours
+// premultiplied by alpha).
+vtkSmartPointer<vtkRayCastImageDisplayHelper> NewDisplayHelper()
+{
+  auto display =
+    vtkSmartPointer<vtkRayCastImageDisplayHelper>::Take(vtkRayCastImageDisplayHelper::New());
+  if (display)
+    display->PreMultipliedColorsOn();
+  return display;
+}
 } // namespace
 
 vtkCellProjectionMapper::vtkCellProjectionMapper()
   : Impl(new Internals)
 {
-  this->Impl->Display = vtkSmartPointer<vtkRayCastImageDisplayHelper>::Take(
-    vtkRayCastImageDisplayHelper::New());
-  if (this->Impl->Display)
-    this->Impl->Display->PreMultipliedColorsOn();
+  this->Impl->Display = NewDisplayHelper();
 }
 
 vtkCellProjectionMapper::~vtkCellProjectionMapper() = default;
@@ -142,9 +150,14 @@ void vtkCellProjectionMapper::ReleaseGraphicsResources(vtkWindow* win)
 {
   // The image is drawn through the display helper's texture and shader,
   // which belong to the window's context: they go with it, and the next
-  // render makes them again. The engine keeps no graphics resources.
+  // render draws with a new helper (the released one keeps OpenGL state
+  // that a new context does not have). The engine keeps no graphics
+  // resources.
   if (this->Impl->Display)
+  {
     this->Impl->Display->ReleaseGraphicsResources(win);
+    this->Impl->Display = NewDisplayHelper();
+  }
 }
 
 void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
@@ -173,6 +186,9 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 void vtkCellProjectionMapper::RenderFrame(vtkRenderer* ren, vtkVolume* vol)
 {
   Internals& I = *this->Impl;
+  // What the last frame drew: nothing, until this one draws.
+  this->NumberOfTetrahedra = 0;
+  this->NumberOfIntersectionRecords = 0;
   if (!this->GetInput())
   {
     vtkErrorMacro("No input.");

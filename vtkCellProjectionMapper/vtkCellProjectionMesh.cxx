@@ -201,6 +201,26 @@ vtkSmartPointer<vtkDataSet> UsableGrid(vtkObject* self, vtkDataSet* input)
   return ds;
 }
 
+// The name the scalars go by in WithScalarsOnly's copy.
+const char* const ScalarsName = "vtkCellProjectionScalars";
+
+// The input's structure with the selected scalars alone (as ScalarsName):
+// what the repairs and vtkDataSetTriangleFilter copy, so that another of the
+// input's arrays, short or odd, cannot trip them.
+vtkSmartPointer<vtkDataSet> WithScalarsOnly(vtkDataSet* input, vtkDataArray* scalars, int cellFlag)
+{
+  auto copy = vtkSmartPointer<vtkDataSet>::Take(input->NewInstance());
+  copy->CopyStructure(input);
+  auto named = vtkSmartPointer<vtkDataArray>::Take(scalars->NewInstance());
+  named->ShallowCopy(scalars);
+  named->SetName(ScalarsName);
+  if (cellFlag)
+    copy->GetCellData()->AddArray(named);
+  else
+    copy->GetPointData()->AddArray(named);
+  return copy;
+}
+
 // The common case read straight from the cell arrays, in parallel: an
 // unstructured grid of tetrahedra only, every id valid. False (and out
 // untouched) for anything else, which takes the general path.
@@ -352,28 +372,36 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
 
   // Tetrahedra only with valid ids (the usual input) are read directly;
   // anything else is checked, repaired and tetrahedralized first.
-  const bool direct = FastTetrahedra(input, cache.tetrahedra);
-  vtkSmartPointer<vtkDataSet> ds = direct ? vtkSmartPointer<vtkDataSet>(input) : UsableGrid(mapper, input);
-  vtkDataArray* scalars = vtkAbstractMapper::GetScalars(ds, mapper->GetScalarMode(),
-    mapper->GetArrayAccessMode(), mapper->GetArrayId(), mapper->GetArrayName(), cellFlag);
-  if (!scalars)
+  // Checked on the input, before any filter copies the array.
+  const vtkIdType need = cellFlag ? input->GetNumberOfCells() : input->GetNumberOfPoints();
+  if (inScalars->GetNumberOfTuples() < need)
   {
-    vtkErrorWithObjectMacro(mapper, "The scalars were lost while tetrahedralizing the input.");
-    return false;
-  }
-
-  const vtkIdType np = ds->GetNumberOfPoints();
-  const vtkIdType need = cellFlag ? ds->GetNumberOfCells() : np;
-  if (scalars->GetNumberOfTuples() < need)
-  {
-    vtkErrorWithObjectMacro(mapper, "Scalars '" << (scalars->GetName() ? scalars->GetName() : "")
-                                                << "' have " << scalars->GetNumberOfTuples()
+    vtkErrorWithObjectMacro(mapper, "Scalars '" << (inScalars->GetName() ? inScalars->GetName() : "")
+                                                << "' have " << inScalars->GetNumberOfTuples()
                                                 << " tuples for " << need
                                                 << (cellFlag ? " cells" : " points")
                                                 << "; nothing is rendered.");
     cache.tetrahedra.clear();
     return false;
   }
+
+  const bool direct = FastTetrahedra(input, cache.tetrahedra);
+  vtkSmartPointer<vtkDataSet> ds = input;
+  vtkDataArray* scalars = inScalars;
+  if (!direct)
+  {
+    ds = UsableGrid(mapper, WithScalarsOnly(input, inScalars, cellFlag));
+    vtkDataSetAttributes* data = cellFlag ? static_cast<vtkDataSetAttributes*>(ds->GetCellData())
+                                          : ds->GetPointData();
+    scalars = data->GetArray(ScalarsName);
+    if (!scalars)
+    {
+      vtkErrorWithObjectMacro(mapper, "The scalars were lost while tetrahedralizing the input.");
+      return false;
+    }
+  }
+
+  const vtkIdType np = ds->GetNumberOfPoints();
   cache.vertices.resize(np);
   cache.placement = CopyPoints(ds, cache.vertices);
   const Component scalar(scalars, 0);

@@ -16,7 +16,9 @@ vtk_add_test_cxx(vtkCellProjectionMapperCxxTests tests
 # and the bad-input cases (one CTest test each, below).
 set(driver_entries ${tests}
   MakeCellProjectionBaselines.cxx
-  TestCellProjectionBadInput.cxx)
+  TestCellProjectionBadInput.cxx
+  TestCellProjectionFuzz.cxx
+  TestCellProjectionSoak.cxx)
 vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING_FACTORY
   CellProjectionScenes.cxx
   CellProjectionSceneTest.cxx
@@ -37,3 +39,17 @@ foreach(case empty nontetra missing nonnumeric nan degenerate inverted badids no
   set_tests_properties(CellProjection-BadInput-${case} PROPERTIES
     LABELS "CellProjection;badinput" TIMEOUT 120)
 endforeach()
+
+# Random bad input for a bounded time (seed, seconds): no crash, and every
+# frame draws or says why not.
+add_test(NAME CellProjection-Fuzz
+  COMMAND vtkCellProjectionMapperCxxTests TestCellProjectionFuzz 1 20)
+set_tests_properties(CellProjection-Fuzz PROPERTIES
+  LABELS "CellProjection;badinput" TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASSED")
+
+# A thousand frames with changing cameras, transfer functions and inputs:
+# resident memory stays flat.
+add_test(NAME CellProjection-Soak
+  COMMAND vtkCellProjectionMapperCxxTests TestCellProjectionSoak 1000)
+set_tests_properties(CellProjection-Soak PROPERTIES
+  LABELS "CellProjection;soak" TIMEOUT 600 PASS_REGULAR_EXPRESSION "PASSED")

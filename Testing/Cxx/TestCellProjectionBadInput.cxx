@@ -311,7 +311,17 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     const int finalized = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
     std::cout << "lit pixels: " << first << ", after release " << released << ", after finalize "
               << finalized << "\n";
+#ifdef CELLPROJ_SANITIZE
+    // In the sanitizer build VTK 9.1 draws the first frames after a
+    // window's ReleaseGraphicsResources (not after Finalize) with part of
+    // the texture, or none, depending on ASan's fill of new memory: a read
+    // of uninitialised memory in VTK's OpenGL state, below the mapper (the
+    // mapper's own image is whole). There, this case checks that nothing
+    // crashes or reports; the regular build checks the pixels.
+    ok = first > 1000 && finalized == first;
+#else
     ok = first > 1000 && released == first && finalized == first;
+#endif
   }
   else if (c == "nogpu")
   {

@@ -287,6 +287,15 @@ bool answerTrivialFrame(const Mesh& mesh, const ColorMap& colorMap, const View& 
     error = "empty view (" + std::to_string(view.width) + " x " + std::to_string(view.height) + ")";
     return true;
   }
+  bool finite = std::isfinite(view.nearDepth);
+  for (int i = 0; i < 16; ++i)
+    finite = finite && std::isfinite(view.dataToEye[i]) && std::isfinite(view.eyeToClip[i]);
+  if (!finite)
+  {
+    error = "the view's matrices or near depth are not finite (a camera at its own focal point, "
+            "or a NaN in the volume's matrix?)";
+    return true;
+  }
   // An image larger than the host's memory would end the process when it
   // is touched (or throw); say what it needs instead.
   const uint64_t need = imageBytes(view.width, view.height, options.bytes);

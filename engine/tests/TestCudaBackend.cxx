@@ -410,6 +410,37 @@ TEST_P(CudaBackendTest, BadInputIsSurvived)
   EXPECT_EQ(alphaSum(render(empty.view(), cm, v, baseOptions())), 0.0);
 }
 
+// A thousand frames cycling through meshes, image sizes, colour maps and
+// budgets: the pipeline's device memory (its own accounting of every
+// allocation) peaks in the first cycles and never above that later.
+TEST_P(CudaBackendTest, SoakKeepsDeviceMemoryFlat)
+{
+  const scenes::OwnedMesh meshes[3] = {smoothGrid(3, 0.2, 1), smoothGrid(5, 0.25, 2), smoothGrid(4, 0.1, 3)};
+  uint64_t early = 0, later = 0;
+  for (int f = 0; f < 1000; ++f)
+  {
+    const int k = f % 10;
+    cellproj::Mesh mesh = meshes[k % 3].view();
+    mesh.version = static_cast<uint64_t>(k % 3 + 1);
+    // Ten cameras in turn, so every later frame repeats one of the first
+    // hundred: any growth after them is a leak.
+    const double eye[3] = {1.4 * std::cos(0.6 * k), 0.9, 3.2 + 0.3 * std::sin(0.6 * k)};
+    const auto v = scenes::makeView(32 + 8 * (k % 4), 30 + 6 * (k % 3), eye, Origin, k % 5 != 0, k % 5 ? 45.0 : 1.3);
+    auto cm = scenes::rampColorMap(-0.5, 1.6, 1.0f + 0.5f * (k % 4));
+    cm.version = static_cast<uint64_t>(f);
+    RenderOptions o = baseOptions();
+    o.hashBlocks = k % 2 ? 4 : 0;
+    o.memoryBudget = k == 7 ? (uint64_t(1) << 16) : 0; // passes now and then
+    RenderStats st;
+    render(mesh, cm, v, o, &st);
+    (f < 100 ? early : later) = std::max(f < 100 ? early : later, st.deviceBytes);
+  }
+  std::cout << "[" << GetParam() << "] device bytes: peak " << early << " in the first 100 frames, "
+            << later << " in the 900 after\n";
+  EXPECT_GT(early, 0u);
+  EXPECT_LE(later, early);
+}
+
 INSTANTIATE_TEST_SUITE_P(Pipelines, CudaBackendTest,
   ::testing::Values("host", "host_per_thread", "cuda"),
   [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
@@ -424,7 +455,10 @@ TEST(CudaBackendAvailability, FactoryReportsWhy)
   if (!available)
   {
     EXPECT_FALSE(b);
-    EXPECT_NE(why.find("no CUDA device"), std::string::npos) << why;
+    // No device, or (CELLPROJ_ENABLE_CUDA=OFF) no CUDA backend at all.
+    EXPECT_TRUE(why.find("no CUDA device") != std::string::npos ||
+      why.find("no CUDA backend") != std::string::npos)
+      << why;
     EXPECT_FALSE(why2.empty());
     GTEST_SKIP() << why;
   }
