@@ -111,7 +111,7 @@ PROFILES = {
 # integrating mappers). The opacity ramps stop well below 1 so that
 # the volumes are semi-transparent and every mapper traverses the whole depth;
 # the oblique camera avoids the axis-aligned views in which the ray-cast
-# mapper's grazing rays leave lines (shared/notes/vtk-peer-mappers.md).
+# mapper's grazing rays leave lines (doc/vtk-peer-mappers.md).
 WAVELET_SCENE = {"array": "RTData", "colormap": "Rainbow Desaturated",
                  "opacity": "0%:0,100%:0.2", "azimuth": 30.0, "elevation": 20.0,
                  "zoom": 1.0}

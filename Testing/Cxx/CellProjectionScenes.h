@@ -5,7 +5,7 @@
 // Every transfer function puts its opacity nodes at the scalars of colour
 // nodes: vtkUnstructuredGridLinearRayIntegrator keeps only the first opacity
 // node that is not also a colour node, so only such functions make the
-// ray-cast mapper a fair reference (shared/notes/vtk-peer-mappers.md).
+// ray-cast mapper a fair reference (doc/vtk-peer-mappers.md).
 #ifndef CellProjectionScenes_h
 #define CellProjectionScenes_h
 

@@ -12,7 +12,7 @@ import vtk
 from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper
 
 # Opacity nodes only at colour nodes: the ray-cast mapper's integrator ignores
-# the others (shared/notes/vtk-peer-mappers.md).
+# the others (doc/vtk-peer-mappers.md).
 NODES = [(37, 0.23, 0.30, 0.75, 0.0), (110, 0.35, 0.70, 0.90, 0.03),
          (160, 0.95, 0.90, 0.45, 0.08), (210, 0.90, 0.45, 0.20, 0.15),
          (277, 0.70, 0.02, 0.15, 0.35)]

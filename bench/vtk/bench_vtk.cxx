@@ -5,7 +5,7 @@
 // (5 degrees of azimuth each), wall-clock time of vtkRenderWindow::Render()
 // plus WaitForCompletion(), median of the rotated frames. The transfer
 // functions keep every opacity node on a colour node (the ray-cast
-// integrator's bug, ../shared/notes: otherwise it renders another picture).
+// integrator's opacity nodes, doc/vtk-peer-mappers.md: otherwise it renders another picture).
 //
 //   cellproj_bench_vtk [--extent 32] [--size 1024] [--frames 10]
 //     [--raycast-frames 3] [--threads 0 (all)] [--backends CUDA,OpenMP]
