@@ -183,38 +183,70 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   }
 }
 
+// One frame's view of the scene, its engine options and image sizes.
+struct vtkCellProjectionMapper::FrameSetup
+{
+  cellproj::View View;
+  cellproj::RenderOptions Options;
+  cellproj::RenderStats Stats;
+  int ViewportSize[2] = {1, 1}; // the viewport in image pixels
+  int InUse[2] = {1, 1};        // the rendered image
+  float OldSampleDistance = 1.0f;
+  double EngineStart = 0.0;
+};
+
 void vtkCellProjectionMapper::RenderFrame(vtkRenderer* ren, vtkVolume* vol)
 {
-  Internals& I = *this->Impl;
   // What the last frame drew: nothing, until this one draws.
   this->NumberOfTetrahedra = 0;
   this->NumberOfIntersectionRecords = 0;
+  if (!this->PrepareInputs(vol))
+    return;
+  FrameSetup frame;
+  this->Impl->Timer->StartTimer();
+  this->SetUpFrame(ren, vol, frame);
+  if (!this->RenderWithFallback(frame))
+  {
+    this->ImageSampleDistance = frame.OldSampleDistance;
+    return;
+  }
+  this->Display(ren, vol, frame);
+  this->UpdateProgress(1.0);
+}
+
+bool vtkCellProjectionMapper::PrepareInputs(vtkVolume* vol)
+{
+  Internals& I = *this->Impl;
   if (!this->GetInput())
   {
     vtkErrorMacro("No input.");
-    return;
+    return false;
   }
   this->GetInputAlgorithm()->UpdateWholeExtent();
   vtkDataSet* input = vtkDataSet::SafeDownCast(this->GetInputDataObject(0, 0));
   if (!input)
   {
     vtkErrorMacro("The input is not a vtkDataSet.");
-    return;
+    return false;
   }
   if (!I.Display)
   {
     vtkErrorMacro("No vtkRayCastImageDisplayHelper implementation (is "
                   "VTK::RenderingVolumeOpenGL2 loaded?); cannot display the image.");
-    return;
+    return false;
   }
   if (!vtkCellProjection::UpdateMesh(this, input, I.Mesh))
-    return;
+    return false;
   if (!vtkCellProjection::UpdateColorMap(this, vol->GetProperty(), I.Colors))
-    return;
+    return false;
   this->NumberOfTetrahedra = static_cast<vtkIdType>(I.Mesh.tetrahedra.size());
+  return true;
+}
 
-  I.Timer->StartTimer();
-  const float oldSampleDistance = this->ImageSampleDistance;
+void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, FrameSetup& frame)
+{
+  Internals& I = *this->Impl;
+  frame.OldSampleDistance = this->ImageSampleDistance;
   if (this->AutoAdjustSampleDistances && !this->ProgressiveRendering)
   {
     // As the ray-cast mapper: scale by the square root of the time ratio.
@@ -230,29 +262,29 @@ void vtkCellProjectionMapper::RenderFrame(vtkRenderer* ren, vtkVolume* vol)
 
   int viewport[2];
   ren->GetTiledSize(&viewport[0], &viewport[1]);
-  int viewportSize[2] = {std::max(1, static_cast<int>(viewport[0] / this->ImageSampleDistance)),
-    std::max(1, static_cast<int>(viewport[1] / this->ImageSampleDistance))};
-  int inUse[2] = {viewportSize[0], viewportSize[1]};
-  int origin[2] = {0, 0};
+  for (int k = 0; k < 2; ++k)
+  {
+    frame.ViewportSize[k] = std::max(1, static_cast<int>(viewport[k] / this->ImageSampleDistance));
+    frame.InUse[k] = frame.ViewportSize[k];
+  }
 
-  cellproj::View view;
-  vtkCellProjection::MakeView(ren, vol, inUse[0], inUse[1], view);
-  float* zbuffer = nullptr;
+  cellproj::View& view = frame.View;
+  vtkCellProjection::MakeView(ren, vol, frame.InUse[0], frame.InUse[1], view);
   if (this->IntermixIntersectingGeometry && ren->GetNumberOfPropsRendered())
   {
     double* vp = ren->GetViewport();
     int* win = ren->GetRenderWindow()->GetSize();
     const int x1 = static_cast<int>(vp[0] * win[0]), y1 = static_cast<int>(vp[1] * win[1]);
-    zbuffer = ren->GetRenderWindow()->GetZbufferData(
-      x1, y1, x1 + viewport[0] - 1, y1 + viewport[1] - 1);
+    const std::unique_ptr<float[]> zbuffer(ren->GetRenderWindow()->GetZbufferData(
+      x1, y1, x1 + viewport[0] - 1, y1 + viewport[1] - 1));
     if (zbuffer)
     {
-      vtkCellProjection::DepthFromZBuffer(view, zbuffer, viewport[0], viewport[1], I.Depth);
+      vtkCellProjection::DepthFromZBuffer(view, zbuffer.get(), viewport[0], viewport[1], I.Depth);
       view.maxDepth = I.Depth.data();
     }
   }
 
-  cellproj::RenderOptions options;
+  cellproj::RenderOptions& options = frame.Options;
   options.integration = this->Integration == INTEGRATION_SAMPLED ? cellproj::Integration::Sampled
                                                                    : cellproj::Integration::Exact;
   options.samplesPerCell = this->NumberOfSamples;
@@ -278,7 +310,11 @@ void vtkCellProjectionMapper::RenderFrame(vtkRenderer* ren, vtkVolume* vol)
     }
     return !ren->GetRenderWindow()->GetAbortRender();
   };
+}
 
+bool vtkCellProjectionMapper::RenderWithFallback(FrameSetup& frame)
+{
+  Internals& I = *this->Impl;
   if (!I.Engine || I.EngineKind != this->Backend)
   {
     std::string why;
@@ -291,84 +327,81 @@ void vtkCellProjectionMapper::RenderFrame(vtkRenderer* ren, vtkVolume* vol)
     I.EngineProblem = why;
   }
   const cellproj::Mesh mesh = I.Mesh.view();
-  const double engineStart = vtkTimerLog::GetUniversalTime();
-  cellproj::RenderStats stats;
+  frame.EngineStart = vtkTimerLog::GetUniversalTime();
   std::string error;
-  bool ok = I.Engine && I.Engine->render(mesh, I.Colors.map, view, options, I.Image, stats, error);
+  bool ok = I.Engine &&
+    I.Engine->render(mesh, I.Colors.map, frame.View, frame.Options, I.Image, frame.Stats, error);
   I.LastBackend = I.Engine ? I.Engine->name() : "";
-  this->CUDADeviceUsed = (ok && I.LastBackend == "CUDA") ? options.device : -1;
-  const bool onCpu = I.LastBackend == "OpenMP" || I.LastBackend == "Serial";
-  if (!ok && onCpu)
+  this->CUDADeviceUsed = (ok && I.LastBackend == "CUDA") ? frame.Options.device : -1;
+  if (ok)
+    return true;
+  if (I.LastBackend == "OpenMP" || I.LastBackend == "Serial")
   {
     // The CPU is the fallback: failing there, the frame cannot be made.
     vtkErrorMacro("Rendering failed: " << error);
-    delete[] zbuffer;
-    this->ImageSampleDistance = oldSampleDistance;
-    return;
+    return false;
   }
+  // An unavailable backend was reported when it was chosen; a failing one
+  // is reported every frame it fails.
+  if (I.Engine)
+  {
+    vtkWarningMacro("Backend " << I.Engine->name() << " failed (" << error
+                               << "); rendering this frame with OpenMP.");
+  }
+  std::string why;
+  if (!I.Fallback)
+    I.Fallback = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+  ok = I.Fallback->render(mesh, I.Colors.map, frame.View, frame.Options, I.Image, frame.Stats, error);
+  I.LastBackend = I.Fallback->name();
   if (!ok)
   {
-    // An unavailable backend was reported when it was chosen; a failing one
-    // is reported every frame it fails.
-    if (I.Engine)
-    {
-      vtkWarningMacro("Backend " << I.Engine->name() << " failed (" << error
-                                 << "); rendering this frame with OpenMP.");
-    }
-    std::string why;
-    if (!I.Fallback)
-      I.Fallback = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
-    ok = I.Fallback->render(mesh, I.Colors.map, view, options, I.Image, stats, error);
-    I.LastBackend = I.Fallback->name();
-    if (!ok)
-    {
-      vtkErrorMacro("Rendering failed: " << error);
-      delete[] zbuffer;
-      this->ImageSampleDistance = oldSampleDistance;
-      return;
-    }
+    vtkErrorMacro("Rendering failed: " << error);
   }
+  return ok;
+}
+
+void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSetup& frame)
+{
+  Internals& I = *this->Impl;
   const double displayStart = vtkTimerLog::GetUniversalTime();
-  this->LastEngineTime = displayStart - engineStart;
-  this->NumberOfIntersectionRecords = static_cast<vtkIdType>(stats.records);
-  this->NumberOfBlocks = stats.hashBlocks;
-  this->NumberOfBlocksRendered = stats.blocksRendered;
+  this->LastEngineTime = displayStart - frame.EngineStart;
+  this->NumberOfIntersectionRecords = static_cast<vtkIdType>(frame.Stats.records);
+  this->NumberOfBlocks = frame.Stats.hashBlocks;
+  this->NumberOfBlocksRendered = frame.Stats.blocksRendered;
 
   // The display helper wants a power-of-two RGBA8 texture: the engine's
   // bytes themselves when the image is one, else copied into one.
-  const int mw = NextPowerOfTwo(inUse[0]), mh = NextPowerOfTwo(inUse[1]);
-  int memorySize[2] = {mw, mh};
+  const int* inUse = frame.InUse;
+  int memorySize[2] = {NextPowerOfTwo(inUse[0]), NextPowerOfTwo(inUse[1])};
   unsigned char* texture = I.Image.rgba8.data();
-  if (mw != inUse[0] || mh != inUse[1])
+  if (memorySize[0] != inUse[0] || memorySize[1] != inUse[1])
   {
-    I.Texture.resize(static_cast<size_t>(mw) * mh * 4);
+    I.Texture.resize(static_cast<size_t>(memorySize[0]) * memorySize[1] * 4);
     for (int j = 0; j < inUse[1]; ++j)
       std::copy_n(&I.Image.rgba8[static_cast<size_t>(j) * inUse[0] * 4], inUse[0] * 4,
-        &I.Texture[static_cast<size_t>(j) * mw * 4]);
+        &I.Texture[static_cast<size_t>(j) * memorySize[0] * 4]);
     texture = I.Texture.data();
   }
-  delete[] zbuffer;
 
-  if (!ren->GetRenderWindow()->GetAbortRender())
+  if (ren->GetRenderWindow()->GetAbortRender())
   {
-    const float depth = this->IntermixIntersectingGeometry ? MinimumBoundsDepth(ren, vol) : -1.0f;
-    I.Display->RenderTexture(vol, ren, memorySize, viewportSize, inUse, origin, depth, texture);
-    I.Timer->StopTimer();
-    this->LastDisplayTime = vtkTimerLog::GetUniversalTime() - displayStart;
-    this->LastRenderTime = I.Timer->GetElapsedTime();
-    this->TimeToDraw = this->LastRenderTime;
-    I.RenderTimes[{ren, vol}] = this->LastRenderTime;
-    if (stats.blocksRendered == stats.hashBlocks)
-    {
-      I.FullFrameSeconds = this->LastRenderTime;
-      I.FullFrameBlocks = stats.hashBlocks;
-    }
+    this->ImageSampleDistance = frame.OldSampleDistance;
+    return;
   }
-  else
+  const float depth = this->IntermixIntersectingGeometry ? MinimumBoundsDepth(ren, vol) : -1.0f;
+  int origin[2] = {0, 0};
+  I.Display->RenderTexture(
+    vol, ren, memorySize, frame.ViewportSize, frame.InUse, origin, depth, texture);
+  I.Timer->StopTimer();
+  this->LastDisplayTime = vtkTimerLog::GetUniversalTime() - displayStart;
+  this->LastRenderTime = I.Timer->GetElapsedTime();
+  this->TimeToDraw = this->LastRenderTime;
+  I.RenderTimes[{ren, vol}] = this->LastRenderTime;
+  if (frame.Stats.blocksRendered == frame.Stats.hashBlocks)
   {
-    this->ImageSampleDistance = oldSampleDistance;
+    I.FullFrameSeconds = this->LastRenderTime;
+    I.FullFrameBlocks = frame.Stats.hashBlocks;
   }
-  this->UpdateProgress(1.0);
 }
 
 int vtkCellProjectionMapper::BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol)

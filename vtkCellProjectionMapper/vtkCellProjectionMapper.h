@@ -253,7 +253,14 @@ private:
 
   // Blocks to render this frame (-1: all), from the allocated render time.
   int BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol);
+  // Render's steps: the inputs checked and converted, the frame's view and
+  // options, the engine (CUDA falling back to OpenMP), the image drawn.
+  struct FrameSetup;
   void RenderFrame(vtkRenderer* ren, vtkVolume* vol);
+  bool PrepareInputs(vtkVolume* vol);
+  void SetUpFrame(vtkRenderer* ren, vtkVolume* vol, FrameSetup& frame);
+  bool RenderWithFallback(FrameSetup& frame);
+  void Display(vtkRenderer* ren, vtkVolume* vol, FrameSetup& frame);
 
   struct Internals;
   std::unique_ptr<Internals> Impl;
