@@ -19,7 +19,6 @@ if(CELLPROJ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
     -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-  add_compile_definitions(CELLPROJ_SANITIZE=1)
 endif()
 
 set(CMAKE_CXX_STANDARD 17)

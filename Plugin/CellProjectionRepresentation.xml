@@ -50,7 +50,7 @@
                          command="SetNumberOfSamples"
                          number_of_elements="1"
                          default_values="8">
-        <IntRangeDomain name="range" min="1" max="256" />
+        <IntRangeDomain name="range" min="1" max="4096" />
         <Documentation>Samples per cell for Sampled integration.</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
@@ -65,7 +65,7 @@
                          number_of_elements="1"
                          default_values="0"
                          panel_visibility="advanced">
-        <IntRangeDomain name="range" min="0" max="256" />
+        <IntRangeDomain name="range" min="0" max="4096" />
         <Documentation>CPU threads for the OpenMP backend; 0 uses all cores.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="NumberOfHashBlocks"
@@ -90,7 +90,8 @@
                          panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="1048576" />
         <Documentation>Working memory in MiB the renderer keeps to beyond the mesh;
-        0 means 1 GiB.</Documentation>
+        0 means 1 GiB on the CPU and, with CUDA, a quarter of the card's memory
+        (at least 1 GiB, at most half of what is free).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="ProgressiveRendering"
                          command="SetProgressiveRendering"

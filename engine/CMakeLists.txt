@@ -3,7 +3,8 @@ set(sources
   src/Backend.cxx
   src/CpuBackend.cxx
   src/Frame.cxx
-  src/MeshCheck.cxx)
+  src/MeshCheck.cxx
+  src/Plan.cxx)
 if(CELLPROJ_ENABLE_CUDA)
   list(APPEND sources src/CudaBackend.cu)
 else()

@@ -6,6 +6,7 @@
 #include "vtkCellProjectionView.h"
 
 #include "cellproj/Backend.h"
+#include "cellproj/Plan.h"
 
 #include "vtkAutoInit.h"
 #include "vtkCommand.h"
@@ -57,6 +58,7 @@ struct vtkCellProjectionMapper::Internals
   vtkNew<vtkImageData> Result;
   double FullFrameSeconds = 0; // the last frame that rendered every block
   int FullFrameBlocks = 1;
+  bool BudgetShort = false; // the last frame could not keep to the memory budget
 };
 
 namespace
@@ -132,7 +134,7 @@ const char* vtkCellProjectionMapper::GetLastBackendUsed()
 
 void vtkCellProjectionMapper::SetNumberOfHashBlocks(int blocks)
 {
-  if (blocks != 0 && blocks != 1 && blocks != 4 && blocks != 16 && blocks != 64)
+  if (!cellproj::validHashBlocks(blocks))
   {
     vtkWarningMacro("NumberOfHashBlocks " << blocks
                                           << " is not one of 0 (automatic), 1, 4, 16 or 64; keeping "
@@ -296,9 +298,8 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
   options.hashBlocks = this->NumberOfHashBlocks;
   // The texture is bytes: the GPU converts and sends only those.
   options.bytes = true;
+  // With hashBlocks 0 the engine's plan picks the blocks of a partial frame.
   options.blocksToRender = this->BlocksForThisFrame(ren, vol);
-  if (options.blocksToRender > 0 && options.hashBlocks == 0)
-    options.hashBlocks = 16;
   options.onBlock = [this, ren](int done, int blocks, const cellproj::Image& image) {
     this->NumberOfBlocks = blocks;
     this->NumberOfBlocksRendered = done;
@@ -368,6 +369,16 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   this->NumberOfIntersectionRecords = static_cast<vtkIdType>(frame.Stats.records);
   this->NumberOfBlocks = frame.Stats.hashBlocks;
   this->NumberOfBlocksRendered = frame.Stats.blocksRendered;
+  // Said when it starts, not every frame.
+  if (frame.Stats.budgetExceeded && !I.BudgetShort)
+  {
+    vtkWarningMacro("The memory budget ("
+      << (this->MemoryBudget ? std::to_string(this->MemoryBudget) + " bytes" : std::string("default"))
+      << ") cannot be met at " << frame.InUse[0] << " x " << frame.InUse[1]
+      << " even with the smallest tiles and most hash blocks; this frame used "
+      << frame.Stats.peakWorkBytes << " bytes of working memory.");
+  }
+  I.BudgetShort = frame.Stats.budgetExceeded;
 
   // The display helper wants a power-of-two RGBA8 texture: the engine's
   // bytes themselves when the image is one, else copied into one.
@@ -414,7 +425,7 @@ int vtkCellProjectionMapper::BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol
   (void)ren;
   if (!(allocated > 0) || allocated >= I.FullFrameSeconds)
     return -1;
-  const int blocks = this->NumberOfHashBlocks > 0 ? this->NumberOfHashBlocks : 16;
+  const int blocks = cellproj::plannedHashBlocks(this->NumberOfHashBlocks, 1);
   // A full frame's time, spread over the blocks it would have had.
   const double perBlock = I.FullFrameSeconds / blocks;
   return std::max(1, std::min(blocks, static_cast<int>(allocated / perBlock)));

@@ -14,6 +14,7 @@
 #include "cellproj/ImageBytes.h"
 #include "cellproj/Integration.h"
 #include "cellproj/NearClip.h"
+#include "cellproj/Plan.h"
 
 #include <algorithm>
 #include <atomic>
@@ -125,7 +126,8 @@ private:
   int compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const;
   void processTile(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
     Scratch& s, Image& image) const;
-  int chooseLayout(FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const;
+  int chooseLayout(FrameData& fd, const RenderOptions& options, const FramePlan& plan, int threads,
+    RenderStats& stats) const;
 
   bool Parallel;
   std::unique_ptr<FrameData> Data;
@@ -508,10 +510,10 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
 // bounding boxes (half their area is covered on average).
 // Returns the threads to use: fewer than asked when even the smallest layout
 // would not fit the budget with one working set per thread.
-int CpuBackend::chooseLayout(
-  FrameData& fd, const RenderOptions& options, int threads, RenderStats& stats) const
+int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const FramePlan& plan,
+  int threads, RenderStats& stats) const
 {
-  const uint64_t budget = options.memoryBudget ? options.memoryBudget : (uint64_t(1) << 30);
+  const uint64_t budget = plan.budget;
   const double pixels = static_cast<double>(fd.frame.width) * fd.frame.height;
   const double depth = std::max(1.0, 0.5 * fd.bboxPixels / pixels);
   // The frame's own arrays; the tile lists grow as tiles shrink (a
@@ -524,7 +526,7 @@ int CpuBackend::chooseLayout(
   const double perRecord = 2 * sizeof(Item) + 4 + 8;
   const double tets = static_cast<double>(fd.tileStart.empty() ? 0 : fd.mesh->numTetrahedra);
   const double meanSide = tets > 0 ? std::sqrt(fd.bboxPixels / tets) : 0;
-  int side = options.hashBlocks > 0 ? hashBlockSide(options.hashBlocks) : 1;
+  int side = plan.hashSide;
   int tile = std::max(8, options.tileSize);
   double perThread = 0;
   auto fits = [&] {
@@ -538,11 +540,11 @@ int CpuBackend::chooseLayout(
     return 2.0 * (t * t * depth / (side * side) * perRecord + overlapping * (sizeof(TetSetup) + 12.0) +
              t * t * 25.0) <= perThread;
   };
-  while (!fits() && (tile > 16 || (options.hashBlocks == 0 && side < 8) || threads > 1))
+  while (!fits() && (tile > 16 || (plan.sideMayGrow && side < 8) || threads > 1))
   {
     if (tile > 16)
       tile /= 2;
-    else if (options.hashBlocks == 0 && side < 8)
+    else if (plan.sideMayGrow && side < 8)
       side *= 2;
     else
     {
@@ -600,6 +602,15 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
     error = "more than 2^31 tetrahedra";
     return false;
   }
+  BackendCaps caps;
+  caps.defaultBudget = CpuDefaultBudget;
+  caps.budgetPicksBlocks = true;
+  const FramePlan plan = planFrame(options, caps);
+  if (!plan.problem.empty())
+  {
+    error = plan.problem;
+    return false;
+  }
   const int threads = threadCount(Parallel, options.numThreads);
 
   FrameData& fd = *(Data ? Data : (Data = std::make_unique<FrameData>()));
@@ -618,7 +629,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   const auto t1 = Clock::now();
   binTetrahedra(fd, threads);
   fd.rebin = false;
-  const int used = chooseLayout(fd, options, threads, stats);
+  const int used = chooseLayout(fd, options, plan, threads, stats);
   if (fd.rebin)
     binTetrahedra(fd, threads);
   stats.binSeconds = since(t1);
@@ -640,7 +651,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   const int S = fd.blockSide;
   const std::vector<BlockOffset> order = hashBlockOrder(S);
   const int blocks = S * S;
-  const int todo = options.blocksToRender < 0 ? blocks : std::max(1, std::min(blocks, options.blocksToRender));
+  const int todo = plan.sideMayGrow ? blocks : plan.blocksToRender;
   // Tiles with the most tetrahedra first, so that no thread is left with a
   // heavy tile when the others have finished (deep tiles of a real dataset
   // take many times the mean).

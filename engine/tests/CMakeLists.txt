@@ -5,7 +5,8 @@ add_executable(CellProjectionEngineTests
   TestIntegration.cxx
   TestGeometry.cxx
   TestRender.cxx
-  TestInvariance.cxx)
+  TestInvariance.cxx
+  TestPlan.cxx)
 target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngine GTest::gtest_main)
 # The CUDA backend's tests: its pipeline on a host stand-in everywhere, on the
 # GPU where there is one (skipped, with a message, where there is none).

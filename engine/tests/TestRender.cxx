@@ -468,3 +468,20 @@ TEST(Render, HugeImageIsAnErrorThatSaysWhatItNeeds)
     EXPECT_NE(error.find("100000 x 100000 image needs 190734 MiB"), std::string::npos) << error;
   }
 }
+
+// A hash-block count the options do not document is an error of the frame
+// (the plan's), not rounded to another count.
+TEST(Render, UndocumentedHashBlocksAreRefused)
+{
+  const auto m = smoothGrid(2, 0.0);
+  const double eye[3] = {1.4, 0.9, 3.2}, target[3] = {0, 0, 0};
+  const cellproj::View view = scenes::makeView(20, 20, eye, target, true, 45.0);
+  std::string why, error;
+  auto backend = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+  cellproj::RenderOptions opt;
+  opt.hashBlocks = 5;
+  cellproj::Image img;
+  cellproj::RenderStats stats;
+  EXPECT_FALSE(backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
+  EXPECT_NE(error.find("hashBlocks 5 is not one of"), std::string::npos) << error;
+}

@@ -7,6 +7,8 @@
 #include "FramePipeline.cuh"
 #include "WarpRaster.cuh"
 
+#include "cellproj/Plan.h"
+
 #include <cub/cub.cuh>
 #include <cuda_runtime.h>
 
@@ -208,7 +210,7 @@ public:
     {
       size_t free = 0, total = 0;
       check(cudaMemGetInfo(&free, &total), "cudaMemGetInfo");
-      DefaultBudget = std::max<uint64_t>(uint64_t(1) << 30, std::min<uint64_t>(total / 4, free / 2));
+      DefaultBudget = cudaDefaultBudget(free, total);
     }
     return DefaultBudget;
   }

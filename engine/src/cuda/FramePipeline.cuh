@@ -21,6 +21,7 @@
 #include "cellproj/Backend.h"
 #include "cellproj/Frame.h"
 #include "cellproj/HashBlocks.h"
+#include "cellproj/Plan.h"
 
 #include <algorithm>
 #include <chrono>
@@ -341,8 +342,13 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   const size_t npix = static_cast<size_t>(W) * H;
   Ex.beginFrame();
   FloatHeld = false;
+  BackendCaps caps;
+  caps.defaultBudget = Ex.defaultBudget();
+  const FramePlan layout = planFrame(options, caps);
+  if (!layout.problem.empty())
+    throw std::invalid_argument(layout.problem);
   // If the budget shrank below what earlier frames kept, start over.
-  const uint64_t budget = options.memoryBudget ? options.memoryBudget : Ex.defaultBudget();
+  const uint64_t budget = layout.budget;
   if (Ex.bytesInUse() > residentBytes() + budget)
     releaseWork();
 
@@ -398,13 +404,11 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   Ex.end(Stage::Extract);
   stats.skippedTetrahedra = static_cast<int64_t>(plan.b);
 
-  // Hash blocks: as asked (1, 4, 16, 64); 0 lets the budget decide, which
-  // here means screen strips (see PassPlan.cuh).
-  const int side = options.hashBlocks > 1 ? std::min(8, hashBlockSide(options.hashBlocks)) : 1;
+  // Hash blocks as planned; where the budget is short, the passes are cut
+  // into screen strips (see PassPlan.cuh), not into more blocks.
+  const int side = layout.hashSide;
   const int blocks = side * side;
-  int rendered = (options.blocksToRender < 0 || options.blocksToRender >= blocks)
-    ? blocks
-    : std::max(1, options.blocksToRender);
+  int rendered = layout.blocksToRender;
 
   // Records a pass may hold: the budget less the frame's fixed arrays, at
   // 32 bytes a record (keys and values double-buffered, segment), plus the

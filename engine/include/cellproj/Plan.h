@@ -1,0 +1,56 @@
+// The frame's layout policy, decided in one place for every backend and
+// the mapper: what RenderOptions::hashBlocks, blocksToRender and
+// memoryBudget mean, and what a backend may still choose itself.
+#pragma once
+
+#include "Types.h"
+
+#include <cstdint>
+#include <string>
+
+namespace cellproj
+{
+
+// What the plan needs to know of a backend.
+struct BackendCaps
+{
+  // Working memory when RenderOptions::memoryBudget is 0.
+  uint64_t defaultBudget = 0;
+  // Whether, with hashBlocks 0, the backend may enlarge the hash window to
+  // fit the budget (the CPU: its tiles' working sets shrink with the
+  // blocks). The GPU cuts its passes into screen strips instead.
+  bool budgetPicksBlocks = false;
+};
+
+// Hash blocks while interacting when the user left the choice (hashBlocks
+// 0): a 4x4 window, so a sixteenth of the pixels is the coarsest frame.
+constexpr int ProgressiveHashBlocks = 16;
+
+// The working memory on the CPU when none is given: enough for 4096^2
+// frames of the benchmark meshes in one pass.
+constexpr uint64_t CpuDefaultBudget = uint64_t(1) << 30;
+
+// The working memory with CUDA when none is given: a quarter of the card,
+// at least 1 GiB, at most half of what is free now.
+uint64_t cudaDefaultBudget(uint64_t freeBytes, uint64_t totalBytes);
+
+struct FramePlan
+{
+  uint64_t budget = 0;     // working memory for the frame
+  int hashSide = 1;        // S: S x S hash blocks (paper section 4)
+  bool sideMayGrow = false; // the backend may enlarge S to fit the budget
+  int blocksToRender = 1;  // of the S x S, in progressive order
+  std::string problem;     // non-empty: the options cannot be planned
+};
+
+// True for the hashBlocks values RenderOptions documents: 0, 1, 4, 16, 64.
+bool validHashBlocks(int blocks);
+
+// The hash blocks a frame with these options has: as asked, or
+// ProgressiveHashBlocks when it renders only some of them and the choice was
+// left open, or 1 (until a backend that may enlarges it).
+int plannedHashBlocks(int hashBlocks, int blocksToRender);
+
+FramePlan planFrame(const RenderOptions& options, const BackendCaps& caps);
+
+} // namespace cellproj

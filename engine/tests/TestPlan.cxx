@@ -1,0 +1,89 @@
+// The frame plan alone: one meaning for each option, for every backend.
+#include "cellproj/Plan.h"
+
+#include <gtest/gtest.h>
+
+namespace
+{
+cellproj::BackendCaps cpu()
+{
+  cellproj::BackendCaps c;
+  c.defaultBudget = cellproj::CpuDefaultBudget;
+  c.budgetPicksBlocks = true;
+  return c;
+}
+
+cellproj::BackendCaps gpu()
+{
+  cellproj::BackendCaps c;
+  c.defaultBudget = cellproj::cudaDefaultBudget(uint64_t(60) << 30, uint64_t(80) << 30);
+  return c;
+}
+} // namespace
+
+TEST(Plan, DefaultBudgetPerBackend)
+{
+  cellproj::RenderOptions o;
+  EXPECT_EQ(cellproj::planFrame(o, cpu()).budget, uint64_t(1) << 30);
+  EXPECT_EQ(cellproj::planFrame(o, gpu()).budget, uint64_t(20) << 30); // a quarter of 80 GiB
+  // At most half of what is free, at least 1 GiB.
+  EXPECT_EQ(cellproj::cudaDefaultBudget(uint64_t(10) << 30, uint64_t(80) << 30), uint64_t(5) << 30);
+  EXPECT_EQ(cellproj::cudaDefaultBudget(uint64_t(1) << 29, uint64_t(2) << 30), uint64_t(1) << 30);
+  o.memoryBudget = 12345;
+  EXPECT_EQ(cellproj::planFrame(o, cpu()).budget, 12345u);
+  EXPECT_EQ(cellproj::planFrame(o, gpu()).budget, 12345u);
+}
+
+TEST(Plan, AutomaticBlocks)
+{
+  cellproj::RenderOptions o; // hashBlocks 0, every block
+  const auto c = cellproj::planFrame(o, cpu());
+  EXPECT_EQ(c.hashSide, 1);
+  EXPECT_TRUE(c.sideMayGrow); // the CPU may take more blocks to fit its budget
+  EXPECT_EQ(c.blocksToRender, 1);
+  const auto g = cellproj::planFrame(o, gpu());
+  EXPECT_EQ(g.hashSide, 1);
+  EXPECT_FALSE(g.sideMayGrow); // the GPU cuts strips instead
+}
+
+TEST(Plan, PartialFramesHaveSixteenBlocksUnlessAsked)
+{
+  cellproj::RenderOptions o;
+  o.blocksToRender = 3;
+  for (const auto& caps : {cpu(), gpu()})
+  {
+    const auto p = cellproj::planFrame(o, caps);
+    EXPECT_EQ(p.hashSide, 4);
+    EXPECT_FALSE(p.sideMayGrow);
+    EXPECT_EQ(p.blocksToRender, 3);
+  }
+  EXPECT_EQ(cellproj::plannedHashBlocks(0, 3), cellproj::ProgressiveHashBlocks);
+  EXPECT_EQ(cellproj::plannedHashBlocks(0, -1), 1);
+  o.hashBlocks = 64;
+  o.blocksToRender = 100;
+  const auto p = cellproj::planFrame(o, cpu());
+  EXPECT_EQ(p.hashSide, 8);
+  EXPECT_EQ(p.blocksToRender, 64);
+  o.blocksToRender = 0;
+  EXPECT_EQ(cellproj::planFrame(o, cpu()).blocksToRender, 1); // at least one
+}
+
+TEST(Plan, OnlyTheDocumentedBlockCounts)
+{
+  for (int n : {0, 1, 4, 16, 64})
+  {
+    cellproj::RenderOptions o;
+    o.hashBlocks = n;
+    EXPECT_TRUE(cellproj::validHashBlocks(n));
+    const auto p = cellproj::planFrame(o, cpu());
+    EXPECT_TRUE(p.problem.empty()) << n;
+    EXPECT_EQ(p.hashSide * p.hashSide, n ? n : 1);
+  }
+  for (int n : {-1, 2, 3, 5, 15, 32, 65, 1000})
+  {
+    cellproj::RenderOptions o;
+    o.hashBlocks = n;
+    EXPECT_FALSE(cellproj::validHashBlocks(n));
+    EXPECT_NE(cellproj::planFrame(o, gpu()).problem.find("is not one of"), std::string::npos) << n;
+  }
+}
