@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 cmake_minimum_required(VERSION 3.16)
 project(CellProjection VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -10,6 +11,8 @@ option(CELLPROJ_ENABLE_CUDA "Build the CUDA backend" OFF)
 option(CELLPROJ_BUILD_PARAVIEW_PLUGIN
   "Build the ParaView plugin (against ParaView's own VTK instead of VTK)" OFF)
 option(CELLPROJ_WRAP_PYTHON "Wrap the mapper for Python" ON)
+option(CELLPROJ_BUILD_BENCHMARKS
+  "Build the benchmarks (bench/vtk beside VTK's mappers, bench/multigpu's sort-last)" ON)
 option(BUILD_SHARED_LIBS "Build the VTK module as a shared library" ON)
 
 # AddressSanitizer and UndefinedBehaviorSanitizer over the project's own
@@ -44,7 +47,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}"
 
 add_subdirectory(engine)
 set(CELLPROJ_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
-add_subdirectory(bench/multigpu)
+if(CELLPROJ_BUILD_BENCHMARKS)
+  add_subdirectory(bench/multigpu)
+endif()
 
 if(CELLPROJ_BUILD_PARAVIEW_PLUGIN)
   # Finds ParaView itself (Debian's paraview-dev needs some help there).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The CellProjection ParaView plugin: the vtkCellProjectionMapper module
 # (sources in <repo>/vtkCellProjectionMapper, not copied), the representation
 # module and the server-manager XML that adds "Cell Projection Volume" to

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Volume render an unstructured grid to a PNG with vtkCellProjectionMapper.
 
 Run with no arguments to render the bundled MNI152 brain

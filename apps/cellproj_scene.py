@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Scene setup shared by ``cellproj_render.py`` and the benchmark scripts.
 
 Everything needed to turn a mesh file into a rendered image:

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Benchmark vtkCellProjectionMapper against VTK's unstructured-grid volume mappers.
 
 One run renders the same scenes with

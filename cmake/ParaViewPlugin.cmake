@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Finds ParaView 5.11 and builds the CellProjection ParaView plugin (Plugin/)
 # and its tests (Testing/ParaView/).
 #

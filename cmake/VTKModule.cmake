@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Builds the vtkCellProjectionMapper VTK module against VTK, its Python
 # wrapping, and its tests (Testing/, beside the module as VTK's layout has it).
 vtk_module_scan(
@@ -53,4 +54,6 @@ if(CELLPROJ_WRAP_PYTHON)
 endif()
 
 # The C++ benchmark beside VTK's ray-cast mapper (bench/vtk).
-add_subdirectory("${CMAKE_SOURCE_DIR}/bench/vtk" bench-vtk)
+if(CELLPROJ_BUILD_BENCHMARKS)
+  add_subdirectory("${CMAKE_SOURCE_DIR}/bench/vtk" bench-vtk)
+endif()

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The VTK-free rendering engine: plain structures in, premultiplied image out.
 set(sources
   src/Backend.cxx

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Configures and builds CellProjection in build/ (VTK module, Python wrapping,
 # tests; the CUDA backend when nvcc is found). Usage: scripts/build.sh [cmake args]
 set -euo pipefail

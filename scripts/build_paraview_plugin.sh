@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Builds the ParaView 5.11 plugin in build-pv/ (its own configuration: the
 # plugin builds the same vtkCellProjectionMapper sources against ParaView's VTK).
 set -euo pipefail

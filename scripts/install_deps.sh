@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Installs what building, testing and running CellProjection needs on Debian 12
 # (run as root, or with sudo available). Safe to run again.
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Regenerates Testing/Data/Baseline/TestCellProjection*.png: every scene of
 # Testing/Cxx/CellProjectionScenes.cxx rendered by
 # vtkUnstructuredGridVolumeRayCastMapper (vtkUnstructuredGridLinearRayIntegrator;

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Build a tetrahedral brain dataset from the MNI ICBM152 2009a T1 template.
 
 The template ships inside the nilearn wheel on PyPI. This script

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The main job: installs what is missing, builds, and renders the bundled
 # brain with the best available backend (CUDA if a GPU is present, else
 # OpenMP) to cellprojection.png. Extra arguments go to apps/cellproj_render.py.

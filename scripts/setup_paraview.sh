@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Install what the ParaView plugin build and its tests need (Debian 12).
 #
 #   scripts/setup_paraview.sh [PREFIX]

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The test command: installs what is missing, builds, runs every test
 # (engine unit tests, VTK regression tests, Python, bad input, fuzz and soak,
 # the C++ tests again under ASan and UBSan, ParaView plugin) under a

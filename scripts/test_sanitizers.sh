@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The engine's and the VTK module's C++ tests built with AddressSanitizer
 # and UndefinedBehaviorSanitizer (build-asan/): any memory error, leak or
 # undefined behaviour fails the run. Python tests are left out (the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Runs a command under a private Xvfb on a random free display, and only once
 # a client can connect to it. (xvfb-run -a always tries :99 first, so
 # concurrent jobs race for it; a reused low display can meet a socket a

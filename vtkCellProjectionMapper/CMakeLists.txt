@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 set(classes
   vtkCellProjectionMapper)
 # Adapters from VTK to the engine; internal, not wrapped.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Reads a vtkVolumeProperty's transfer functions into the engine's colour
 // map (paper section 3.1), re-reading them only when they change.
 #ifndef vtkCellProjectionColorMap_h

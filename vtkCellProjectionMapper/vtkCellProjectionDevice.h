@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Which GPU a process renders on: in an MPI run each rank takes its own
 // (local rank modulo the visible devices), so ranks on one node do not share
 // a device by accident; a user's choice overrides.

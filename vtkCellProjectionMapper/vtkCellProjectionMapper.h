@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   vtkCellProjectionMapper
  * @brief   Cell-projection volume mapper for tetrahedral unstructured grids.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Adapts a VTK unstructured grid to the engine's plain mesh: tetrahedralizes
 // other cells, drops cells the engine cannot use (bad point ids, NaN/inf
 // scalars, zero volume) and says so once per input.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Adapts a renderer's camera, the volume's matrix and the z-buffer to the
 // engine's plain View.
 #ifndef vtkCellProjectionView_h

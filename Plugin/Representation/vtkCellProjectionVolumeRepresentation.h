@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   vtkCellProjectionVolumeRepresentation
  * @brief   ParaView volume representation for unstructured grids that renders

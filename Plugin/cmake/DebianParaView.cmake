@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Workarounds for building against Debian 12's paraview-dev without
 # python3-paraview installed.
 #

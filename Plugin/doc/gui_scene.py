@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Scene for Plugin/doc/gui.png: run inside the ParaView GUI with
 #   paraview --script=Plugin/doc/gui_scene.py   (plugin loaded via PV_PLUGIN_PATH)
 from paraview.simple import *

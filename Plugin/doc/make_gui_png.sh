@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Regenerates Plugin/doc/gui.png: the ParaView GUI showing the
 # "Cell Projection Volume" representation, its Properties group and the
 # colour map editor. Needs xvfb, xdotool and imagemagick (import):

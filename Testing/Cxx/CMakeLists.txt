@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Regression tests: each scene rendered by vtkCellProjectionMapper against a
 # baseline rendered by vtkUnstructuredGridVolumeRayCastMapper (see
 # MakeCellProjectionBaselines.cxx). Thresholds and why: CellProjectionScenes.cxx.

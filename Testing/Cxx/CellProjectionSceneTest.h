@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Renders a scene of CellProjectionScenes with vtkCellProjectionMapper and
 // compares it with its baseline (vtkRegressionTestImageThreshold).
 #ifndef CellProjectionSceneTest_h

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The regression-test scenes, built the same way for vtkCellProjectionMapper
 // (the tests) and vtkUnstructuredGridVolumeRayCastMapper (the baselines, see
 // MakeCellProjectionBaselines.cxx and scripts/make_baselines.sh).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Small helpers for the non-baseline VTK tests.
 #ifndef CellProjectionTestUtilities_h
 #define CellProjectionTestUtilities_h

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Renders every CellProjectionScenes scene with
 // vtkUnstructuredGridVolumeRayCastMapper and writes the baselines
 // TestCellProjection<Scene>.png into the directory given as argument.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One CTest test per kind of bad input: the mapper reports it (error or
 // warning, checked by its text) and renders the rest of the frame.
 //   empty nontetra missing nonnumeric nan degenerate inverted badids nogpu

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One GPU per MPI rank: the selection rule (local rank modulo the visible
 // devices, overridable), and the mapper's use of it: with a device the rank's
 // frame runs there; without one (CPU-only ranks) the frame falls back to

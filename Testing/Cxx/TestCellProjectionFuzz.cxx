@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A seeded random driver of the mesh adapter and the engine's input checks:
 // grids with bad point ids, VTK_TETRA cells of the wrong size, other cell
 // types, short and long scalar arrays, NaN and infinite values, and

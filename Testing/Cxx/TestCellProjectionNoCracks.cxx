@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // "No cracks, no double counting": a tetrahedralized box of constant scalars
 // seen along its axes with parallel rays through pixel centres that lie
 // exactly on vertices, edges and faces. Every pixel inside the box must have

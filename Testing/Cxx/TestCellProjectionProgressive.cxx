@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Progressive rendering as a VTK user sees it: ProgressEvent reports the
 // fraction of hash blocks done and GetImage() shows the image so far; during
 // interaction (a high desired update rate) only the blocks that fit the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The mapper as a VTK user drives it: properties, PrintSelf, transfer-function
 // and array changes re-read, backends agree, the volume's matrix is honoured.
 #include "CellProjectionTestUtilities.h"

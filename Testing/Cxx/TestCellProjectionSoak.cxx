@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A long session as an application has it: frames with the camera turning,
 // the transfer functions and the scalar array changing, the input replaced
 // by new grids, the window resized, hash blocks switched. The process's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scene "ThresholdNonConvex" of CellProjectionScenes against its ray-cast baseline.
 #include "CellProjectionSceneTest.h"
 

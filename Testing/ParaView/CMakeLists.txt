@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # pvbatch tests of the CellProjection plugin, each under its own Xvfb
 # (scripts/with_xvfb.sh).
 #

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Shared scene, transfer functions and image comparison for the pvbatch tests
 of the CellProjection plugin (and for make_baselines.py).
 

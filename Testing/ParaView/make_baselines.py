@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Writes the ParaView baselines of the CellProjection plugin tests.
 
 The reference is ParaView's stock Volume representation with the

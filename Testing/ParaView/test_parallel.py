@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Run as  mpiexec -n 2 pvbatch --symmetric test_parallel.py ...: every rank
 renders its piece with the Cell Projection Volume, IceT's ordered
 compositing blends them, and the image matches both the 1-rank image of

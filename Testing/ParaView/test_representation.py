@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The plugin adds "Cell Projection Volume" for unstructured grids, the
 representation draws with vtkCellProjectionMapper, forwards the mapper
 properties, and its image matches the Bunyk ray-cast baseline (1 rank)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """After a state change (new colour map; new array with its own colour map)
 the Cell Projection Volume re-renders: the image changes and matches the
 Bunyk ray-cast baseline of the new state."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Python tests run with Debian's /usr/bin/python3 and the build tree's package.
 set(cellproj_pythonpath "${CMAKE_BINARY_DIR}/${CELLPROJ_PYTHON_SITE}")
 add_test(NAME CellProjection-Python-Render

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The CLI as a user runs it: every error gives a non-zero exit code and one
 line saying why (bad size, non-finite transfer-function values, an output
 that cannot be written, nothing drawn where the data should show); a good

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Imports the wrapped vtkCellProjectionMapper with Debian's Python, renders a
 tetrahedralized wavelet with it and with vtkUnstructuredGridVolumeRayCastMapper
 in the same window set-up, and compares the two with VTK's image difference.

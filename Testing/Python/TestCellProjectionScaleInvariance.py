@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The bundled brain scaled by 1e-6 to 1e6 and moved by up to 1e7 (a
 vtkTransformFilter in double precision, as a user would), rendered with the
 CLI's brain scene: the camera and the unit distance follow the data, so every

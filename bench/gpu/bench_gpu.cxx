@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // GPU benchmark of the engine alone (no VTK): a tetrahedralized wavelet
 // (VTK's vtkRTAnalyticSource with its default parameters) rendered from
 // rotating viewpoints by the CUDA backend, per-stage device times from its

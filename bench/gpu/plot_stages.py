@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Stacked per-stage GPU frame times (bench_gpu's tables) for the runs in
 bench/gpu/RESULTS.md, 1.31M and 11.5M tetrahedra at 1024^2 in one pass.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Sort-last rendering over several devices (engine only): the multi-GPU code
 # path and its scaling benchmark; with CPU backends, a test of the same path.
 add_executable(cellproj_sort_last sort_last.cxx

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Sort-last rendering over several devices, engine only: the mesh is cut
 // into N slabs of whole grid cells (planes x = const, so every ray crosses
 // them in order), each "rank" (a thread here; an MPI rank under ParaView)

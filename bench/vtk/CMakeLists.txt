@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The VTK-level benchmark: vtkCellProjectionMapper's backends beside
 # vtkUnstructuredGridVolumeRayCastMapper in one C++ program, so it also runs
 # where there is no Python VTK (the GPU machine, with the runtime that

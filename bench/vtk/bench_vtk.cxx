@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // vtkCellProjectionMapper (the backends asked for) beside
 // vtkUnstructuredGridVolumeRayCastMapper on the same machine, scene, image
 // and camera, in one run: the tetrahedralized wavelet (vtkRTAnalyticSource,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Serial and OpenMP backends: one code path; the serial one runs it on one
 // thread and is the reference the others are checked against.
 //

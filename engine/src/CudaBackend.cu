@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The CUDA backend: FramePipeline (engine/src/cuda) on the device executor.
 // The mesh stays resident between frames; a failed frame frees the device
 // memory and reports why, so the caller can fall back to the CPU.

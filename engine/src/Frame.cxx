@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "cellproj/Frame.h"
 #include "cellproj/ImageBytes.h"
 #include "cellproj/Integration.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Builds without CUDA (-DCELLPROJ_ENABLE_CUDA=OFF).
 #include "CudaBackend.h"
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The CUDA backend's tests. They build without CUDA too: the "host" cases run
 # the GPU pipeline on the CPU, the "cuda" cases skip without a device.
 # Included from engine/tests/CMakeLists.txt (and from the engine-only build

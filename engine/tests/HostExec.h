@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A host stand-in for the CUDA backend's DeviceExec: the same interface,
 // with loops for launches and std::stable_sort for the radix sort. The tests
 // run FramePipeline on it, so the GPU orchestration (passes, hash blocks,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // An independent, brute-force, long-double reference for the engine's tests.
 // It shares no code with the engine: rays are built from the inverse of the
 // full projection, tetrahedra are intersected through barycentric

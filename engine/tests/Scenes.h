@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Small meshes, transfer functions and cameras for the engine's tests.
 #pragma once
 

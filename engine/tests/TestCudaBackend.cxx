@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The CUDA backend against the Serial one, scene by scene. Each test runs
 // on the GPU ("cuda"; skipped without a device) and as the same pipeline on
 // the host (HostExec.h): "host" walks the records as the GPU's warp kernels

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Ray-tetrahedron intersection and scalar interpolation (the engine's
 // per-record math) against the barycentric long-double reference.
 #include "Reference.h"

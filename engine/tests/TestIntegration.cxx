@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The closed-form segment integral against RK4 on the transport equation.
 #include "Reference.h"
 #include "cellproj/Integration.h"

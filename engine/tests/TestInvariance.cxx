@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The same picture at every scale: a scene scaled by 1e-6 to 1e6 and moved
 // by up to 1e7 (geographic coordinates), with the camera and the unit
 // distance transformed alike, gives the image of the untransformed scene;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A 4096x4096 frame stays within the memory budget: the process's peak
 // resident set grows by no more than the budget while rendering. Its own
 // executable, so the peak (VmHWM) is this render's.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The frame plan alone: one meaning for each option, for every backend.
 #include "cellproj/Plan.h"
 

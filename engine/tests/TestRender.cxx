@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Whole images from the engine against the brute-force reference, and the
 // invariants a user relies on: no cracks, no double counting, backends agree,
 // bad input is survived.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // erfcx, Dawson's function and Psi against long-double numerics.
 #include "cellproj/Integration.h"
 #include "cellproj/SpecialFunctions.h"

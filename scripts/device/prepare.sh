@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Run here (not on the GPU machine): copies what the GPU machine needs and
 # cannot fetch into the ignored folder .device/ -- GoogleTest's sources, from
 # Debian's googletest package. Then call the device tool with

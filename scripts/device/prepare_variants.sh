@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Run here: builds bench_gpu once per composite setting (the build options
 # CELLPROJ_COMPOSITE_WINDOW, _MIN_BLOCKS, _THREADS and _TILE) for sm_90
 # into .device/variants/bench_gpu_<name>, for a same-call comparison on the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Run here (Debian 12, after scripts/build.sh with CUDA): packs what the VTK
 # regression tests need on the GPU machine, which has no VTK and no X server:
 # the test program, the VTK-level benchmark and the mapper library from build/, Debian's VTK and its

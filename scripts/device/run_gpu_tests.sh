@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Run on the GPU machine, from the repository root, after prepare.sh here:
 # builds the engine alone (scripts/device/engine-only, CUDA for sm_90), runs
 # the engine tests (the CUDA backend against Serial among them), the CUDA

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Run on the GPU machine after scripts/device/prepare.sh here and a copy of
 # an earlier tree in .device/old (git archive REV | tar -x -C .device/old):
 # builds that tree's bench_gpu, then runs run_gpu_tests.sh (engine tests with

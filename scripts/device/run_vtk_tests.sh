@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Run on the GPU machine, from the repository root: the VTK regression tests
 # (vtkRegressionTestImageThreshold against Testing/Data/Baseline) and the
 # other VTK-level tests with Backend = CUDA (CELLPROJ_TEST_BACKEND=CUDA: a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One interface for every backend; the VTK mapper only talks to this.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Host/device qualifiers so the per-record math is written once and compiled
 // into every backend (serial, OpenMP, CUDA), the way pbrt-v4 shares code.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Which pixels a tetrahedron covers, within a lattice of pixels (a hash
 // block's share of a tile or pass): shared by the CPU and GPU backends.
 #pragma once

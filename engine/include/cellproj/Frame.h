@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Host-side preparation of the per-frame numbers from a View.
 #pragma once
 

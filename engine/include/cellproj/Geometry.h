@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Per-vertex projection, per-tetrahedron set-up and per-record evaluation
 // (paper section 3.2: screen-space projection, intersection records and
 // intersection effects), shared by every backend.

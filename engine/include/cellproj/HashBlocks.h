@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Hash blocks and their progressive order (paper sections 4.1 and 4.2).
 //
 // With side S (S*S blocks), pixel (x, y) belongs to block (x mod S, y mod S):

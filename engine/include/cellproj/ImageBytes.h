@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The display's 8-bit RGBA from the engine's float image: one rounding rule
 // for every backend, so a GPU frame converted on the device matches a CPU
 // frame converted on the host byte for byte.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Integration of one ray segment through the colour map, and front-to-back
 // compositing (paper Algorithms 2 and 4).
 //

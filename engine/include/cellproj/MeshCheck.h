@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Host-side checks of a mesh before it is rendered: which tetrahedra are
 // usable (finite scalars, non-zero volume), done once per input change and
 // in parallel, since on large meshes this is most of a first frame.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tetrahedra that cross the near plane (a camera inside the mesh) cannot be
 // projected as they are: clip them to depth >= near and split what is left
 // into at most three tetrahedra, all in front of the eye.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The frame's layout policy, decided in one place for every backend and
 // the mapper: what RenderOptions::hashBlocks, blocksToRender and
 // memoryBudget mean, and what a backend may still choose itself.

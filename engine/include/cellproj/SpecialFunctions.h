@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // erfcx and Dawson's function in double precision for host and device code:
 // the closed-form ray integral for linearly varying extinction needs them,
 // and neither libstdc++ nor the C library has them.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Plain, VTK-free data the engine renders (paper section 3.1).
 #pragma once
 

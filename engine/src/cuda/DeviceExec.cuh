@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The executor FramePipeline runs on in the CUDA backend: device arrays with
 // byte accounting, one generic kernel per item functor (with per-block
 // reduction of its tally), CUB scan and radix sort, copies on one stream,
@@ -64,10 +65,8 @@ struct MinBlocks<EmitItem>
   static constexpr int value = 2;
 };
 // The composite waits on its gathers: it needs warps in flight, but not at
-// any price in registers. Three blocks of 256 beat two (run 4, H200); with
-// tiles of pixels three beat four, equal at 1.31M and 13% faster at 11.5M
-// (run 9, H100: bench/gpu/RESULTS.md). Smaller blocks (blocks per SM scaled
-// to keep the register cap of MIN_BLOCKS blocks of 256) were slower (run 8).
+// any price in registers, so three resident blocks of 256 threads cap its
+// registers (the measurements that chose these are in bench/gpu/).
 #ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
 #define CELLPROJ_COMPOSITE_MIN_BLOCKS 3
 #endif

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One frame of the CUDA backend, written once over an executor: DeviceExec
 // (kernels, CUB, device memory) in the backend, HostExec (loops,
 // std::stable_sort) in the tests, so the orchestration below is checked

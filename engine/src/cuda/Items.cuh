@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The CUDA backend's per-item work: one call per vertex, tetrahedron, record
 // or pixel. Plain CP_HD code over raw pointers, so the same functors run in
 // the kernels (DeviceExec.cuh) and, one item at a time, on the host
@@ -497,15 +498,15 @@ CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
   }
 }
 
-// How many records the composite holds back to put in order: 2 still
-// repairs every pixel of the benchmark's frames (none re-sorted) and, in
-// the fewest registers, was the fastest of 2, 4, 8 and 16 (bench/gpu/
-// RESULTS.md, runs 4 and 5). A build option only for such tuning runs.
+// How many records the composite holds back to put in order: the fewest
+// registers that still order every pixel of the benchmark's frames without
+// a re-sort (bench/gpu/ has the sizes tried). A build option only for such
+// tuning runs.
 #ifndef CELLPROJ_COMPOSITE_WINDOW
 #define CELLPROJ_COMPOSITE_WINDOW 2
 #endif
 // The width of a warp's tile of pixels (4, 8, 16 or 32; 0 for rows of the
-// pass, as before run 8).
+// pass).
 #ifndef CELLPROJ_COMPOSITE_TILE
 #define CELLPROJ_COMPOSITE_TILE 8
 #endif
@@ -598,8 +599,8 @@ struct CompositeItem
 
   // Item i's lattice column and row: a warp takes a TileW x (32 / TileW)
   // tile rather than 32 pixels of a row, so its lanes have more alike record
-  // counts and share more tetrahedra (bench/gpu/RESULTS.md, run 8); false
-  // for the padding past the pass's edges.
+  // counts and share more tetrahedra; false for the padding past the pass's
+  // edges.
   static constexpr uint32_t TileW = CELLPROJ_COMPOSITE_TILE > 0 ? CELLPROJ_COMPOSITE_TILE : 32;
   static constexpr uint32_t TileH = 32 / TileW;
   static_assert(TileW * TileH == 32, "a tile is one warp of pixels");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Which pixels each pass renders, so that one pass's records fit the memory
 // budget (host only).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The GPU's record count and emit (CountItem, EmitItem), a warp at a time.
 //
 // One thread per tetrahedron loops over its whole pixel box: threads of a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The per-lane and per-item parts of the GPU's warp-at-a-time record count
 // and emit (WarpRaster.cuh): plain CP_HD code, so the tests can walk the
 // same work on the host (HostExec.h) and check it against the CPU backend.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The engine alone, for the GPU machine (no VTK, no installed GoogleTest):
 # the engine with its CUDA backend, its tests, and the GPU benchmark.
 # GoogleTest comes from the sources scripts/device/prepare.sh copies into

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # find_package(GTest) for the engine's tests in the engine-only build: the
 # GoogleTest targets come from add_subdirectory of the carried sources.
 if(TARGET GTest::gtest_main)
