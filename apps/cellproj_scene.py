@@ -587,16 +587,23 @@ def check_drawn(window):
                                  "(is the camera looking at the data?)")
 
 
+def grab(window):
+    """The window's RGB pixels (back buffer) as a vtkImageData of its own."""
+    grabber = vtk.vtkWindowToImageFilter()
+    grabber.SetInput(window)
+    grabber.SetInputBufferTypeToRGB()
+    grabber.ReadFrontBufferOff()
+    grabber.Update()
+    image = vtk.vtkImageData()
+    image.DeepCopy(grabber.GetOutput())
+    return image
+
+
 def save_png(window, path):
     check_writable(path)
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(window)
-    grab.SetInputBufferTypeToRGB()
-    grab.ReadFrontBufferOff()
-    grab.Update()
     writer = vtk.vtkPNGWriter()
     writer.SetFileName(str(path))
-    writer.SetInputConnection(grab.GetOutputPort())
+    writer.SetInputData(grab(window))
     with ErrorCollector(writer) as errors:
         writer.Write()
     errors.raise_first(f"cannot write {path}")

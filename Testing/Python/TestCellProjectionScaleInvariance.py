@@ -45,13 +45,7 @@ def render(grid, backend):
     renderer.AddVolume(scene.make_volume(mapper, prop))
     scene.setup_camera(renderer, values["azimuth"], values["elevation"], 0.0, values["zoom"])
     window.Render()
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(window)
-    grab.SetInputBufferTypeToRGB()
-    grab.ReadFrontBufferOff()
-    grab.Update()
-    image = vtk.vtkImageData()
-    image.DeepCopy(grab.GetOutput())
+    image = scene.grab(window)
     pixels = vtk_to_numpy(image.GetPointData().GetScalars()).astype(int)
     return image, pixels, mapper
 

@@ -80,6 +80,15 @@ inline OwnedMesh smoothGrid(int n, double jitter, unsigned seed = 1)
     [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; }, seed);
 }
 
+// Sum of an image's alpha: how much of it a scene covers.
+inline double alphaSum(const cellproj::Image& a)
+{
+  double s = 0;
+  for (size_t i = 3; i < a.rgba.size(); i += 4)
+    s += a.rgba[i];
+  return s;
+}
+
 // Uniformly random cell scalars in [lo, hi], one per tetrahedron.
 inline void addRandomCellScalars(OwnedMesh& m, unsigned seed, float lo, float hi)
 {

@@ -44,13 +44,7 @@ double maxDiff(const Image& a, const Image& b)
   return d;
 }
 
-double alphaSum(const Image& a)
-{
-  double s = 0;
-  for (size_t i = 3; i < a.rgba.size(); i += 4)
-    s += a.rgba[i];
-  return s;
-}
+using scenes::alphaSum;
 
 RenderOptions baseOptions(float opaque = 0.999f)
 {

@@ -42,13 +42,7 @@ Diff compare(const Image& a, const Image& b)
   return d;
 }
 
-double alphaSum(const Image& a)
-{
-  double s = 0;
-  for (size_t i = 3; i < a.rgba.size(); i += 4)
-    s += a.rgba[i];
-  return s;
-}
+using scenes::alphaSum;
 
 // A scene given by its camera; transformed() applies x -> scale x + shift to
 // the mesh, the camera and the unit distance.

@@ -393,12 +393,18 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double p
   zout = zout > zin ? zin : zout;
   const double oz = t.v[0].z;
   Segment s;
-  s.dIn = static_cast<float>(relativeDepth(dm, oz + zin));
-  // The depth difference from the w difference, free of cancellation:
-  // ref (1 / qout - 1 / qin) = ref c (win - wout) / (qin qout).
-  const double qin = depthRatio(dm, oz + zin), qout = depthRatio(dm, oz + zout);
-  s.length = static_cast<float>(
-    dm.perspective ? dm.ref * dm.c * (zin - zout) / (qin * qout) : dm.c * (zin - zout));
+  // 1 / q at entry and exit (depth / ref); 1 for parallel projections.
+  double rin = 1.0, rout = 1.0;
+  if (dm.perspective)
+  {
+    rin = 1.0 / depthRatio(dm, oz + zin);
+    rout = 1.0 / depthRatio(dm, oz + zout);
+  }
+  // relativeDepth, and the depth difference from the w difference, free of
+  // cancellation: ref (1 / qout - 1 / qin) = ref c (win - wout) / (qin qout).
+  const double rc = dm.perspective ? dm.ref * dm.c : dm.c;
+  s.dIn = static_cast<float>(-rc * (oz + zin) * rin);
+  s.length = static_cast<float>(rc * (zin - zout) * rin * rout);
   if (t.constant)
   {
     s.sIn = s.sOut = t.cellScalar;
@@ -406,8 +412,8 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double p
   else
   {
     const double base = t.grad[0] * X + t.grad[1] * Y + t.grad[3];
-    s.sIn = static_cast<float>((base + t.grad[2] * zin) / qin);
-    s.sOut = static_cast<float>((base + t.grad[2] * zout) / qout);
+    s.sIn = static_cast<float>((base + t.grad[2] * zin) * rin);
+    s.sOut = static_cast<float>((base + t.grad[2] * zout) * rout);
   }
   return s;
 }
