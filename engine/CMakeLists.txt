@@ -14,8 +14,12 @@ endif()
 
 add_library(CellProjectionEngine STATIC ${sources})
 add_library(CellProjection::Engine ALIAS CellProjectionEngine)
+# include/: what the mapper, the benchmarks and the tests use (the backend
+# interface, plain types, the frame plan, the mesh checks). internal/: the
+# per-record math the backends share, for the engine and its unit tests.
 target_include_directories(CellProjectionEngine PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
 target_compile_features(CellProjectionEngine PUBLIC cxx_std_17)
 set_target_properties(CellProjectionEngine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CELLPROJ_ENABLE_OPENMP)

@@ -9,6 +9,8 @@ add_executable(CellProjectionEngineTests
   TestInvariance.cxx
   TestPlan.cxx)
 target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngine GTest::gtest_main)
+# The unit tests check the per-record math itself.
+target_include_directories(CellProjectionEngineTests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../internal")
 # The CUDA backend's tests: its pipeline on a host stand-in everywhere, on the
 # GPU where there is one (skipped, with a message, where there is none).
 include(${CMAKE_CURRENT_SOURCE_DIR}/CudaTests.cmake)

@@ -19,7 +19,7 @@
 #pragma once
 
 #include "Config.h"
-#include "Types.h"
+#include "cellproj/Types.h"
 
 #include <math.h>
 #include <stdint.h>

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "Config.h"
-#include "Types.h"
+#include "cellproj/Types.h"
 
 #include <stdint.h>
 

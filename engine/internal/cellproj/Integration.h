@@ -16,7 +16,7 @@
 
 #include "Config.h"
 #include "SpecialFunctions.h"
-#include "Types.h"
+#include "cellproj/Types.h"
 
 #include <math.h>
 
