@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: BSD-3-Clause
 """Stacked per-stage GPU frame times (bench_gpu's tables) for the runs in
-bench/gpu/RESULTS.md, 1.31M and 11.5M tetrahedra at 1024^2 in one pass.
+bench/gpu/ARCHIVE.md, 1.31M and 11.5M tetrahedra at 1024^2 in one pass.
 
 The numbers are read from the result files the runs left, not typed in:
   run 2 code, same call as run 3: results/2026-12-15-h100/summary.txt (baseline rows)

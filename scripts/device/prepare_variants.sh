@@ -3,7 +3,7 @@
 # Run here: builds bench_gpu once per composite setting (the build options
 # CELLPROJ_COMPOSITE_WINDOW, _MIN_BLOCKS, _THREADS and _TILE) for sm_90
 # into .device/variants/bench_gpu_<name>, for a same-call comparison on the
-# GPU machine (bench/gpu/RESULTS.md, runs 4-10). Then call the device tool with
+# GPU machine (bench/gpu/ARCHIVE.md, runs 4-10). Then call the device tool with
 # carry [".device/variants"] and run each program with the same arguments.
 #
 #   prepare_variants.sh [name:window:blocks[:threads[:tile]] ...]
