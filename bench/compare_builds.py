@@ -1,0 +1,104 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Two builds of vtkCellProjectionMapper side by side: the same scenes, the
+same backend and threads, rendered by each build in turn (A B A B ...), each
+in a process of its own, so that a change's cost or gain is a ratio from one
+run on one machine rather than two runs compared.
+
+  /usr/bin/python3 bench/compare_builds.py --a /tmp/old-build --b build \
+      [--scenes wavelet24,brain3mm] [--size 512] [--frames 4] [--rounds 3]
+
+Prints a Markdown table: per scene, the median engine time of the rotated
+frames (LastEngineTime) of each build, the fastest of the rounds, and B / A.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SITE = "lib/python3/dist-packages"
+
+WORKER = r'''
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import vtk
+import cellproj_scene as scene
+name, size, frames, backend = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
+if name.startswith("wavelet"):
+    e = int(name[len("wavelet"):])
+    src = vtk.vtkRTAnalyticSource()
+    src.SetWholeExtent(-e, e, -e, e, -e, e)
+    tet = vtk.vtkDataSetTriangleFilter()
+    tet.SetInputConnection(src.GetOutputPort())
+    tet.Update()
+    grid = tet.GetOutput()
+    values = {"colormap": "Cool to Warm", "opacity": None, "azimuth": 30.0, "elevation": 20.0,
+              "zoom": 1.0}
+else:
+    grid = scene.load_grid(scene.DEFAULT_DATA)
+    values = scene.BRAIN_SCENE
+scalars = scene.pick_scalars(grid, None, False)
+prop = scene.make_property(scene.load_colormap(values["colormap"]),
+                           scene.parse_opacity(values["opacity"], scalars.range),
+                           scalars.range, scene.default_unit_distance(grid))
+mapper = scene.make_mapper("cellprojection", scalars, backend)
+mapper.SetInputData(grid)
+window, renderer = scene.make_render_window((size, size))
+renderer.AddVolume(scene.make_volume(mapper, prop))
+camera = scene.setup_camera(renderer, values["azimuth"], values["elevation"], 0.0, values["zoom"])
+window.Render()
+times = []
+for _ in range(frames):
+    camera.Azimuth(5.0)
+    renderer.ResetCameraClippingRange()
+    window.Render()
+    times.append(mapper.GetLastEngineTime())
+print(json.dumps({"times": times, "records": mapper.GetNumberOfIntersectionRecords(),
+                  "tetrahedra": mapper.GetNumberOfTetrahedra()}))
+'''
+
+
+def run(build, name, args):
+    env = dict(os.environ, PYTHONPATH=str(Path(build).resolve() / SITE))
+    out = subprocess.run(
+        ["/usr/bin/python3", "-c", WORKER, str(REPO / "apps"), name, str(args.size),
+         str(args.frames), args.backend],
+        env=env, capture_output=True, text=True, timeout=600, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--a", required=True, help="build tree A (the baseline)")
+    p.add_argument("--b", required=True, help="build tree B")
+    p.add_argument("--scenes", default="wavelet24,brain3mm")
+    p.add_argument("--size", type=int, default=512)
+    p.add_argument("--frames", type=int, default=4)
+    p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--backend", default="openmp")
+    args = p.parse_args()
+    rows = ["| scene | tetrahedra | records A | records B | A (s) | B (s) | B / A |",
+            "|---|---:|---:|---:|---:|---:|---:|"]
+    for name in args.scenes.split(","):
+        best = {"a": None, "b": None}
+        info = {}
+        for _ in range(args.rounds):
+            for key in ("a", "b"):
+                r = run(getattr(args, key), name, args)
+                t = statistics.median(r["times"])
+                best[key] = t if best[key] is None else min(best[key], t)
+                info[key] = r
+        rows.append(f"| {name} {args.size}² | {info['b']['tetrahedra']} | {info['a']['records']} | "
+                    f"{info['b']['records']} | {best['a']:.3f} | {best['b']:.3f} | "
+                    f"{best['b'] / best['a']:.3f} |")
+        print(rows[-1], file=sys.stderr)
+    print(f"Backend {args.backend}, {args.frames} rotated frames a round, median of each round, "
+          f"fastest of {args.rounds} rounds; A = {args.a}, B = {args.b}\n")
+    print("\n".join(rows))
+
+
+if __name__ == "__main__":
+    main()
