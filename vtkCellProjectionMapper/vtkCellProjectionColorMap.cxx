@@ -92,9 +92,10 @@ vtkSmartPointer<F> Finite(vtkObject* self, F* f, const char* what)
   vtkSmartPointer<F> clean = FiniteNodes(f, dropped);
   if (dropped)
   {
-    vtkWarningWithObjectMacro(self, "The " << what << " has " << dropped
-                                           << " node(s) with NaN or infinite values; they are "
-                                              "ignored.");
+    vtkWarningWithObjectMacro(self,
+      "The " << what << " has " << dropped
+             << " node(s) with NaN or infinite values; they are "
+                "ignored.");
   }
   return clean;
 }
@@ -144,7 +145,8 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
   double unit = property->GetScalarOpacityUnitDistance(0);
   if (!(unit > 0.0) || !std::isfinite(unit))
   {
-    vtkWarningWithObjectMacro(self, "ScalarOpacityUnitDistance " << unit << " is not a positive number; using 1.");
+    vtkWarningWithObjectMacro(
+      self, "ScalarOpacityUnitDistance " << unit << " is not a positive number; using 1.");
     unit = 1.0;
   }
 

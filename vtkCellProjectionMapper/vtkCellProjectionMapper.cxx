@@ -47,11 +47,11 @@ struct vtkCellProjectionMapper::Internals
   int EngineKind = -1;
   std::unique_ptr<cellproj::Backend> Fallback;
   std::string LastBackend;
-  std::string EngineProblem; // why the chosen backend is unavailable, said once
+  std::string EngineProblem;                // why the chosen backend is unavailable, said once
   const cellproj::Image* Partial = nullptr; // the image being rendered, during ProgressEvent
   cellproj::Image Image;
   std::vector<unsigned char> Texture; // the image padded to powers of two
-  std::vector<float> DeviceFloats;   // GetImage()'s copy of a GPU frame's floats
+  std::vector<float> DeviceFloats;    // GetImage()'s copy of a GPU frame's floats
   std::vector<float> Depth;
   std::map<std::pair<vtkRenderer*, vtkVolume*>, double> RenderTimes;
   vtkSmartPointer<vtkRayCastImageDisplayHelper> Display;
@@ -137,9 +137,9 @@ void vtkCellProjectionMapper::SetNumberOfHashBlocks(int blocks)
 {
   if (!cellproj::validHashBlocks(blocks))
   {
-    vtkWarningMacro("NumberOfHashBlocks " << blocks
-                                          << " is not one of 0 (automatic), 1, 4, 16 or 64; keeping "
-                                          << this->NumberOfHashBlocks << ".");
+    vtkWarningMacro("NumberOfHashBlocks "
+      << blocks << " is not one of 0 (automatic), 1, 4, 16 or 64; keeping "
+      << this->NumberOfHashBlocks << ".");
     return;
   }
   if (blocks != this->NumberOfHashBlocks)
@@ -178,7 +178,7 @@ void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     int w = 0, h = 0;
     ren->GetTiledSize(&w, &h);
     vtkErrorMacro("Out of memory rendering a frame of the " << w << " x " << h
-                                                           << " viewport; nothing is drawn.");
+                                                            << " viewport; nothing is drawn.");
   }
   catch (const std::exception& e)
   {
@@ -278,8 +278,8 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
     double* vp = ren->GetViewport();
     int* win = ren->GetRenderWindow()->GetSize();
     const int x1 = static_cast<int>(vp[0] * win[0]), y1 = static_cast<int>(vp[1] * win[1]);
-    const std::unique_ptr<float[]> zbuffer(ren->GetRenderWindow()->GetZbufferData(
-      x1, y1, x1 + viewport[0] - 1, y1 + viewport[1] - 1));
+    const std::unique_ptr<float[]> zbuffer(
+      ren->GetRenderWindow()->GetZbufferData(x1, y1, x1 + viewport[0] - 1, y1 + viewport[1] - 1));
     if (zbuffer)
     {
       vtkCellProjection::DepthFromZBuffer(view, zbuffer.get(), viewport[0], viewport[1], I.Depth);
@@ -289,7 +289,7 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
 
   cellproj::RenderOptions& options = frame.Options;
   options.integration = this->Integration == INTEGRATION_SAMPLED ? cellproj::Integration::Sampled
-                                                                   : cellproj::Integration::Exact;
+                                                                 : cellproj::Integration::Exact;
   options.samplesPerCell = this->NumberOfSamples;
   options.numThreads = this->NumberOfThreads;
   options.terminationAlpha = this->TerminationOpacity;
@@ -353,7 +353,8 @@ bool vtkCellProjectionMapper::RenderWithFallback(FrameSetup& frame)
   std::string why;
   if (!I.Fallback)
     I.Fallback = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
-  ok = I.Fallback->render(mesh, I.Colors.map, frame.View, frame.Options, I.Image, frame.Stats, error);
+  ok =
+    I.Fallback->render(mesh, I.Colors.map, frame.View, frame.Options, I.Image, frame.Stats, error);
   I.LastBackend = I.Fallback->name();
   if (!ok)
   {
@@ -374,7 +375,8 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   if (frame.Stats.budgetExceeded && !I.BudgetShort)
   {
     vtkWarningMacro("The memory budget ("
-      << (this->MemoryBudget ? std::to_string(this->MemoryBudget) + " bytes" : std::string("default"))
+      << (this->MemoryBudget ? std::to_string(this->MemoryBudget) + " bytes"
+                             : std::string("default"))
       << ") cannot be met at " << frame.InUse[0] << " x " << frame.InUse[1]
       << " even with the smallest tiles and most hash blocks; this frame used "
       << frame.Stats.peakWorkBytes << " bytes of working memory.");
@@ -465,8 +467,8 @@ void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backend: " << this->GetBackendAsString() << "\n";
   os << indent << "LastBackendUsed: " << this->Impl->LastBackend << "\n";
-  os << indent << "Integration: "
-     << (this->Integration == INTEGRATION_EXACT ? "Exact" : "Sampled") << "\n";
+  os << indent << "Integration: " << (this->Integration == INTEGRATION_EXACT ? "Exact" : "Sampled")
+     << "\n";
   os << indent << "NumberOfSamples: " << this->NumberOfSamples << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "TerminationOpacity: " << this->TerminationOpacity << "\n";

@@ -168,8 +168,7 @@ vtkSmartPointer<vtkDataSet> UsableGrid(vtkObject* self, vtkDataSet* input)
   vtkSmartPointer<vtkDataSet> ds = input;
   if (c.badIds)
   {
-    vtkWarningWithObjectMacro(self, << c.badIds
-                                    << " cell(s) reference point ids outside [0, "
+    vtkWarningWithObjectMacro(self, << c.badIds << " cell(s) reference point ids outside [0, "
                                     << input->GetNumberOfPoints() << "); they are ignored.");
     ds = DropBadCells(input);
   }
@@ -366,9 +365,9 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
   }
   if (inScalars->GetNumberOfComponents() > 1)
   {
-    vtkWarningWithObjectMacro(mapper, "Scalars '" << (inScalars->GetName() ? inScalars->GetName() : "")
-                                                  << "' have " << inScalars->GetNumberOfComponents()
-                                                  << " components; rendering component 0.");
+    vtkWarningWithObjectMacro(mapper,
+      "Scalars '" << (inScalars->GetName() ? inScalars->GetName() : "") << "' have "
+                  << inScalars->GetNumberOfComponents() << " components; rendering component 0.");
   }
 
   // Tetrahedra only with valid ids (the usual input) are read directly;
@@ -377,11 +376,10 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
   const vtkIdType need = cellFlag ? input->GetNumberOfCells() : input->GetNumberOfPoints();
   if (inScalars->GetNumberOfTuples() < need)
   {
-    vtkErrorWithObjectMacro(mapper, "Scalars '" << (inScalars->GetName() ? inScalars->GetName() : "")
-                                                << "' have " << inScalars->GetNumberOfTuples()
-                                                << " tuples for " << need
-                                                << (cellFlag ? " cells" : " points")
-                                                << "; nothing is rendered.");
+    vtkErrorWithObjectMacro(mapper,
+      "Scalars '" << (inScalars->GetName() ? inScalars->GetName() : "") << "' have "
+                  << inScalars->GetNumberOfTuples() << " tuples for " << need
+                  << (cellFlag ? " cells" : " points") << "; nothing is rendered.");
     cache.tetrahedra.clear();
     return false;
   }
@@ -392,8 +390,8 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
   if (!direct)
   {
     ds = UsableGrid(mapper, WithScalarsOnly(input, inScalars, cellFlag));
-    vtkDataSetAttributes* data = cellFlag ? static_cast<vtkDataSetAttributes*>(ds->GetCellData())
-                                          : ds->GetPointData();
+    vtkDataSetAttributes* data =
+      cellFlag ? static_cast<vtkDataSetAttributes*>(ds->GetCellData()) : ds->GetPointData();
     scalars = data->GetArray(ScalarsName);
     if (!scalars)
     {
@@ -456,8 +454,8 @@ bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, Mesh
   }
   if (degenerate)
   {
-    vtkWarningWithObjectMacro(mapper, << degenerate
-                                      << " degenerate (zero-volume) tetrahedra are ignored.");
+    vtkWarningWithObjectMacro(
+      mapper, << degenerate << " degenerate (zero-volume) tetrahedra are ignored.");
   }
   if (inverted)
   {

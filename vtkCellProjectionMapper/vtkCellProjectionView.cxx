@@ -27,14 +27,14 @@ void MakeView(vtkRenderer* ren, vtkVolume* vol, int width, int height, cellproj:
     }
   view.width = width;
   view.height = height;
-  view.projection =
-    cam->GetParallelProjection() ? cellproj::Projection::Parallel : cellproj::Projection::Perspective;
+  view.projection = cam->GetParallelProjection() ? cellproj::Projection::Parallel
+                                                 : cellproj::Projection::Perspective;
   view.nearDepth = cam->GetClippingRange()[0];
   view.maxDepth = nullptr;
 }
 
-void DepthFromZBuffer(const cellproj::View& view, const float* zbuffer, int zw, int zh,
-  std::vector<float>& depth)
+void DepthFromZBuffer(
+  const cellproj::View& view, const float* zbuffer, int zw, int zh, std::vector<float>& depth)
 {
   // VTK's projections keep depth independent of x and y: clip z and w come
   // from the eye z alone, so ndc z maps back to one eye depth.

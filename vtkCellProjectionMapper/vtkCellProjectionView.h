@@ -19,8 +19,8 @@ void MakeView(vtkRenderer* ren, vtkVolume* vol, int width, int height, cellproj:
 
 // Converts window depths in [0, 1] (the viewport's z-buffer, zw x zh) into
 // eye depths per image pixel; opaque geometry stops rays there.
-void DepthFromZBuffer(const cellproj::View& view, const float* zbuffer, int zw, int zh,
-  std::vector<float>& depth);
+void DepthFromZBuffer(
+  const cellproj::View& view, const float* zbuffer, int zw, int zh, std::vector<float>& depth);
 
 }
 

@@ -19,9 +19,9 @@
 #ifndef vtkCellProjectionVolumeRepresentation_h
 #define vtkCellProjectionVolumeRepresentation_h
 
-#include "vtkCellProjectionMapper.h"                // for vtkCellProjectionMapper
+#include "vtkCellProjectionMapper.h"               // for vtkCellProjectionMapper
 #include "vtkCellProjectionRepresentationModule.h" // for export macro
-#include "vtkNew.h"                                 // for vtkNew
+#include "vtkNew.h"                                // for vtkNew
 #include "vtkUnstructuredGridVolumeRepresentation.h"
 
 class VTKCELLPROJECTIONREPRESENTATION_EXPORT vtkCellProjectionVolumeRepresentation

@@ -27,7 +27,8 @@
 namespace CellProjectionScenes
 {
 
-vtkSmartPointer<vtkImageData> RenderReference(vtkRenderer* ren, vtkVolume* volume, int width, int height)
+vtkSmartPointer<vtkImageData> RenderReference(
+  vtkRenderer* ren, vtkVolume* volume, int width, int height)
 {
   auto* mapper = vtkUnstructuredGridVolumeMapper::SafeDownCast(volume->GetMapper());
   mapper->GetInputAlgorithm()->UpdateWholeExtent();
@@ -74,9 +75,9 @@ vtkSmartPointer<vtkImageData> RenderReference(vtkRenderer* ren, vtkVolume* volum
   {
     double rgb[3];
     ctf->GetColor(x, rgb);
-    cm.nodes.push_back({x, static_cast<float>(rgb[0]), static_cast<float>(rgb[1]),
-      static_cast<float>(rgb[2]),
-      static_cast<float>(otf->GetValue(x) / prop->GetScalarOpacityUnitDistance(0))});
+    cm.nodes.push_back(
+      {x, static_cast<float>(rgb[0]), static_cast<float>(rgb[1]), static_cast<float>(rgb[2]),
+        static_cast<float>(otf->GetValue(x) / prop->GetScalarOpacityUnitDistance(0))});
   }
 
   // The camera as the mapper reads it (vtkCellProjectionView.cxx).

@@ -13,7 +13,8 @@ class vtkVolume;
 
 namespace CellProjectionScenes
 {
-vtkSmartPointer<vtkImageData> RenderReference(vtkRenderer* ren, vtkVolume* volume, int width, int height);
+vtkSmartPointer<vtkImageData> RenderReference(
+  vtkRenderer* ren, vtkVolume* volume, int width, int height);
 }
 
 #endif

@@ -36,8 +36,7 @@ bool UsedTestBackend(vtkCellProjectionMapper* mapper)
   const std::string used = mapper->GetLastBackendUsed() ? mapper->GetLastBackendUsed() : "";
   if (want == "Auto" || want == used)
     return true;
-  std::cerr << "CELLPROJ_TEST_BACKEND=" << want << " but the frame was drawn by '" << used
-            << "'\n";
+  std::cerr << "CELLPROJ_TEST_BACKEND=" << want << " but the frame was drawn by '" << used << "'\n";
   return false;
 }
 

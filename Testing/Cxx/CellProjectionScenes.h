@@ -22,9 +22,9 @@ namespace CellProjectionScenes
 {
 struct Scene
 {
-  const char* name;       // the regression test is TestCellProjection<name>
-  double threshold;       // vtkRegressionTestImageThreshold for that test
-  const char* why;        // why that threshold
+  const char* name; // the regression test is TestCellProjection<name>
+  double threshold; // vtkRegressionTestImageThreshold for that test
+  const char* why;  // why that threshold
   bool cellScalars;
   // The baseline comes from the reference renderer instead of the ray-cast
   // mapper (which cannot render this scene).

@@ -36,7 +36,8 @@ struct VolumeScene
   vtkNew<vtkRenderer> ren;
   vtkNew<vtkRenderWindow> win;
 
-  VolumeScene(vtkAbstractVolumeMapper* mapper, int size, std::initializer_list<std::array<double, 5>> nodes)
+  VolumeScene(
+    vtkAbstractVolumeMapper* mapper, int size, std::initializer_list<std::array<double, 5>> nodes)
   {
     for (const auto& n : nodes)
     {

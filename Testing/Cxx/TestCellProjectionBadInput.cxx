@@ -258,7 +258,8 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     scene.ren->ResetCameraClippingRange();
     scene.win->Render();
     const unsigned char black[3] = {0, 0, 0};
-    const int lit = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    const int lit =
+      CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
     Result r;
     r.warnings = observer->GetWarning();
     r.messages = observer->GetWarningMessage();
@@ -304,14 +305,17 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     const unsigned char black[3] = {0, 0, 0};
     scene.win->Render();
     const vtkIdType firstRecords = mapper->GetNumberOfIntersectionRecords();
-    const int first = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    const int first =
+      CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
     scene.win->ReleaseGraphicsResources(scene.win);
     scene.win->Render();
     const vtkIdType records = mapper->GetNumberOfIntersectionRecords();
-    const int released = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    const int released =
+      CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
     scene.win->Finalize();
     scene.win->Render();
-    const int finalized = CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
+    const int finalized =
+      CellProjectionTest::CountNonBackground(CellProjectionTest::Grab(scene.win), black);
     std::cout << "lit pixels: " << first << ", after release " << released << ", after finalize "
               << finalized << "\n";
     // After the window's ReleaseGraphicsResources, VTK 9.1's window draws

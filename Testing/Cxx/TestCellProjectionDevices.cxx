@@ -25,7 +25,8 @@ int TestCellProjectionDevices(int, char*[])
   check(SelectDevice(-1, 0, 4) == 0 && SelectDevice(-1, 3, 4) == 3 && SelectDevice(-1, 5, 4) == 1,
     "rank r takes device r mod 4");
   check(SelectDevice(-1, 1, 1) == 0, "two ranks on one GPU share it (as they must)");
-  check(SelectDevice(2, 0, 4) == 2 && SelectDevice(9, 0, 4) == 3, "a requested device wins, clamped");
+  check(
+    SelectDevice(2, 0, 4) == 2 && SelectDevice(9, 0, 4) == 3, "a requested device wins, clamped");
   check(SelectDevice(-1, 3, 0) == -1 && SelectDevice(1, 0, 0) == -1, "no device: none selected");
   // Eight ranks over eight GPUs use each once.
   int used[8] = {0};
@@ -59,7 +60,7 @@ int TestCellProjectionDevices(int, char*[])
   if (used0 == "CUDA")
     check(mapper->GetCUDADeviceUsed() >= 0, "a CUDA frame names its device");
   else
-    check(mapper->GetCUDADeviceUsed() == -1 && used0 == "OpenMP",
-      "CPU-only rank: OpenMP, no device");
+    check(
+      mapper->GetCUDADeviceUsed() == -1 && used0 == "OpenMP", "CPU-only rank: OpenMP, no device");
   return failures ? EXIT_FAILURE : EXIT_SUCCESS;
 }

@@ -54,14 +54,15 @@ vtkSmartPointer<vtkUnstructuredGrid> RandomGrid(Rng& rng, std::string& what)
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
-        pts->InsertNextPoint(offset + scale * (i + 0.3 * u(rng)), offset + scale * (j + 0.3 * u(rng)),
-          offset + scale * (k + 0.3 * u(rng)));
+        pts->InsertNextPoint(offset + scale * (i + 0.3 * u(rng)),
+          offset + scale * (j + 0.3 * u(rng)), offset + scale * (k + 0.3 * u(rng)));
   const vtkIdType np = pts->GetNumberOfPoints();
   what = "scale " + std::to_string(scale) + " offset " + std::to_string(offset);
   if (chance(0.2))
   {
-    const double bad = Pick(rng, {std::numeric_limits<double>::quiet_NaN(),
-      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 1e300});
+    const double bad = Pick(rng,
+      {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity(), 1e300});
     pts->SetPoint(static_cast<vtkIdType>(u(rng) * np), bad, 0.0, 0.0);
     what += ", a non-finite or huge point";
   }
@@ -75,16 +76,22 @@ vtkSmartPointer<vtkUnstructuredGrid> RandomGrid(Rng& rng, std::string& what)
         vtkIdType c[8] = {id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k),
           id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
         if (spoilIds && chance(0.1))
-          c[static_cast<int>(u(rng) * 8)] = chance(0.5) ? -1 - static_cast<vtkIdType>(u(rng) * 9) : np + 3;
+          c[static_cast<int>(u(rng) * 8)] =
+            chance(0.5) ? -1 - static_cast<vtkIdType>(u(rng) * 9) : np + 3;
         if (otherTypes && chance(0.3))
         {
-          const int type = static_cast<int>(Pick(rng, {VTK_HEXAHEDRON, VTK_TRIANGLE, VTK_WEDGE, VTK_LINE}));
-          const int size = type == VTK_HEXAHEDRON ? 8 : type == VTK_WEDGE ? 6 : type == VTK_TRIANGLE ? 3 : 2;
+          const int type =
+            static_cast<int>(Pick(rng, {VTK_HEXAHEDRON, VTK_TRIANGLE, VTK_WEDGE, VTK_LINE}));
+          const int size = type == VTK_HEXAHEDRON ? 8
+            : type == VTK_WEDGE                   ? 6
+            : type == VTK_TRIANGLE                ? 3
+                                                  : 2;
           ug->InsertNextCell(type, size, c);
           continue;
         }
         // Five tetrahedra of the cube.
-        const int tets[5][4] = {{0, 1, 3, 4}, {1, 2, 3, 6}, {1, 4, 5, 6}, {3, 4, 6, 7}, {1, 3, 4, 6}};
+        const int tets[5][4] = {
+          {0, 1, 3, 4}, {1, 2, 3, 6}, {1, 4, 5, 6}, {3, 4, 6, 7}, {1, 3, 4, 6}};
         for (const auto& t : tets)
         {
           vtkIdType ids[5] = {c[t[0]], c[t[1]], c[t[2]], c[t[3]], c[0]};
@@ -154,9 +161,8 @@ int TestCellProjectionFuzz(int argc, char* argv[])
     else
       mapper->SetScalarModeToUsePointFieldData();
     mapper->SelectScalarArray("s");
-    scene.prop->SetScalarOpacityUnitDistance(grid->GetLength() > 0 && std::isfinite(grid->GetLength())
-        ? grid->GetLength() / 10
-        : 1.0);
+    scene.prop->SetScalarOpacityUnitDistance(
+      grid->GetLength() > 0 && std::isfinite(grid->GetLength()) ? grid->GetLength() / 10 : 1.0);
     // A new camera each frame: ResetCamera on bounds of 1e-30 can leave a
     // camera that no later ResetCamera repairs.
     vtkNew<vtkCamera> camera;

@@ -20,14 +20,14 @@
 #include <iostream>
 #include <sstream>
 
-#define CHECK(x)                                                                                  \
-  do                                                                                              \
-  {                                                                                               \
-    if (!(x))                                                                                     \
-    {                                                                                             \
-      std::cerr << "FAILED: " #x " (line " << __LINE__ << ")\n";                                 \
-      return EXIT_FAILURE;                                                                        \
-    }                                                                                             \
+#define CHECK(x)                                                                                   \
+  do                                                                                               \
+  {                                                                                                \
+    if (!(x))                                                                                      \
+    {                                                                                              \
+      std::cerr << "FAILED: " #x " (line " << __LINE__ << ")\n";                                   \
+      return EXIT_FAILURE;                                                                         \
+    }                                                                                              \
   } while (0)
 
 namespace
@@ -100,7 +100,8 @@ int TestCellProjectionProperties(int, char*[])
   int progress = 0;
   vtkNew<vtkCallbackCommand> onProgress;
   onProgress->SetClientData(&progress);
-  onProgress->SetCallback([](vtkObject*, unsigned long, void* cd, void*) { ++*static_cast<int*>(cd); });
+  onProgress->SetCallback(
+    [](vtkObject*, unsigned long, void* cd, void*) { ++*static_cast<int*>(cd); });
   s.mapper->AddObserver(vtkCommand::ProgressEvent, onProgress);
 
   // vtkArrayCalculator made "Flipped" the active scalars: pick RTData by name.

@@ -65,8 +65,8 @@ int TestCellProjectionSoak(int argc, char* argv[])
   mapper->SetInputData(Wavelet(6));
   mapper->SetScalarModeToUsePointFieldData();
   mapper->SelectScalarArray("RTData");
-  CellProjectionTest::VolumeScene scene(mapper, 96,
-    {{37, 0.2, 0.3, 0.8, 0.0}, {160, 0.9, 0.9, 0.4, 0.1}, {277, 0.7, 0.0, 0.1, 0.4}});
+  CellProjectionTest::VolumeScene scene(
+    mapper, 96, {{37, 0.2, 0.3, 0.8, 0.0}, {160, 0.9, 0.9, 0.4, 0.1}, {277, 0.7, 0.0, 0.1, 0.4}});
   // Every combination of window size, grid, array, hash blocks and opacity
   // node comes round within 600 frames; after those, memory must not grow.
   const int warmup = frames * 3 / 5;
@@ -103,8 +103,8 @@ int TestCellProjectionSoak(int argc, char* argv[])
   // Allocators keep a little back; a leak of even one small image a frame
   // (64 x 64 floats: 64 KiB) would pass 2 MiB within 32 frames.
   const double growth = peakLater - settled;
-  std::cout << frames << " frames: resident " << settled << " MiB after " << warmup
-            << ", at most " << peakLater << " MiB after (growth " << growth << " MiB)\n";
+  std::cout << frames << " frames: resident " << settled << " MiB after " << warmup << ", at most "
+            << peakLater << " MiB after (growth " << growth << " MiB)\n";
   const bool ok = settled > 0 && growth < 2.0 && mapper->GetNumberOfIntersectionRecords() > 0;
   std::cout << (ok ? "PASSED" : "FAILED") << "\n";
   return ok ? EXIT_SUCCESS : EXIT_FAILURE;

@@ -108,25 +108,28 @@ View orbitView(int width, int height, int e, double azimuthDeg)
   v.height = height;
   const double r = std::sqrt(3.0) * e, d = r / std::sin(15.0 * M_PI / 180.0);
   const double az = azimuthDeg * M_PI / 180.0, el = 20.0 * M_PI / 180.0;
-  const double eye[3] = {d * std::cos(el) * std::sin(az), d * std::sin(el), d * std::cos(el) * std::cos(az)};
+  const double eye[3] = {
+    d * std::cos(el) * std::sin(az), d * std::sin(el), d * std::cos(el) * std::cos(az)};
   double f[3] = {-eye[0], -eye[1], -eye[2]};
   const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
   for (double& x : f)
     x /= fl;
   const double up[3] = {0, 1, 0};
-  double s[3] = {f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
+  double s[3] = {
+    f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
   const double sl = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
   for (double& x : s)
     x /= sl;
-  const double u[3] = {s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
-  const double m[16] = {s[0], s[1], s[2], -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]), u[0], u[1],
-    u[2], -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]), -f[0], -f[1], -f[2],
+  const double u[3] = {
+    s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
+  const double m[16] = {s[0], s[1], s[2], -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]), u[0],
+    u[1], u[2], -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]), -f[0], -f[1], -f[2],
     f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2], 0, 0, 0, 1};
   std::copy(m, m + 16, v.dataToEye);
   const double n = d - 2 * r > 0.1 ? d - 2 * r : 0.1, fa = d + 2 * r;
   const double t = 1.0 / std::tan(15.0 * M_PI / 180.0), aspect = double(width) / height;
-  const double p[16] = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, -(fa + n) / (fa - n), -2 * fa * n / (fa - n),
-    0, 0, -1, 0};
+  const double p[16] = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, -(fa + n) / (fa - n),
+    -2 * fa * n / (fa - n), 0, 0, -1, 0};
   std::copy(p, p + 16, v.eyeToClip);
   v.projection = Projection::Perspective;
   v.nearDepth = n;
@@ -195,8 +198,8 @@ void writePpm(const std::string& path, const Image& img)
 }
 
 // GPU frames (after two warm-ups) and, on the first of them, OpenMP frames.
-Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t budgetMiB, int frames,
-  int cpuFrames, const std::string& imagePath = std::string(), bool bytes = false)
+Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t budgetMiB,
+  int frames, int cpuFrames, const std::string& imagePath = std::string(), bool bytes = false)
 {
   Row row;
   row.tets = static_cast<int64_t>(w.tetrahedra.size());
@@ -288,17 +291,21 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
 std::string markdown(const std::vector<Row>& rows)
 {
   std::ostringstream o;
-  o << "| tets | image | budget MiB | passes | records (M) | composited (M) | pixels re-sorted | GPU ms (wall) | project | "
-       "extract | effect | sort | composite | transfer | device MiB | OpenMP ms | speed-up | max diff |\n"
+  o << "| tets | image | budget MiB | passes | records (M) | composited (M) | pixels re-sorted | "
+       "GPU ms (wall) | project | "
+       "extract | effect | sort | composite | transfer | device MiB | OpenMP ms | speed-up | max "
+       "diff |\n"
     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[512];
   for (const Row& r : rows)
   {
     std::snprintf(buf, sizeof buf,
-      "| %.2fM | %d^2%s | %s | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | "
+      "| %.2fM | %d^2%s | %s | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
+      "| %.2f | "
       "%.0f | %s | %s | %s |\n",
-      r.tets / 1e6, r.res, r.bytes ? " bytes" : "", r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default",
-      r.passes, r.records / 1e6, r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
+      r.tets / 1e6, r.res, r.bytes ? " bytes" : "",
+      r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default", r.passes, r.records / 1e6,
+      r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
       1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer, r.deviceMiB,
       r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
       r.cpuFramesRun ? std::to_string(r.cpu / r.wall).substr(0, 6).c_str() : "-",
@@ -353,20 +360,21 @@ int main(int argc, char** argv)
     const Wavelet w = makeWavelet(e);
     std::cerr << "wavelet extent " << e << ": " << w.tetrahedra.size() << " tetrahedra, "
               << w.vertices.size() << " vertices, built in "
-              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+              << " s\n";
     for (size_t b = 0; b < o.budgetsMiB.size(); ++b)
     {
       // The OpenMP reference once per mesh (its time does not depend on the
       // GPU's budget).
-      rows.push_back(run(*gpu, b == 0 ? cpu.get() : nullptr, w, e, o.res,
-        static_cast<uint64_t>(o.budgetsMiB[b]), o.frames, o.cpuFrames,
-        (b == 0 && e == o.extents.front()) ? o.image : std::string()));
+      rows.push_back(
+        run(*gpu, b == 0 ? cpu.get() : nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[b]),
+          o.frames, o.cpuFrames, (b == 0 && e == o.extents.front()) ? o.image : std::string()));
       std::cerr << markdown({rows.back()});
     }
     if (o.bytes && !o.budgetsMiB.empty())
     {
-      rows.push_back(run(*gpu, nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[0]), o.frames,
-        0, std::string(), true));
+      rows.push_back(run(*gpu, nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[0]),
+        o.frames, 0, std::string(), true));
       std::cerr << markdown({rows.back()});
     }
     if (o.hires > 0 && e == o.extents.front())
@@ -382,7 +390,8 @@ int main(int argc, char** argv)
     std::ofstream f(o.out);
     f << "Medians over the timed frames (after two warm-ups); stage times are cudaEvent device "
          "times summed over the frame's passes; OpenMP on "
-      << (o.cpuFrames > 0 ? std::to_string(o.cpuFrames) : std::string("no")) << " of the same frames.\n\n"
+      << (o.cpuFrames > 0 ? std::to_string(o.cpuFrames) : std::string("no"))
+      << " of the same frames.\n\n"
       << table;
   }
   return 0;

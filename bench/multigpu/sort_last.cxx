@@ -141,7 +141,8 @@ int main(int argc, char** argv)
       threads.emplace_back([&, r] {
         cellproj::RenderOptions o = opt;
         o.device = device[r];
-        o.numThreads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / args.ranks);
+        o.numThreads =
+          std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / args.ranks);
         cellproj::RenderStats st;
         std::string err;
         const auto a = Clock::now();
@@ -192,7 +193,8 @@ int main(int argc, char** argv)
       worst = std::max(worst, static_cast<double>(std::fabs(full.rgba[p] - composite.rgba[p])));
     for (size_t p = 3; p < full.rgba.size(); p += 4)
       covered += full.rgba[p];
-    std::printf("single render %.4f s; best %d-rank frame %.4f s (speed-up %.2f, efficiency %.0f%%)\n",
+    std::printf(
+      "single render %.4f s; best %d-rank frame %.4f s (speed-up %.2f, efficiency %.0f%%)\n",
       single, args.ranks, best, single / best, 100.0 * single / best / args.ranks);
     std::printf("composite vs single: max |difference| %.3g (limit 1/255)\n", worst);
     if (!(worst <= 1.0 / 255) || covered < 100)

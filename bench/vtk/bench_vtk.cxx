@@ -77,8 +77,8 @@ double median(std::vector<double> v)
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-Result run(const std::string& name, vtkUnstructuredGridVolumeMapper* mapper, vtkUnstructuredGrid* grid,
-  int size, int frames, bool offscreen)
+Result run(const std::string& name, vtkUnstructuredGridVolumeMapper* mapper,
+  vtkUnstructuredGrid* grid, int size, int frames, bool offscreen)
 {
   vtkNew<vtkColorTransferFunction> color;
   color->AddRGBPoint(37.35, 0.23, 0.30, 0.75);
@@ -220,12 +220,14 @@ int main(int argc, char* argv[])
     rc->SetNumberOfThreads(threads);
     rc->AutoAdjustSampleDistancesOff();
     rc->SetImageSampleDistance(1.0);
-    results.push_back(run("vtkUnstructuredGridVolumeRayCastMapper", rc, grid, size, rcFrames, offscreen != 0));
+    results.push_back(
+      run("vtkUnstructuredGridVolumeRayCastMapper", rc, grid, size, rcFrames, offscreen != 0));
   }
 
   const Result& rc = results.back();
   std::ostringstream md;
-  md << "| mapper | backend used | first (s) | rotated median (s) | frames | ray-cast / this, rotated | "
+  md << "| mapper | backend used | first (s) | rotated median (s) | frames | ray-cast / this, "
+        "rotated | "
         "records | engine (s) | texture + draw (s) | window alone (s) | ray-cast / this, window "
         "excluded |\n"
      << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -237,14 +239,14 @@ int main(int argc, char* argv[])
        << std::setprecision(3)
        << (r.median > r.window ? (rc.median - rc.window) / (r.median - r.window) : 0) << " |\n";
   md << "\nengine: the mapper's backend call (image in host memory); texture + draw: "
-               "the rest of the mapper's Render(); window alone: the same window's frame with "
-               "the volume hidden; window excluded: each frame less its window's own.\n";
+        "the rest of the mapper's Render(); window alone: the same window's frame with "
+        "the volume hidden; window excluded: each frame less its window's own.\n";
   const std::string window = GLRenderer + (offscreen ? ", offscreen" : ", on screen");
   std::cout << "window: " << window << "\n" << md.str();
   if (!out.empty())
     std::ofstream(out) << "wavelet extent " << extent << " (" << grid->GetNumberOfCells()
-                       << " tetrahedra), " << size << "^2, " << threads << " CPU threads, window: "
-                       << window << "\n\n"
+                       << " tetrahedra), " << size << "^2, " << threads
+                       << " CPU threads, window: " << window << "\n\n"
                        << md.str();
   return 0;
 }

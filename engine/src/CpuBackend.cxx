@@ -60,19 +60,18 @@ struct Scratch
 {
   std::vector<TetSetup> setups;
   std::vector<uint32_t> order;
-  std::vector<float> nearest;      // nearest vertex depth per set-up
-  std::vector<Item> items, carry;  // effects of the current chunk, and left for the next
+  std::vector<float> nearest;     // nearest vertex depth per set-up
+  std::vector<Item> items, carry; // effects of the current chunk, and left for the next
   std::vector<uint32_t> counts, lists;
   std::vector<uint64_t> keys;
-  std::vector<Rgba> acc;           // each pixel's colour so far
-  std::vector<uint8_t> done;       // opaque, or not in this block
+  std::vector<Rgba> acc;     // each pixel's colour so far
+  std::vector<uint8_t> done; // opaque, or not in this block
   uint64_t records = 0, composited = 0;
   int64_t degenerate = 0;
   size_t bytes() const
   {
     return setups.capacity() * sizeof(TetSetup) +
-      (order.capacity() + nearest.capacity() + counts.capacity() +
-        lists.capacity()) * 4 +
+      (order.capacity() + nearest.capacity() + counts.capacity() + lists.capacity()) * 4 +
       (items.capacity() + carry.capacity()) * sizeof(Item) + keys.capacity() * 8 +
       acc.capacity() * sizeof(Rgba) + done.capacity();
   }
@@ -122,8 +121,8 @@ private:
   void clipNearTetrahedra(FrameData& fd);
   void binTetrahedra(FrameData& fd, int threads);
   void setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
-  void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block, size_t begin,
-    size_t end, Scratch& s) const;
+  void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
+    size_t begin, size_t end, Scratch& s) const;
   int compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const;
   void processTile(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
     Scratch& s, Image& image) const;
@@ -149,7 +148,7 @@ struct CpuBackend::FrameData
   std::vector<float> extraScalar;
   std::vector<uint32_t> tileStart, tileTets;
   ColorMapIndex cmIndex;
-  double bboxPixels = 0; // sum of the tetrahedra's bounding-box areas
+  double bboxPixels = 0;   // sum of the tetrahedra's bounding-box areas
   int64_t transparent = 0; // tetrahedra skipped: zero extinction over their scalars
   int blockSide = 1;
   bool rebin = false;
@@ -257,8 +256,7 @@ void CpuBackend::clipNearTetrahedra(FrameData& fd)
 void CpuBackend::binTetrahedra(FrameData& fd, int threads)
 {
   const int nTiles = fd.tilesX * fd.tilesY;
-  const uint32_t total =
-    static_cast<uint32_t>(fd.mesh->numTetrahedra + fd.extraScalar.size());
+  const uint32_t total = static_cast<uint32_t>(fd.mesh->numTetrahedra + fd.extraScalar.size());
   std::vector<std::atomic<uint32_t>> count(nTiles + 1);
   for (auto& c : count)
     c.store(0, std::memory_order_relaxed);
@@ -404,7 +402,8 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
 // Composite, per pixel and in depth order, the effects that start before
 // `boundary` (no later tetrahedron has a record that starts closer); keep
 // the rest for the next chunk. Returns the pixels that became opaque.
-int CpuBackend::compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const
+int CpuBackend::compositeChunk(
+  const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const
 {
   const int tw = rect.x1 - rect.x0 + 1;
   const int np = tw * (rect.y1 - rect.y0 + 1);
@@ -488,7 +487,8 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
   for (size_t c = 0; c < n && live > 0; c += chunk)
   {
     const size_t end = std::min(n, c + chunk);
-    const double boundary = end < n ? s.nearest[s.order[end]] : std::numeric_limits<double>::infinity();
+    const double boundary =
+      end < n ? s.nearest[s.order[end]] : std::numeric_limits<double>::infinity();
     extractChunk(fd, rect, block, c, end, s);
     live -= compositeChunk(fd, rect, boundary, s);
   }
@@ -533,13 +533,16 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   auto fits = [&] {
     const double t = tile;
     const double listed = tets * (meanSide + t) * (meanSide + t) / (t * t);
-    const double fixed = fixedBase + 4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) +
+    const double fixed = fixedBase +
+      4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) +
       4.0 * (pixels / (t * t) + 2);
     perThread = (static_cast<double>(budget) - fixed) / threads;
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
     // Twice the estimate: vectors grow by doubling.
-    return 2.0 * (t * t * depth / (side * side) * perRecord + overlapping * (sizeof(TetSetup) + 12.0) +
-             t * t * 25.0) <= perThread;
+    return 2.0 *
+      (t * t * depth / (side * side) * perRecord + overlapping * (sizeof(TetSetup) + 12.0) +
+        t * t * 25.0) <=
+      perThread;
   };
   while (!fits() && (tile > 16 || (plan.sideMayGrow && side < 8) || threads > 1))
   {

@@ -55,8 +55,8 @@ public:
       const int device = options.device < 0 ? 0 : options.device;
       const int count = cudaDeviceCount();
       if (device >= count)
-        return fail(error, "no CUDA device " + std::to_string(device) + " (" + std::to_string(count) +
-            " visible)");
+        return fail(error,
+          "no CUDA device " + std::to_string(device) + " (" + std::to_string(count) + " visible)");
       Exec.makeCurrent();
       if (device != Exec.device())
       {
@@ -78,8 +78,7 @@ public:
     {
       return fail(error, "unknown error");
     }
-    stats.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return true;
   }
 
@@ -119,7 +118,8 @@ bool cudaDeviceAvailable(std::string* why)
   {
     (void)cudaGetLastError();
     if (why)
-      *why = std::string("no CUDA device: ") + cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")";
+      *why =
+        std::string("no CUDA device: ") + cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")";
     return false;
   }
   if (count == 0)

@@ -38,7 +38,8 @@ FramePlan planFrame(const RenderOptions& options, const BackendCaps& caps)
   const int blocks = plannedHashBlocks(options.hashBlocks, options.blocksToRender);
   plan.hashSide = hashBlockSide(blocks);
   // Only a frame that renders every block may change their number.
-  plan.sideMayGrow = options.hashBlocks == 0 && options.blocksToRender < 0 && caps.budgetPicksBlocks;
+  plan.sideMayGrow =
+    options.hashBlocks == 0 && options.blocksToRender < 0 && caps.budgetPicksBlocks;
   plan.blocksToRender = options.blocksToRender < 0 || options.blocksToRender >= blocks
     ? blocks
     : std::max(1, options.blocksToRender);

@@ -102,10 +102,12 @@ public:
     {
       PixelBox pbox[32];
       bool degenerate[32] = {};
-      const uint32_t total = prepareWarp(c.f, c.m, c.r, c.constant, c.order, base, n, pbox, degenerate);
+      const uint32_t total =
+        prepareWarp(c.f, c.m, c.r, c.constant, c.order, base, n, pbox, degenerate);
       for (int lane = 0; lane < 32; ++lane)
         Warp->cursor[lane] = 0;
-      walk(c.r, total, [&](int owner, int, const cellproj::RowRun& run) { Warp->cursor[owner] += run.n; });
+      walk(c.r, total,
+        [&](int owner, int, const cellproj::RowRun& run) { Warp->cursor[owner] += run.n; });
       for (int lane = 0; lane < 32 && base + lane < n; ++lane)
       {
         const uint32_t hits = Warp->cursor[lane];
@@ -148,8 +150,8 @@ public:
           const int lx = run.lx0 + static_cast<int>(i);
           const uint32_t slot = Warp->cursor[owner]++;
           if (slot < Warp->end[owner])
-            emitRecord(Warp->tet[owner].t, e.f.dm, e.f.width, e.f.nearDepth, e.maxDepth,
-              e.r.x(lx), e.r.y(ly), e.r.index(lx, ly), slot, e.keys, e.values, e.segments);
+            emitRecord(Warp->tet[owner].t, e.f.dm, e.f.width, e.f.nearDepth, e.maxDepth, e.r.x(lx),
+              e.r.y(ly), e.r.index(lx, ly), slot, e.keys, e.values, e.segments);
         }
       });
       for (int lane = 0; lane < 32; ++lane)

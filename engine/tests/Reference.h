@@ -165,7 +165,8 @@ inline void integrate(const cellproj::ColorMap& cm, R s0, R s1, R length, Accum&
 
 // Where the ray o + t d is inside tetrahedron (a, b, c, e): barycentric
 // coordinates are affine in t; the ray is inside while all are >= 0.
-inline bool intersect(const Vec3 p[4], const Vec3& o, const Vec3& d, R& t0, R& t1, R lam0[4], R lam1[4])
+inline bool intersect(
+  const Vec3 p[4], const Vec3& o, const Vec3& d, R& t0, R& t1, R lam0[4], R lam1[4])
 {
   // Solve [b-a c-a e-a] x = q - a for the last three coordinates.
   R m[3][3];
@@ -247,9 +248,11 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
   // Eye position in data space, and the view axis there (-z of eye space).
   const Vec3 eyeOrigin = apply(dataFromEye, 0, 0, 0);
   const Vec3 eyeAhead = apply(dataFromEye, 0, 0, -1);
-  const Vec3 axis = {eyeAhead[0] - eyeOrigin[0], eyeAhead[1] - eyeOrigin[1], eyeAhead[2] - eyeOrigin[2]};
+  const Vec3 axis = {
+    eyeAhead[0] - eyeOrigin[0], eyeAhead[1] - eyeOrigin[1], eyeAhead[2] - eyeOrigin[2]};
   auto depthOf = [&](const Vec3& q) {
-    return (q[0] - eyeOrigin[0]) * axis[0] + (q[1] - eyeOrigin[1]) * axis[1] + (q[2] - eyeOrigin[2]) * axis[2];
+    return (q[0] - eyeOrigin[0]) * axis[0] + (q[1] - eyeOrigin[1]) * axis[1] +
+      (q[2] - eyeOrigin[2]) * axis[2];
   };
   struct Hit
   {
@@ -272,8 +275,8 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
       const Vec3 q = position(mesh, id);
       R c[4];
       for (int r = 0; r < 4; ++r)
-        c[r] = clipFromData[4 * r] * q[0] + clipFromData[4 * r + 1] * q[1] + clipFromData[4 * r + 2] * q[2] +
-          clipFromData[4 * r + 3];
+        c[r] = clipFromData[4 * r] * q[0] + clipFromData[4 * r + 1] * q[1] +
+          clipFromData[4 * r + 2] * q[2] + clipFromData[4 * r + 3];
       if (!(c[3] > 1e-6L))
       {
         everywhere = true;
@@ -286,8 +289,10 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
     auto cell = [B](R x, int n) {
       return static_cast<int>(std::max<R>(0, std::min<R>(n - 1, std::floor(x / B))));
     };
-    const int x0 = everywhere ? 0 : cell(lo[0] - 1, bx), x1 = everywhere ? bx - 1 : cell(hi[0] + 1, bx);
-    const int y0 = everywhere ? 0 : cell(lo[1] - 1, by), y1 = everywhere ? by - 1 : cell(hi[1] + 1, by);
+    const int x0 = everywhere ? 0 : cell(lo[0] - 1, bx),
+              x1 = everywhere ? bx - 1 : cell(hi[0] + 1, bx);
+    const int y0 = everywhere ? 0 : cell(lo[1] - 1, by),
+              y1 = everywhere ? by - 1 : cell(hi[1] + 1, by);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x)
         bins[static_cast<size_t>(y) * bx + x].push_back(t);

@@ -76,7 +76,8 @@ OwnedMesh grid(int n, double h, const double origin[3], double jitter, F f, unsi
 inline OwnedMesh smoothGrid(int n, double jitter, unsigned seed = 1)
 {
   const double origin[3] = {-1.0, -1.0, -1.0};
-  return grid(n, 2.0 / n, origin, jitter,
+  return grid(
+    n, 2.0 / n, origin, jitter,
     [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; }, seed);
 }
 
@@ -115,19 +116,22 @@ inline cellproj::ColorMap constantColorMap(float r, float g, float b, float tau)
 }
 
 // A VTK-like camera: view matrix from eye/target/up, OpenGL projection.
-inline void lookAt(cellproj::View& v, const double eye[3], const double target[3], const double up[3])
+inline void lookAt(
+  cellproj::View& v, const double eye[3], const double target[3], const double up[3])
 {
   double f[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
   double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
   for (double& x : f)
     x /= fl;
-  double s[3] = {f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
+  double s[3] = {
+    f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
   double sl = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
   for (double& x : s)
     x /= sl;
-  const double u[3] = {s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
-  const double m[16] = {s[0], s[1], s[2], -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]), u[0], u[1],
-    u[2], -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]), -f[0], -f[1], -f[2],
+  const double u[3] = {
+    s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
+  const double m[16] = {s[0], s[1], s[2], -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]), u[0],
+    u[1], u[2], -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]), -f[0], -f[1], -f[2],
     (f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2]), 0, 0, 0, 1};
   for (int i = 0; i < 16; ++i)
     v.dataToEye[i] = m[i];
@@ -137,8 +141,8 @@ inline void perspective(cellproj::View& v, double fovyDeg, double n, double f)
 {
   const double aspect = static_cast<double>(v.width) / v.height;
   const double t = 1.0 / std::tan(fovyDeg * M_PI / 360.0);
-  const double m[16] = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, -(f + n) / (f - n), -2 * f * n / (f - n),
-    0, 0, -1, 0};
+  const double m[16] = {
+    t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, -(f + n) / (f - n), -2 * f * n / (f - n), 0, 0, -1, 0};
   for (int i = 0; i < 16; ++i)
     v.eyeToClip[i] = m[i];
   v.projection = cellproj::Projection::Perspective;
@@ -157,8 +161,8 @@ inline void parallel(cellproj::View& v, double halfHeight, double n, double f)
   v.nearDepth = n;
 }
 
-inline cellproj::View makeView(int w, int h, const double eye[3], const double target[3], bool persp,
-  double fovOrHalfHeight, double n = 0.1, double f = 100.0)
+inline cellproj::View makeView(int w, int h, const double eye[3], const double target[3],
+  bool persp, double fovOrHalfHeight, double n = 0.1, double f = 100.0)
 {
   cellproj::View v;
   v.width = w;

@@ -118,8 +118,8 @@ protected:
     if (cs.blocksRendered == cs.hashBlocks)
       EXPECT_GE(cs.records, ss.records);
     std::cout << "[" << GetParam() << "] max |diff| " << d << ", records " << cs.records
-              << ", resorted pixels " << cs.pixelsResorted << ", passes " << cs.passes << ", blocks " << cs.blocksRendered << "/" << cs.hashBlocks
-              << "\n";
+              << ", resorted pixels " << cs.pixelsResorted << ", passes " << cs.passes
+              << ", blocks " << cs.blocksRendered << "/" << cs.hashBlocks << "\n";
     if (stats)
       *stats = cs;
     return d;
@@ -331,8 +331,8 @@ TEST_P(CudaBackendTest, NoCracksInBox)
   for (const auto& dir : {std::array<double, 3>{0, 0, 30}, std::array<double, 3>{20, 20, 20}})
   {
     const double at[3] = {target[0] + dir[0], target[1] + dir[1], target[2] + dir[2]};
-    expectMatchesSerial(m.view(), cm, scenes::makeView(W, W, at, target, false, half, 0.1, 100.0),
-      baseOptions(2.0f));
+    expectMatchesSerial(
+      m.view(), cm, scenes::makeView(W, W, at, target, false, half, 0.1, 100.0), baseOptions(2.0f));
   }
 }
 
@@ -351,7 +351,8 @@ TEST_P(CudaBackendTest, MeshStaysResident)
   // and 16 B a vertex (issue 4's bound), and the colour map's nodes.
   const uint64_t resident = s2.deviceBytes - s2.peakWorkBytes;
   EXPECT_GT(resident, 0u);
-  EXPECT_LE(resident, 32u * m.tetrahedra.size() + 16u * m.vertices.size() +
+  EXPECT_LE(resident,
+    32u * m.tetrahedra.size() + 16u * m.vertices.size() +
       cm.nodes.size() * sizeof(cellproj::ColorMapNode));
   const double eye2[3] = {-1.0, 0.7, 3.1};
   v = scenes::makeView(64, 60, eye2, Origin, true, 45.0);
@@ -365,10 +366,10 @@ TEST_P(CudaBackendTest, MeshStaysResident)
   const Image c = render(changed, cm, v, baseOptions(), &s4);
   EXPECT_GT(s4.meshUploadBytes, 0u);
   EXPECT_LE(maxDiff(c, renderSerial(changed, cm, v, baseOptions())), 1.0 / 255.0);
-  std::cout << "[" << GetParam() << "] first frame transfer " << s1.transferSeconds
-            << " s, second " << s2.transferSeconds << " s, device bytes " << s2.deviceBytes
-            << ", resident " << resident << " for " << m.tetrahedra.size() << " tetrahedra and "
-            << m.vertices.size() << " vertices\n";
+  std::cout << "[" << GetParam() << "] first frame transfer " << s1.transferSeconds << " s, second "
+            << s2.transferSeconds << " s, device bytes " << s2.deviceBytes << ", resident "
+            << resident << " for " << m.tetrahedra.size() << " tetrahedra and " << m.vertices.size()
+            << " vertices\n";
 }
 
 TEST_P(CudaBackendTest, ColorMapChangeIsSeen)
@@ -410,7 +411,8 @@ TEST_P(CudaBackendTest, BadInputIsSurvived)
 // allocation) peaks in the first cycles and never above that later.
 TEST_P(CudaBackendTest, SoakKeepsDeviceMemoryFlat)
 {
-  const scenes::OwnedMesh meshes[3] = {smoothGrid(3, 0.2, 1), smoothGrid(5, 0.25, 2), smoothGrid(4, 0.1, 3)};
+  const scenes::OwnedMesh meshes[3] = {
+    smoothGrid(3, 0.2, 1), smoothGrid(5, 0.25, 2), smoothGrid(4, 0.1, 3)};
   uint64_t early = 0, later = 0;
   for (int f = 0; f < 1000; ++f)
   {
@@ -420,7 +422,8 @@ TEST_P(CudaBackendTest, SoakKeepsDeviceMemoryFlat)
     // Ten cameras in turn, so every later frame repeats one of the first
     // hundred: any growth after them is a leak.
     const double eye[3] = {1.4 * std::cos(0.6 * k), 0.9, 3.2 + 0.3 * std::sin(0.6 * k)};
-    const auto v = scenes::makeView(32 + 8 * (k % 4), 30 + 6 * (k % 3), eye, Origin, k % 5 != 0, k % 5 ? 45.0 : 1.3);
+    const auto v = scenes::makeView(
+      32 + 8 * (k % 4), 30 + 6 * (k % 3), eye, Origin, k % 5 != 0, k % 5 ? 45.0 : 1.3);
     auto cm = scenes::rampColorMap(-0.5, 1.6, 1.0f + 0.5f * (k % 4));
     cm.version = static_cast<uint64_t>(f);
     RenderOptions o = baseOptions();
@@ -512,7 +515,8 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
   {
     // Every fifth record ties with the one before it, with no length.
     const bool tie = i % 5 == 4;
-    segs[i] = Seg4{d, tie ? 0.0f : 0.01f + 0.02f * u(rng), -0.5f + 2.0f * u(rng), -0.5f + 2.0f * u(rng)};
+    segs[i] =
+      Seg4{d, tie ? 0.0f : 0.01f + 0.02f * u(rng), -0.5f + 2.0f * u(rng), -0.5f + 2.0f * u(rng)};
     if (!tie)
       d += segs[i].length;
   }
@@ -520,7 +524,8 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     std::vector<uint32_t> keys(n, 0u);
     const uint32_t first = 0, last = n;
     Pixel4 px;
-    CompositeItem c{f, r, cm, 1, 1, opaque, keys.data(), order.data(), segs.data(), &first, &last, &px};
+    CompositeItem c{
+      f, r, cm, 1, 1, opaque, keys.data(), order.data(), segs.data(), &first, &last, &px};
     c(0, t);
     return px;
   };

@@ -26,7 +26,8 @@ void checkRandomTetrahedra(bool persp)
   const double origin[3] = {0, 0, 0};
   const cellproj::MeshBounds bounds = {{-0.8, -0.8, -0.8}, {0.8, 0.8, 0.8}};
   const cellproj::Frame f = cellproj::makeFrame(view, origin, bounds);
-  const reference::Mat4 dataFromClip = reference::inverse(reference::multiply(view.eyeToClip, view.dataToEye));
+  const reference::Mat4 dataFromClip =
+    reference::inverse(reference::multiply(view.eyeToClip, view.dataToEye));
   reference::Mat4 e{};
   for (int i = 0; i < 16; ++i)
     e[i] = view.dataToEye[i];
@@ -62,7 +63,8 @@ void checkRandomTetrahedra(bool persp)
         {
           int fv[3];
           cellproj::faceVertices(fc, fv);
-          covered = covered || ((t.cover >> fc) & 1) &&
+          covered = covered ||
+            ((t.cover >> fc) & 1) &&
               cellproj::insideTriangle(pv[fv[0]], pv[fv[1]], pv[fv[2]], cx, cy);
         }
         const reference::R nx = 2 * cx / view.width - 1, ny = 2 * cy / view.height - 1;
@@ -196,8 +198,8 @@ TEST(Geometry, RowSpansCoverExactlyTheTestedPixels)
       else if (mode == 2) // nearly horizontal edges: y within 1e-4 of a row
         v[i] = {ux(rng), std::floor(cy) + 0.5f + (i < 2 ? tiny(rng) : small(rng)), uz(rng), 0.0f};
       else if (mode == 3) // vertices on pixel centres (ties everywhere)
-        v[i] = {std::floor(cx) + 0.5f + std::floor(small(rng)), std::floor(cy) + 0.5f + std::floor(small(rng)),
-          uz(rng), 0.0f};
+        v[i] = {std::floor(cx) + 0.5f + std::floor(small(rng)),
+          std::floor(cy) + 0.5f + std::floor(small(rng)), uz(rng), 0.0f};
       else // far off-screen and crossing it
         v[i] = {ux(rng) * 8.0f - 1200.0f, uy(rng) * 8.0f - 800.0f, uz(rng), 0.0f};
     }

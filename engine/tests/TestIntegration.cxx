@@ -49,7 +49,8 @@ TEST(Integration, ExactMatchesTransportEquation)
     ref.c[0] = 0.1L, ref.c[1] = 0.05L, ref.c[2] = 0.02L, ref.T = 0.8L;
     reference::integrate(cm, s0, s1, len, ref, 2000);
     const double err[4] = {std::fabs(acc.r - static_cast<double>(ref.c[0])),
-      std::fabs(acc.g - static_cast<double>(ref.c[1])), std::fabs(acc.b - static_cast<double>(ref.c[2])),
+      std::fabs(acc.g - static_cast<double>(ref.c[1])),
+      std::fabs(acc.b - static_cast<double>(ref.c[2])),
       std::fabs(acc.a - static_cast<double>(1 - ref.T))};
     for (double e : err)
     {
@@ -163,7 +164,8 @@ TEST(Integration, IntervalIndexMatchesBinarySearch)
     std::vector<double> probes = {lo, hi, std::nextafter(lo, -1e300), std::nextafter(hi, 1e300),
       lo - span, hi + span, std::nan(""), 1e300, -1e300};
     for (const auto& node : cm.nodes)
-      probes.insert(probes.end(), {node.s, std::nextafter(node.s, -1e300), std::nextafter(node.s, 1e300)});
+      probes.insert(
+        probes.end(), {node.s, std::nextafter(node.s, -1e300), std::nextafter(node.s, 1e300)});
     for (int i = 0; i < 200; ++i)
       probes.push_back(lo - 0.1 * span + 1.2 * span * u(rng));
     for (double p : probes)

@@ -55,8 +55,8 @@ struct Camera
 
 cellproj::View viewOf(const Camera& c, int w, int h)
 {
-  return scenes::makeView(w, h, c.eye, c.target, c.perspective, c.fovOrHalfHeight, c.nearDepth,
-    c.farDepth);
+  return scenes::makeView(
+    w, h, c.eye, c.target, c.perspective, c.fovOrHalfHeight, c.nearDepth, c.farDepth);
 }
 
 scenes::OwnedMesh transformed(const scenes::OwnedMesh& m, double scale, const double shift[3])
@@ -69,7 +69,8 @@ scenes::OwnedMesh transformed(const scenes::OwnedMesh& m, double scale, const do
     xyz[3 * i + 1] = scale * m.vertices[i].y + shift[1];
     xyz[3 * i + 2] = scale * m.vertices[i].z + shift[2];
   }
-  out.placement = cellproj::placeVertices(xyz.data(), static_cast<int64_t>(xyz.size() / 3), out.vertices.data());
+  out.placement =
+    cellproj::placeVertices(xyz.data(), static_cast<int64_t>(xyz.size() / 3), out.vertices.data());
   return out;
 }
 
@@ -112,8 +113,8 @@ public:
     if (p == "cuda" && !cellproj::cudaDeviceAvailable(&why))
       GTEST_SKIP() << why;
     const cellproj::BackendKind kind = p == "serial" ? cellproj::BackendKind::Serial
-      : p == "openmp"                               ? cellproj::BackendKind::OpenMP
-                                                    : cellproj::BackendKind::Cuda;
+      : p == "openmp"                                ? cellproj::BackendKind::OpenMP
+                                                     : cellproj::BackendKind::Cuda;
     Backend = cellproj::createBackend(kind, why);
     ASSERT_TRUE(Backend) << why;
   }
@@ -165,8 +166,8 @@ void expectInvariant(InvarianceTest& test, const Camera& camera)
   ASSERT_GT(alphaSum(base), 50.0);
   for (const Placement& p : Placements)
   {
-    const Image img = test.render(transformed(baseMesh(), p.scale, p.shift), transformed(cm, p.scale),
-      viewOf(transformed(camera, p.scale, p.shift), 48, 40));
+    const Image img = test.render(transformed(baseMesh(), p.scale, p.shift),
+      transformed(cm, p.scale), viewOf(transformed(camera, p.scale, p.shift), 48, 40));
     const Diff d = compare(img, base);
     std::cout << "[" << test.GetParam() << "] scale " << p.scale << " shift " << p.shift[0] << ","
               << p.shift[1] << "," << p.shift[2] << ": max " << d.max << " mean " << d.mean << "\n";
@@ -181,8 +182,8 @@ void expectInvariant(InvarianceTest& test, const Camera& camera)
 
 // Against the long-double reference, with the thresholds of the engine's
 // other reference comparisons (TestRender: its 60-step integration).
-void expectMatchesReference(InvarianceTest& test, const scenes::OwnedMesh& m, const Camera& camera,
-  const char* what)
+void expectMatchesReference(
+  InvarianceTest& test, const scenes::OwnedMesh& m, const Camera& camera, const char* what)
 {
   const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
   const cellproj::View view = viewOf(camera, 40, 36);
@@ -216,13 +217,14 @@ TEST_P(InvarianceTest, ExtremeZoom)
   {
     Camera parallel = {{spot[0] + 1.4, spot[1] + 0.9, spot[2] + 3.2}, {spot[0], spot[1], spot[2]},
       false, zoom, 0.5, 10.0};
-    expectMatchesReference(*this, baseMesh(), parallel, zoom == 1e-5 ? "parallel 1e-5" : "parallel 1e-6");
+    expectMatchesReference(
+      *this, baseMesh(), parallel, zoom == 1e-5 ? "parallel 1e-5" : "parallel 1e-6");
     // The perspective view angle that shows as little: 0.003 and 0.0003 degrees.
     Camera perspective = parallel;
     perspective.perspective = true;
     perspective.fovOrHalfHeight = 2.0 * std::atan(zoom / 3.58) * 180.0 / M_PI * 1.0;
-    expectMatchesReference(*this, baseMesh(), perspective,
-      zoom == 1e-5 ? "perspective 1e-5" : "perspective 1e-6");
+    expectMatchesReference(
+      *this, baseMesh(), perspective, zoom == 1e-5 ? "perspective 1e-5" : "perspective 1e-6");
   }
 }
 
@@ -249,5 +251,6 @@ TEST_P(InvarianceTest, TelephotoViews)
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, InvarianceTest, ::testing::Values("serial", "openmp", "host", "cuda"),
+INSTANTIATE_TEST_SUITE_P(Backends, InvarianceTest,
+  ::testing::Values("serial", "openmp", "host", "cuda"),
   [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });

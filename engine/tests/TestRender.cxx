@@ -23,7 +23,7 @@ cellproj::Image renderWith(cellproj::BackendKind kind, const cellproj::Mesh& mes
   cellproj::RenderOptions opt;
   opt.terminationAlpha = opaque; // > 1: no early termination, like the reference
   opt.numThreads = threads;
-  opt.tileSize = 16;             // several tiles even in small images
+  opt.tileSize = 16; // several tiles even in small images
   cellproj::Image img;
   cellproj::RenderStats stats;
   std::string error;
@@ -60,8 +60,8 @@ double coverage(const cellproj::Image& a)
 
 using scenes::smoothGrid;
 
-void expectMatchesReference(const scenes::OwnedMesh& m, const cellproj::ColorMap& cm,
-  const cellproj::View& view)
+void expectMatchesReference(
+  const scenes::OwnedMesh& m, const cellproj::ColorMap& cm, const cellproj::View& view)
 {
   const cellproj::Image ref = reference::render(m.view(), cm, view, 60);
   const cellproj::Image img = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view);
@@ -77,16 +77,16 @@ TEST(Render, PerspectiveMatchesReference)
 {
   const auto m = smoothGrid(3, 0.25);
   const double eye[3] = {1.4, 0.9, 3.2}, target[3] = {0, 0, 0};
-  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 3.0f),
-    scenes::makeView(40, 36, eye, target, true, 45.0));
+  expectMatchesReference(
+    m, scenes::rampColorMap(-0.5, 1.6, 3.0f), scenes::makeView(40, 36, eye, target, true, 45.0));
 }
 
 TEST(Render, ParallelMatchesReference)
 {
   const auto m = smoothGrid(3, 0.25, 2);
   const double eye[3] = {-2.0, 1.1, 2.7}, target[3] = {0, 0, 0};
-  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 3.0f),
-    scenes::makeView(38, 40, eye, target, false, 1.9));
+  expectMatchesReference(
+    m, scenes::rampColorMap(-0.5, 1.6, 3.0f), scenes::makeView(38, 40, eye, target, false, 1.9));
 }
 
 TEST(Render, CellScalarsMatchReference)
@@ -94,8 +94,8 @@ TEST(Render, CellScalarsMatchReference)
   auto m = smoothGrid(3, 0.2, 3);
   scenes::addRandomCellScalars(m, 5, -0.5f, 1.6f);
   const double eye[3] = {1.0, -1.3, 3.0}, target[3] = {0, 0, 0};
-  expectMatchesReference(m, scenes::rampColorMap(-0.5, 1.6, 2.0f),
-    scenes::makeView(36, 36, eye, target, true, 45.0));
+  expectMatchesReference(
+    m, scenes::rampColorMap(-0.5, 1.6, 2.0f), scenes::makeView(36, 36, eye, target, true, 45.0));
 }
 
 TEST(Render, CameraInsideMeshMatchesReference)
@@ -171,7 +171,8 @@ void checkBox(const double eye[3])
   const auto view = scenes::makeView(W, W, at, target, false, half, 0.1, 100.0);
   const auto img = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view);
   // The reference's rays, analytically through the box.
-  const reference::Mat4 inv = reference::inverse(reference::multiply(view.eyeToClip, view.dataToEye));
+  const reference::Mat4 inv =
+    reference::inverse(reference::multiply(view.eyeToClip, view.dataToEye));
   const double hi[3] = {origin[0] + 8, origin[1] + 8, origin[2] + 8};
   int wrong = 0, boundary = 0, inside = 0;
   for (int j = 0; j < W; ++j)
@@ -182,7 +183,8 @@ void checkBox(const double eye[3])
       double o[3], d[3];
       double dl = 0;
       for (int k = 0; k < 3; ++k)
-        o[k] = static_cast<double>(a[k]), d[k] = static_cast<double>(b[k] - a[k]), dl += d[k] * d[k];
+        o[k] = static_cast<double>(a[k]), d[k] = static_cast<double>(b[k] - a[k]),
+        dl += d[k] * d[k];
       for (double& x : d)
         x /= std::sqrt(dl);
       const double L = slabLength(o, d, origin, hi);
@@ -262,7 +264,8 @@ TEST(Render, BadInputIsSurvived)
 namespace
 {
 cellproj::Image renderBlocks(const scenes::OwnedMesh& m, const cellproj::ColorMap& cm,
-  const cellproj::View& view, int hashBlocks, int blocksToRender, cellproj::RenderStats* out = nullptr)
+  const cellproj::View& view, int hashBlocks, int blocksToRender,
+  cellproj::RenderStats* out = nullptr)
 {
   std::string why, error;
   auto backend = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
@@ -303,9 +306,11 @@ void checkProgressive(int blocks)
         const size_t p = 4 * (static_cast<size_t>(y) * view.width + x);
         const size_t q = 4 * (static_cast<size_t>(y - y % sy) * view.width + (x - x % sx));
         for (int c = 0; c < 4; ++c)
-          worst = std::max(worst, static_cast<double>(std::fabs(part.rgba[p + c] - full.rgba[q + c])));
+          worst =
+            std::max(worst, static_cast<double>(std::fabs(part.rgba[p + c] - full.rgba[q + c])));
       }
-    EXPECT_EQ(worst, 0.0) << k << " blocks: not the " << side / sx << "x" << side / sy << " subsampling";
+    EXPECT_EQ(worst, 0.0) << k << " blocks: not the " << side / sx << "x" << side / sy
+                          << " subsampling";
     // The next doubling refines x, then y, alternately.
     if (refineX && sx > 1)
       sx /= 2;
@@ -343,7 +348,8 @@ TEST(Progressive, CallbackStopsAfterABlock)
   };
   cellproj::Image img;
   cellproj::RenderStats stats;
-  ASSERT_TRUE(backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
+  ASSERT_TRUE(
+    backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
   EXPECT_EQ(calls, 3);
   EXPECT_EQ(stats.blocksRendered, 3);
 }
@@ -464,7 +470,8 @@ TEST(Render, HugeImageIsAnErrorThatSaysWhatItNeeds)
     opt.bytes = true;
     cellproj::Image img;
     cellproj::RenderStats stats;
-    EXPECT_FALSE(backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
+    EXPECT_FALSE(backend->render(
+      m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
     std::cout << backend->name() << ": " << error << "\n";
     EXPECT_NE(error.find("100000 x 100000 image needs 190734 MiB"), std::string::npos) << error;
   }
@@ -483,6 +490,7 @@ TEST(Render, UndocumentedHashBlocksAreRefused)
   opt.hashBlocks = 5;
   cellproj::Image img;
   cellproj::RenderStats stats;
-  EXPECT_FALSE(backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
+  EXPECT_FALSE(
+    backend->render(m.view(), scenes::rampColorMap(-0.5, 1.6, 3.0f), view, opt, img, stats, error));
   EXPECT_NE(error.find("hashBlocks 5 is not one of"), std::string::npos) << error;
 }

@@ -49,8 +49,8 @@ TEST(SpecialFunctions, ErfcxMatchesLongDouble)
 
 TEST(SpecialFunctions, DawsonMatchesQuadrature)
 {
-  for (double x : {-12.0, -3.3, -0.7, -0.01, 0.0, 0.03, 0.049, 0.051, 0.2, 0.5, 0.924, 1.5, 2.7, 4.0,
-         7.5, 13.0, 49.0, 51.0, 120.0})
+  for (double x : {-12.0, -3.3, -0.7, -0.01, 0.0, 0.03, 0.049, 0.051, 0.2, 0.5, 0.924, 1.5, 2.7,
+         4.0, 7.5, 13.0, 49.0, 51.0, 120.0})
   {
     const double ref = static_cast<double>(dawsonReference(x));
     if (x == 0.0)
@@ -64,7 +64,8 @@ TEST(SpecialFunctions, PsiMatchesQuadrature)
 {
   // A >= 0 and A + B >= 0: every physical case, including rising and falling
   // extinction, tiny and huge optical depths.
-  const double as[] = {0.0, 1e-7, 1e-5, 1e-3, 0.05, 0.12, 0.2, 0.249, 0.251, 0.6, 0.99, 1.01, 2.0, 9.0, 40.0, 150.0};
+  const double as[] = {
+    0.0, 1e-7, 1e-5, 1e-3, 0.05, 0.12, 0.2, 0.249, 0.251, 0.6, 0.99, 1.01, 2.0, 9.0, 40.0, 150.0};
   for (double A : as)
     for (double frac : {-1.0, -0.7, -0.3, -1e-4, -1e-9, 0.0, 1e-9, 1e-4, 0.4, 1.0, 3.0, 50.0})
     {

@@ -15,10 +15,10 @@ namespace cellproj
 struct MeshCheck
 {
   int64_t nonFinitePositions = 0; // a NaN or infinite vertex coordinate: dropped
-  int64_t nonFinite = 0;  // NaN or infinite scalars: dropped
-  int64_t degenerate = 0; // zero volume (relative to the longest edge): dropped
-  int64_t inverted = 0;   // negative orientation: kept (the renderer does not care)
-  double range[2] = {0.0, 0.0}; // scalars of the kept tetrahedra
+  int64_t nonFinite = 0;          // NaN or infinite scalars: dropped
+  int64_t degenerate = 0;         // zero volume (relative to the longest edge): dropped
+  int64_t inverted = 0;           // negative orientation: kept (the renderer does not care)
+  double range[2] = {0.0, 0.0};   // scalars of the kept tetrahedra
 };
 
 // Where a mesh's float positions are measured from (Mesh::origin) and their

@@ -37,11 +37,11 @@ uint64_t cudaDefaultBudget(uint64_t freeBytes, uint64_t totalBytes);
 
 struct FramePlan
 {
-  uint64_t budget = 0;     // working memory for the frame
-  int hashSide = 1;        // S: S x S hash blocks (paper section 4)
+  uint64_t budget = 0;      // working memory for the frame
+  int hashSide = 1;         // S: S x S hash blocks (paper section 4)
   bool sideMayGrow = false; // the backend may enlarge S to fit the budget
-  int blocksToRender = 1;  // of the S x S, in progressive order
-  std::string problem;     // non-empty: the options cannot be planned
+  int blocksToRender = 1;   // of the S x S, in progressive order
+  std::string problem;      // non-empty: the options cannot be planned
 };
 
 // True for the hashBlocks values RenderOptions documents: 0, 1, 4, 16, 64.

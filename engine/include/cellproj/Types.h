@@ -44,8 +44,9 @@ struct Mesh
 
 // A view of mesh data held in vectors (no cell scalars when cellScalars is
 // empty).
-inline Mesh meshView(const std::vector<Vertex>& vertices, const std::vector<Tetrahedron>& tetrahedra,
-  const std::vector<float>& cellScalars, uint64_t version = 0)
+inline Mesh meshView(const std::vector<Vertex>& vertices,
+  const std::vector<Tetrahedron>& tetrahedra, const std::vector<float>& cellScalars,
+  uint64_t version = 0)
 {
   Mesh m;
   m.vertices = vertices.data();
@@ -104,10 +105,10 @@ enum class Projection
 struct View
 {
   int width = 0, height = 0;
-  double dataToEye[16];  // row-major; mesh coordinates to eye coordinates
-  double eyeToClip[16];  // row-major projection (OpenGL/VTK conventions)
+  double dataToEye[16]; // row-major; mesh coordinates to eye coordinates
+  double eyeToClip[16]; // row-major projection (OpenGL/VTK conventions)
   Projection projection = Projection::Perspective;
-  double nearDepth = 0;  // rays start at this eye-space depth (-z_eye)
+  double nearDepth = 0; // rays start at this eye-space depth (-z_eye)
   // Optional per-pixel eye-space depth of opaque geometry (width*height):
   // rays stop there. nullptr: no geometry.
   const float* maxDepth = nullptr;
@@ -163,7 +164,7 @@ struct RenderStats
 {
   double seconds = 0;
   double projectSeconds = 0, binSeconds = 0, tileSeconds = 0;
-  uint64_t records = 0;        // intersection records extracted
+  uint64_t records = 0;           // intersection records extracted
   uint64_t recordsComposited = 0; // records integrated before termination
   uint64_t pixelsResorted = 0;    // GPU: pixels whose records came too far out of depth order
   int64_t skippedTetrahedra = 0;  // degenerate / culled

@@ -20,7 +20,10 @@ struct Region
   int ly0, ly1;
   int lw; // lattice columns of the image
   int lx0 = 0, lx1 = 1 << 30;
-  CP_HD uint32_t pixels() const { return static_cast<uint32_t>(lw) * static_cast<uint32_t>(ly1 - ly0); }
+  CP_HD uint32_t pixels() const
+  {
+    return static_cast<uint32_t>(lw) * static_cast<uint32_t>(ly1 - ly0);
+  }
   // Image column and row of lattice column lx and row ly, and the pixel's
   // index in the pass.
   CP_HD int x(int lx) const { return bx + lx * side; }
@@ -139,8 +142,8 @@ struct RowSpan
   int lo, hi, coreLo, coreHi;
 };
 
-CP_INLINE bool rowSpan(const TriangleTest& tri, const RowTest& rt, double py, int bx, int side,
-  int L, int R, RowSpan& s)
+CP_INLINE bool rowSpan(
+  const TriangleTest& tri, const RowTest& rt, double py, int bx, int side, int L, int R, RowSpan& s)
 {
   const double eps = 1.1102230246251565e-16;
   double candLo = -1e300, candHi = 1e300, coreLo = -1e300, coreHi = 1e300;
@@ -221,7 +224,8 @@ CP_INLINE FaceRows makeFaceRows(
   return f;
 }
 
-CP_INLINE bool rowColumnInside(const FaceRows& f, const RowSpan& s, const Region& r, int lx, double py)
+CP_INLINE bool rowColumnInside(
+  const FaceRows& f, const RowSpan& s, const Region& r, int lx, double py)
 {
   return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(f.tri, r.x(lx) + 0.5, py);
 }

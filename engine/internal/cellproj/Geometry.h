@@ -59,8 +59,8 @@ CP_INLINE double relativeDepth(const DepthMap& m, double w)
 // View quantities every backend needs, as plain numbers (copyable to a GPU).
 struct Frame
 {
-  double e[12];  // dataToEye, top three rows (the mesh origin folded in)
-  double p[16];  // eyeToClip
+  double e[12]; // dataToEye, top three rows (the mesh origin folded in)
+  double p[16]; // eyeToClip
   int width, height;
   int perspective;
   double nearDepth;
@@ -189,8 +189,8 @@ CP_INLINE bool insideEdge(float ax, float ay, float bx, float by, double px, dou
 }
 
 // Twice the signed area of triangle (a, b, c), consistent with insideEdge.
-CP_INLINE double triangleArea2(const ProjectedVertex& a, const ProjectedVertex& b,
-  const ProjectedVertex& c)
+CP_INLINE double triangleArea2(
+  const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c)
 {
   return edgeFunction(a.x, a.y, b.x, b.y, c.x, c.y);
 }
@@ -266,12 +266,12 @@ CP_INLINE void pixelSpan(float lo, float hi, int n, int& first, int& last)
 struct TetSetup
 {
   ProjectedVertex v[4];
-  float plane[4][3];  // w - oz = a (x - ox) + b (y - oy) + c
-  float grad[4];      // s~ = g0 (x - ox) + g1 (y - oy) + g2 (w - oz) + g3
-  float zmin, zmax;   // w range of the vertices, relative to oz
-  uint8_t kind[4];    // 0: face seen edge-on; 1: entry (w <= plane); 2: exit
-  uint8_t cover;      // bit f: face f is a coverage face
-  uint8_t constant;   // cell scalars
+  float plane[4][3]; // w - oz = a (x - ox) + b (y - oy) + c
+  float grad[4];     // s~ = g0 (x - ox) + g1 (y - oy) + g2 (w - oz) + g3
+  float zmin, zmax;  // w range of the vertices, relative to oz
+  uint8_t kind[4];   // 0: face seen edge-on; 1: entry (w <= plane); 2: exit
+  uint8_t cover;     // bit f: face f is a coverage face
+  uint8_t constant;  // cell scalars
   float cellScalar;
 };
 
@@ -283,8 +283,8 @@ enum SetupResult
 
 // s~ is the scalar times depthRatio (perspective) or the scalar (parallel):
 // linear in u-space. cellScalar is used when constant is set.
-CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], const DepthMap& dm, int constant,
-  float cellScalar, TetSetup& t)
+CP_INLINE int setupTetrahedron(
+  const ProjectedVertex in[4], const DepthMap& dm, int constant, float cellScalar, TetSetup& t)
 {
   for (int i = 0; i < 4; ++i)
     t.v[i] = in[i];
@@ -310,8 +310,8 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], const DepthMap& dm, 
   const double* a = P[1];
   const double* b = P[2];
   const double* c = P[3];
-  const double bc[3] = {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2],
-    b[0] * c[1] - b[1] * c[0]};
+  const double bc[3] = {
+    b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
   const double det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
   // |det| > 1e-7 |a| |b| |c|, squared: no square roots (slow on GPUs in FP64).
   const double la2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
@@ -321,10 +321,10 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], const DepthMap& dm, 
     return SetupDegenerate;
   const double invDet = 1.0 / det;
   const double r1 = st[1] - st[0], r2 = st[2] - st[0], r3 = st[3] - st[0];
-  const double ca[3] = {c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2],
-    c[0] * a[1] - c[1] * a[0]};
-  const double ab[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-    a[0] * b[1] - a[1] * b[0]};
+  const double ca[3] = {
+    c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2], c[0] * a[1] - c[1] * a[0]};
+  const double ab[3] = {
+    a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
   // g = (r1 (b x c) + r2 (c x a) + r3 (a x b)) / det  (Cramer)
   for (int i = 0; i < 3; ++i)
     t.grad[i] = static_cast<float>((r1 * bc[i] + r2 * ca[i] + r3 * ab[i]) * invDet);
@@ -342,8 +342,8 @@ CP_INLINE int setupTetrahedron(const ProjectedVertex in[4], const DepthMap& dm, 
     const double* p2 = P[fv[2]];
     const double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
     const double w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-      u[0] * w[1] - u[1] * w[0]};
+    const double n[3] = {
+      u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
     // |n_z| > 1e-9 |n|, squared.
     const double nl2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
     if (!(n[2] * n[2] > 1e-18 * nl2))
@@ -449,7 +449,8 @@ CP_INLINE double clipSegment(Segment& s, double nearDepth, double farDepth)
 
 // Clip to the view's eye depths: rays start at nearDepth and stop at
 // farDepth (opaque geometry; infinity where there is none).
-CP_INLINE double clipSegmentToView(Segment& s, const DepthMap& dm, double nearDepth, double farDepth)
+CP_INLINE double clipSegmentToView(
+  Segment& s, const DepthMap& dm, double nearDepth, double farDepth)
 {
   return clipSegment(s, nearDepth - dm.ref, farDepth - dm.ref);
 }

@@ -59,7 +59,8 @@ inline int hashBlockSide(int blocks)
 // For each window position, the rendered block whose pixel it shows after
 // the first `rendered` blocks: the one below-left of it with the largest
 // x + y (its lattice cell's corner when `rendered` is a power of two).
-inline std::vector<int> hashBlockRepresentatives(const std::vector<BlockOffset>& order, int side, int rendered)
+inline std::vector<int> hashBlockRepresentatives(
+  const std::vector<BlockOffset>& order, int side, int rendered)
 {
   std::vector<int> rep(side * side, 0);
   for (int y = 0; y < side; ++y)

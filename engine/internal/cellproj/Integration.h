@@ -39,6 +39,8 @@ CP_INLINE void compositeUnder(Rgba& acc, float r, float g, float b, float a)
   acc.a += t * a;
 }
 
+// Generated series below, one polynomial a line: not reformatted.
+// clang-format off
 // Psi by its Taylor series: sum over i, j of (-1)^(i+j) A^i B^j /
 // (i! j! (i + 2j + 1)). Total degree 8 leaves a remainder below 1e-11 for
 // A + |B| < 1/4, degree 4 the same for A + |B| < 1/50; neither needs exp,
@@ -103,6 +105,7 @@ CP_INLINE double expNegSeries5(double x)
 {
   return 1 + x * (-1 + x * (0.5 + x * (-0.16666666666666666 + x * (0.041666666666666664 + x * (-0.0083333333333333332)))));
 }
+// clang-format on
 
 // Mean transmittance over a piece: integral_0^1 exp(-(A u + B u^2)) du,
 // A >= 0, A + B >= 0.
@@ -220,7 +223,8 @@ CP_INLINE void compositePiece(Rgba& acc, const float f[4], const float b[4], dou
 
 // Colour and tau at the two ends [sa, sb] of a piece lying in interval k:
 // one division for both.
-CP_INLINE void pieceValues(const ColorMapView& cm, int k, double sa, double sb, float f[4], float b[4])
+CP_INLINE void pieceValues(
+  const ColorMapView& cm, int k, double sa, double sb, float f[4], float b[4])
 {
   if (k <= 0 || k >= cm.count)
   {
@@ -233,7 +237,8 @@ CP_INLINE void pieceValues(const ColorMapView& cm, int k, double sa, double sb, 
   const ColorMapNode& n1 = cm.nodes[k];
   const double span = n1.s - n0.s;
   const double inv = span > 0 ? 1.0 / span : 0.0;
-  const float wa = static_cast<float>((sa - n0.s) * inv), wb = static_cast<float>((sb - n0.s) * inv);
+  const float wa = static_cast<float>((sa - n0.s) * inv),
+              wb = static_cast<float>((sb - n0.s) * inv);
   const float d[4] = {n1.r - n0.r, n1.g - n0.g, n1.b - n0.b, n1.tau - n0.tau};
   const float o[4] = {n0.r, n0.g, n0.b, n0.tau};
   for (int i = 0; i < 4; ++i)
@@ -285,8 +290,8 @@ CP_INLINE void integrateExact(
 
 // The paper's Algorithm 2: NumOfSamples pieces of constant colour, each
 // taking the colour at its start.
-CP_INLINE void integrateSampled(const ColorMapView& cm, double s0, double s1, double length,
-  int samples, float opaque, Rgba& acc)
+CP_INLINE void integrateSampled(
+  const ColorMapView& cm, double s0, double s1, double length, int samples, float opaque, Rgba& acc)
 {
   if (!(length > 0.0) || cm.count == 0)
     return;

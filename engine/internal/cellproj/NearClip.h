@@ -11,11 +11,11 @@ namespace cellproj
 
 // Point where edge a-b meets the near plane. The endpoints are taken in a
 // canonical order so the two tetrahedra sharing the edge get the same point.
-CP_INLINE void nearEdgePoint(const Frame& f, const double ea[3], float sa, const double eb[3],
-  float sb, ProjectedVertex& out)
+CP_INLINE void nearEdgePoint(
+  const Frame& f, const double ea[3], float sa, const double eb[3], float sb, ProjectedVertex& out)
 {
-  const bool swap = (eb[0] < ea[0]) || (eb[0] == ea[0] && (eb[1] < ea[1] ||
-    (eb[1] == ea[1] && eb[2] < ea[2])));
+  const bool swap =
+    (eb[0] < ea[0]) || (eb[0] == ea[0] && (eb[1] < ea[1] || (eb[1] == ea[1] && eb[2] < ea[2])));
   const double* p = swap ? eb : ea;
   const double* q = swap ? ea : eb;
   const double sp = swap ? sb : sa, sq = swap ? sa : sb;

@@ -20,8 +20,7 @@ CP_INLINE double erfcx(double x)
   }
   // Asymptotic series; at x >= 26 the next term is below 1e-13 relative.
   const double r = 1.0 / (2.0 * x * x);
-  return 0.5641895835477563 / x *
-    (1.0 - r * (1.0 - 3.0 * r * (1.0 - 5.0 * r * (1.0 - 7.0 * r))));
+  return 0.5641895835477563 / x * (1.0 - r * (1.0 - 3.0 * r * (1.0 - 5.0 * r * (1.0 - 7.0 * r))));
 }
 
 // Dawson's integral F(x) = exp(-x^2) * integral_0^x exp(t^2) dt.

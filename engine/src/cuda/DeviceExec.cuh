@@ -34,7 +34,8 @@ inline void check(cudaError_t e, const char* what)
   if (e == cudaSuccess)
     return;
   (void)cudaGetLastError(); // clear it if it is not sticky
-  throw CudaError(std::string(what) + ": " + cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")");
+  throw CudaError(
+    std::string(what) + ": " + cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")");
 }
 
 constexpr int ThreadsPerBlock = 256;
@@ -76,7 +77,8 @@ struct MinBlocks<EmitItem>
 template <>
 struct MinBlocks<CompositeItem>
 {
-  static constexpr int value = CELLPROJ_COMPOSITE_MIN_BLOCKS * ThreadsPerBlock / CELLPROJ_COMPOSITE_THREADS;
+  static constexpr int value =
+    CELLPROJ_COMPOSITE_MIN_BLOCKS * ThreadsPerBlock / CELLPROJ_COMPOSITE_THREADS;
 };
 template <>
 struct BlockThreads<CompositeItem>
@@ -165,9 +167,10 @@ public:
     const size_t bytes = m * sizeof(T);
     const cudaError_t e = cudaMalloc(&p, bytes);
     if (e != cudaSuccess)
-      check(e, ("cudaMalloc of " + std::to_string(bytes) + " bytes (" + std::to_string(InUse) +
-                 " already held)")
-                 .c_str());
+      check(e,
+        ("cudaMalloc of " + std::to_string(bytes) + " bytes (" + std::to_string(InUse) +
+          " already held)")
+          .c_str());
     a.Ptr = static_cast<T*>(p);
     a.Cap = m;
     InUse += bytes;
@@ -255,7 +258,8 @@ public:
     check(cub::DeviceScan::ExclusiveSum(nullptr, need, data, data, static_cast<int64_t>(n), Stream),
       "cub::DeviceScan::ExclusiveSum");
     reserve(Temp, need);
-    check(cub::DeviceScan::ExclusiveSum(Temp.data(), need, data, data, static_cast<int64_t>(n), Stream),
+    check(
+      cub::DeviceScan::ExclusiveSum(Temp.data(), need, data, data, static_cast<int64_t>(n), Stream),
       "cub::DeviceScan::ExclusiveSum");
   }
 
@@ -264,7 +268,8 @@ public:
     cub::DoubleBuffer<uint32_t> k(nullptr, nullptr);
     cub::DoubleBuffer<uint32_t> v(nullptr, nullptr);
     size_t need = 0;
-    check(cub::DeviceRadixSort::SortPairs(nullptr, need, k, v, static_cast<uint32_t>(n), 0, 32, Stream),
+    check(
+      cub::DeviceRadixSort::SortPairs(nullptr, need, k, v, static_cast<uint32_t>(n), 0, 32, Stream),
       "cub::DeviceRadixSort::SortPairs");
     return need;
   }
@@ -329,12 +334,24 @@ public:
       const double s = 1e-3 * ms;
       switch (m.stage)
       {
-        case Stage::Transfer: stats.transferSeconds += s; break;
-        case Stage::Project: stats.projectSeconds += s; break;
-        case Stage::Extract: stats.extractSeconds += s; break;
-        case Stage::Effect: stats.effectSeconds += s; break;
-        case Stage::Sort: stats.sortSeconds += s; break;
-        case Stage::Composite: stats.compositeSeconds += s; break;
+        case Stage::Transfer:
+          stats.transferSeconds += s;
+          break;
+        case Stage::Project:
+          stats.projectSeconds += s;
+          break;
+        case Stage::Extract:
+          stats.extractSeconds += s;
+          break;
+        case Stage::Effect:
+          stats.effectSeconds += s;
+          break;
+        case Stage::Sort:
+          stats.sortSeconds += s;
+          break;
+        case Stage::Composite:
+          stats.compositeSeconds += s;
+          break;
       }
     }
   }

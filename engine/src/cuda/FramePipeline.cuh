@@ -201,7 +201,8 @@ void FramePipeline<Exec>::uploadMesh(const Mesh& mesh, RenderStats& stats)
   if (key == Resident)
     return;
   Resident = MeshKey();
-  const size_t nv = static_cast<size_t>(mesh.numVertices), nt = static_cast<size_t>(mesh.numTetrahedra);
+  const size_t nv = static_cast<size_t>(mesh.numVertices),
+               nt = static_cast<size_t>(mesh.numTetrahedra);
   Ex.reserveExact(Vertices, nv);
   Ex.reserveExact(Tets, nt);
   Ex.reserveExact(CellScalars, mesh.cellScalars ? nt : 0);
@@ -306,8 +307,9 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.reserve(Segments, n, 1.25, capacity);
 
   Ex.begin(Stage::Effect);
-  Ex.forEach(EmitItem{f, mv, r, constant, order, Counts.data(), maxDepth ? MaxDepth.data() : nullptr,
-               Keys[0].data(), Values[0].data(), Segments.data()},
+  Ex.forEach(
+    EmitItem{f, mv, r, constant, order, Counts.data(), maxDepth ? MaxDepth.data() : nullptr,
+      Keys[0].data(), Values[0].data(), Segments.data()},
     ids, nullptr);
   Ex.end(Stage::Effect);
 
@@ -364,7 +366,8 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   Ex.end(Stage::Transfer);
 
   // Bounds given with the mesh are read every frame (the origin is too).
-  const Frame f = makeFrame(view, mesh.origin, mesh.bounds[0] <= mesh.bounds[1] ? meshBounds(mesh) : Bounds);
+  const Frame f =
+    makeFrame(view, mesh.origin, mesh.bounds[0] <= mesh.bounds[1] ? meshBounds(mesh) : Bounds);
   const ColorMapView cm = {Nodes.data(), static_cast<int>(colorMap.nodes.size()),
     colorMap.clampBelow ? 1 : 0, colorMap.clampAbove ? 1 : 0};
   const int constant = mesh.cellScalars ? 1 : 0;
@@ -379,8 +382,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   // Projection and near clipping.
   Ex.begin(Stage::Project);
   Ex.reserve(Projected, nv);
-  Ex.forEach(ProjectItem{f, Vertices.data(), Projected.data()}, nv,
-    Tallies.data() + TallyProject);
+  Ex.forEach(ProjectItem{f, Vertices.data(), Projected.data()}, nv, Tallies.data() + TallyProject);
   MeshView mv = {Vertices.data(), Tets.data(), mesh.cellScalars ? CellScalars.data() : nullptr,
     mesh.numVertices, mesh.numTetrahedra, Projected.data(), nullptr, nullptr, 0};
   const Tally projected = readTally(TallyProject);

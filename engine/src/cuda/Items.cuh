@@ -329,8 +329,9 @@ CP_INLINE void emitRecord(const TetSetup& t, const DepthMap& dm, int width, doub
   uint32_t* values, Seg4* segments)
 {
   Segment s = evaluateRecord(t, dm, x + 0.5, y + 0.5);
-  const double farDepth = maxDepth ? static_cast<double>(maxDepth[static_cast<size_t>(y) * width + x])
-                                   : static_cast<double>(INFINITY);
+  const double farDepth = maxDepth
+    ? static_cast<double>(maxDepth[static_cast<size_t>(y) * width + x])
+    : static_cast<double>(INFINITY);
   uint32_t key = NoPixel;
   if (clipSegmentToView(s, dm, nearDepth, farDepth) > 0.0)
   {

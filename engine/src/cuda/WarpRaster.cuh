@@ -70,8 +70,8 @@ __device__ inline uint32_t laneScan(uint32_t v, unsigned lane, uint32_t& total)
 // slots (ballot, match), so stores coalesce, in the order coverPixels visits
 // them.
 template <bool Emit>
-__device__ inline void walkWork(const Frame& f, const Region& r, uint32_t total, RasterShared& sh,
-  const EmitTarget& out)
+__device__ inline void walkWork(
+  const Frame& f, const Region& r, uint32_t total, RasterShared& sh, const EmitTarget& out)
 {
   const unsigned lane = threadIdx.x & 31u;
   for (uint32_t base = 0; base < total; base += 32)
@@ -132,7 +132,8 @@ __device__ inline uint32_t listWork(uint32_t work, unsigned lane, RasterShared& 
   return total;
 }
 
-__global__ void __launch_bounds__(RasterWarps * 32) countKernel(const CountItem c, uint32_t n, Tally* tally)
+__global__ void __launch_bounds__(RasterWarps * 32)
+  countKernel(const CountItem c, uint32_t n, Tally* tally)
 {
   __shared__ RasterShared shared[RasterWarps];
   const unsigned lane = threadIdx.x & 31u, warp = threadIdx.x >> 5;
@@ -175,7 +176,8 @@ __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e,
     PixelBox pbox;
     bool degenerate = false;
     if (end > begin)
-      work = prepareLane(e.f, e.m, e.r, e.constant, tetAt(e.order, id), sh.tet[lane], pbox, degenerate);
+      work =
+        prepareLane(e.f, e.m, e.r, e.constant, tetAt(e.order, id), sh.tet[lane], pbox, degenerate);
   }
   const uint32_t total = listWork(work, lane, sh);
   sh.cursor[lane] = begin;

@@ -15,7 +15,7 @@ namespace gpu
 struct LaneTet
 {
   TetSetup t;
-  FaceBox box[3];       // a tetrahedron has at most three coverage faces
+  FaceBox box[3];        // a tetrahedron has at most three coverage faces
   uint32_t faceStart[3]; // work items (rows) before face k
   uint8_t face[3];
   uint8_t faces;
@@ -96,7 +96,8 @@ CP_INLINE int lastStartingBy(const uint32_t* start, uint32_t v)
 // lane whose work starts at or before it; lanes without work share the next
 // lane's start and are passed over), the lattice row, and the run of that
 // row the face covers (coverRow, as coverPixels finds it).
-CP_INLINE RowRun locateRow(const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& ly)
+CP_INLINE RowRun locateRow(
+  const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& ly)
 {
   owner = lastStartingBy(sh.start, item);
   const LaneTet& lt = sh.tet[owner];
@@ -113,8 +114,8 @@ CP_INLINE RowRun locateRow(const RasterShared& sh, const Region& r, uint32_t ite
 
 // Pixel `p` of a step's runs: the run holding it (as locateRow finds lanes),
 // its owner and pixel.
-CP_INLINE int locateRunPixel(const StepRuns& runs, const Region& r, uint32_t p, int& x, int& y,
-  uint32_t& pixel)
+CP_INLINE int locateRunPixel(
+  const StepRuns& runs, const Region& r, uint32_t p, int& x, int& y, uint32_t& pixel)
 {
   const int j = lastStartingBy(runs.start, p);
   const int lx = runs.lx0[j] + static_cast<int>(p - runs.start[j]);
