@@ -1,15 +1,14 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Run here: builds bench_gpu once per composite setting (the build options
-# CELLPROJ_COMPOSITE_WINDOW, _MIN_BLOCKS, _THREADS and _TILE) for sm_90
+# Run here: builds bench_gpu once per composite policy (engine/src/cuda/
+# Tuning.cuh: CELLPROJ_COMPOSITE_WINDOW, _MIN_BLOCKS, _THREADS, _TILE) for sm_90
 # into .device/variants/bench_gpu_<name>, for a same-call comparison on the
 # GPU machine (bench/gpu/ARCHIVE.md, runs 4-10). Then call the device tool with
 # carry [".device/variants"] and run each program with the same arguments.
 #
 #   prepare_variants.sh [name:window:blocks[:threads[:tile]] ...]
 #     (default: run 4's a b c d; threads per composite block, default 256;
-#     tile: the width of a warp's tile of pixels, CELLPROJ_COMPOSITE_TILE,
-#     default 8; 0 for rows)
+#     tile: the width of a warp's tile of pixels, default 8; 0 for rows)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 specs=("$@")

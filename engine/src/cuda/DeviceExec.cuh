@@ -65,25 +65,16 @@ struct MinBlocks<EmitItem>
 {
   static constexpr int value = 2;
 };
-// The composite waits on its gathers: it needs warps in flight, but not at
-// any price in registers, so three resident blocks of 256 threads cap its
-// registers (the measurements that chose these are in bench/gpu/).
-#ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
-#define CELLPROJ_COMPOSITE_MIN_BLOCKS 3
-#endif
-#ifndef CELLPROJ_COMPOSITE_THREADS
-#define CELLPROJ_COMPOSITE_THREADS 256
-#endif
 template <>
 struct MinBlocks<CompositeItem>
 {
   static constexpr int value =
-    CELLPROJ_COMPOSITE_MIN_BLOCKS * ThreadsPerBlock / CELLPROJ_COMPOSITE_THREADS;
+    CompositePolicy::MinBlocksPerSM * ThreadsPerBlock / CompositePolicy::ThreadsPerBlock;
 };
 template <>
 struct BlockThreads<CompositeItem>
 {
-  static constexpr int value = CELLPROJ_COMPOSITE_THREADS;
+  static constexpr int value = CompositePolicy::ThreadsPerBlock;
 };
 
 template <class F>
@@ -219,8 +210,14 @@ public:
   size_t peakBytes() const { return Peak; }
   size_t scratchBytes() const { return bytes(Temp); }
 
+  // One thread an item.
   template <class F>
   void forEach(const F& f, uint64_t n, Tally* tally)
+  {
+    forEachThread(f, n, tally);
+  }
+  template <class F>
+  void forEachThread(const F& f, uint64_t n, Tally* tally)
   {
     if (n == 0)
       return;
@@ -232,25 +229,28 @@ public:
     check(cudaGetLastError(), "kernel launch");
   }
 
-#ifndef CELLPROJ_PER_THREAD_RASTER
-  // Records are counted and emitted a warp at a time (WarpRaster.cuh).
+  // Records are counted and emitted a warp at a time (WarpRaster.cuh),
+  // unless RasterPolicy asks for the per-thread functors.
   void forEach(const CountItem& c, uint64_t n, Tally* tally)
   {
+    if (!RasterPolicy::WarpKernels)
+      return forEachThread(c, n, tally);
     if (n == 0)
       return;
     const unsigned blocks = static_cast<unsigned>((n + RasterWarps * 32 - 1) / (RasterWarps * 32));
     countKernel<<<blocks, RasterWarps * 32, 0, Stream>>>(c, static_cast<uint32_t>(n), tally);
     check(cudaGetLastError(), "count kernel launch");
   }
-  void forEach(const EmitItem& e, uint64_t n, Tally*)
+  void forEach(const EmitItem& e, uint64_t n, Tally* tally)
   {
+    if (!RasterPolicy::WarpKernels)
+      return forEachThread(e, n, tally);
     if (n == 0)
       return;
     const unsigned blocks = static_cast<unsigned>((n + RasterWarps * 32 - 1) / (RasterWarps * 32));
     emitKernel<<<blocks, RasterWarps * 32, 0, Stream>>>(e, static_cast<uint32_t>(n));
     check(cudaGetLastError(), "emit kernel launch");
   }
-#endif
 
   void exclusiveScan(uint32_t* data, size_t n)
   {

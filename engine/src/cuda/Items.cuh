@@ -7,6 +7,7 @@
 // functions; nothing here re-derives them.
 #pragma once
 
+#include "Tuning.cuh"
 #include "cellproj/Integration.h"
 #include "cellproj/Coverage.h"
 #include "cellproj/ImageBytes.h"
@@ -499,19 +500,8 @@ CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
   }
 }
 
-// How many records the composite holds back to put in order: the fewest
-// registers that still order every pixel of the benchmark's frames without
-// a re-sort (bench/gpu/ has the sizes tried). A build option only for such
-// tuning runs.
-#ifndef CELLPROJ_COMPOSITE_WINDOW
-#define CELLPROJ_COMPOSITE_WINDOW 2
-#endif
-// The width of a warp's tile of pixels (4, 8, 16 or 32; 0 for rows of the
-// pass).
-#ifndef CELLPROJ_COMPOSITE_TILE
-#define CELLPROJ_COMPOSITE_TILE 8
-#endif
-constexpr int WindowSize = CELLPROJ_COMPOSITE_WINDOW;
+// Records the composite holds back to put in order (Tuning.cuh).
+constexpr int WindowSize = CompositePolicy::WindowSize;
 
 // One pixel: its records front to back, with early termination. They come
 // in extraction order (DepthOrderItem), nearly sorted: a window of the
@@ -602,12 +592,12 @@ struct CompositeItem
   // tile rather than 32 pixels of a row, so its lanes have more alike record
   // counts and share more tetrahedra; false for the padding past the pass's
   // edges.
-  static constexpr uint32_t TileW = CELLPROJ_COMPOSITE_TILE > 0 ? CELLPROJ_COMPOSITE_TILE : 32;
+  static constexpr uint32_t TileW = CompositePolicy::TileWidth > 0 ? CompositePolicy::TileWidth : 32;
   static constexpr uint32_t TileH = 32 / TileW;
   static_assert(TileW * TileH == 32, "a tile is one warp of pixels");
   CP_HD static uint32_t items(const Region& r)
   {
-    if (CELLPROJ_COMPOSITE_TILE <= 0)
+    if (CompositePolicy::TileWidth <= 0)
       return r.pixels();
     const uint32_t rows = static_cast<uint32_t>(r.ly1 - r.ly0), cols = static_cast<uint32_t>(r.lw);
     return (cols + TileW - 1) / TileW * TileW * ((rows + TileH - 1) / TileH * TileH);
@@ -616,7 +606,7 @@ struct CompositeItem
   {
     const uint32_t rows = static_cast<uint32_t>(r.ly1 - r.ly0), cols = static_cast<uint32_t>(r.lw);
     uint32_t cx, cy;
-    if (CELLPROJ_COMPOSITE_TILE > 0)
+    if (CompositePolicy::TileWidth > 0)
     {
       const uint32_t tilesX = (cols + TileW - 1) / TileW, tile = i / 32, lane = i % 32;
       cx = tile % tilesX * TileW + lane % TileW;

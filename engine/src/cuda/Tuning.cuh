@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The CUDA kernels' tuning, in one place, as CUB keeps its policies: each a
+// struct of compile-time values. The defaults are the fastest measured on
+// the cards we test (the runs that chose them: bench/gpu/ARCHIVE.md). A
+// tuning build picks other values for a policy here and nowhere else
+// (scripts/device/prepare_variants.sh makes such builds):
+//   -DCELLPROJ_COMPOSITE_WINDOW= _MIN_BLOCKS= _THREADS= _TILE=
+//   -DCELLPROJ_PER_THREAD_RASTER  (the per-thread count and emit)
+// Host code includes this too (the GPU pipeline's host stand-in).
+#pragma once
+
+namespace cellproj
+{
+namespace gpu
+{
+
+// The composite: Window records held back to restore each pixel's depth
+// order (the fewest registers that order every pixel of the benchmark's
+// frames without a re-sort); Threads a block and MinBlocks blocks that must
+// fit a multiprocessor, which caps registers (it waits on gathers: warps in
+// flight matter, but not at any price in registers); a warp takes a Tile x
+// (32 / Tile) tile of pixels (0: 32 pixels of a row), so its lanes have more
+// alike record counts and share more tetrahedra.
+template <int Window, int MinBlocks, int Threads, int Tile>
+struct CompositePolicyValues
+{
+  static constexpr int WindowSize = Window;
+  static constexpr int MinBlocksPerSM = MinBlocks;
+  static constexpr int ThreadsPerBlock = Threads;
+  static constexpr int TileWidth = Tile;
+};
+#ifndef CELLPROJ_COMPOSITE_WINDOW
+#define CELLPROJ_COMPOSITE_WINDOW 2
+#endif
+#ifndef CELLPROJ_COMPOSITE_MIN_BLOCKS
+#define CELLPROJ_COMPOSITE_MIN_BLOCKS 3
+#endif
+#ifndef CELLPROJ_COMPOSITE_THREADS
+#define CELLPROJ_COMPOSITE_THREADS 256
+#endif
+#ifndef CELLPROJ_COMPOSITE_TILE
+#define CELLPROJ_COMPOSITE_TILE 8
+#endif
+using CompositePolicy = CompositePolicyValues<CELLPROJ_COMPOSITE_WINDOW,
+  CELLPROJ_COMPOSITE_MIN_BLOCKS, CELLPROJ_COMPOSITE_THREADS, CELLPROJ_COMPOSITE_TILE>;
+
+// Counting and emitting records: a warp walks a tetrahedron's face rows
+// (WarpRaster.cuh), or, as the reference the warp kernels are timed
+// against, one thread a tetrahedron (the functors the host stand-in also
+// runs).
+struct RasterPolicy
+{
+#ifdef CELLPROJ_PER_THREAD_RASTER
+  static constexpr bool WarpKernels = false;
+#else
+  static constexpr bool WarpKernels = true;
+#endif
+};
+
+} // namespace gpu
+} // namespace cellproj
