@@ -58,7 +58,6 @@ struct vtkCellProjectionMapper::Internals
   vtkNew<vtkTimerLog> Timer;
   vtkNew<vtkImageData> Result;
   double FullFrameSeconds = 0; // the last frame that rendered every block
-  int FullFrameBlocks = 1;
   bool BudgetShort = false; // the last frame could not keep to the memory budget
 };
 
@@ -300,7 +299,7 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
   // The texture is bytes: the GPU converts and sends only those.
   options.bytes = true;
   // With hashBlocks 0 the engine's plan picks the blocks of a partial frame.
-  options.blocksToRender = this->BlocksForThisFrame(ren, vol);
+  options.blocksToRender = this->BlocksForThisFrame(vol);
   options.onBlock = [this, ren](int done, int blocks, const cellproj::Image& image) {
     this->NumberOfBlocks = blocks;
     this->NumberOfBlocksRendered = done;
@@ -414,18 +413,16 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   if (frame.Stats.blocksRendered == frame.Stats.hashBlocks)
   {
     I.FullFrameSeconds = this->LastRenderTime;
-    I.FullFrameBlocks = frame.Stats.hashBlocks;
   }
 }
 
-int vtkCellProjectionMapper::BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol)
+int vtkCellProjectionMapper::BlocksForThisFrame(vtkVolume* vol)
 {
   // All blocks unless interaction leaves less time than a full frame took.
   const Internals& I = *this->Impl;
   if (!this->ProgressiveRendering || I.FullFrameSeconds <= 0)
     return -1;
   const double allocated = vol->GetAllocatedRenderTime();
-  (void)ren;
   if (!(allocated > 0) || allocated >= I.FullFrameSeconds)
     return -1;
   const int blocks = cellproj::plannedHashBlocks(this->NumberOfHashBlocks, 1);

@@ -253,7 +253,7 @@ private:
   void operator=(const vtkCellProjectionMapper&) = delete;
 
   // Blocks to render this frame (-1: all), from the allocated render time.
-  int BlocksForThisFrame(vtkRenderer* ren, vtkVolume* vol);
+  int BlocksForThisFrame(vtkVolume* vol);
   // Render's steps: the inputs checked and converted, the frame's view and
   // options, the engine (CUDA falling back to OpenMP), the image drawn.
   struct FrameSetup;

@@ -706,7 +706,6 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   }
   stats.peakWorkBytes = work;
   stats.seconds = since(t0);
-  (void)error;
   return true;
 }
 

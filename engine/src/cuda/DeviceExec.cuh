@@ -314,15 +314,14 @@ public:
     NextEvent = 0;
     Peak = InUse;
   }
-  void begin(Stage s)
+  // A stage's time runs from its begin to its end (end names it).
+  void begin(Stage)
   {
-    Open = s;
     OpenEvent = record();
   }
   void end(Stage s)
   {
     Marks.push_back({s, OpenEvent, record()});
-    (void)Open;
   }
   void endFrame(RenderStats& stats)
   {
@@ -408,7 +407,6 @@ private:
   std::vector<cudaEvent_t> Events;
   std::vector<Mark> Marks;
   int NextEvent = 0;
-  Stage Open = Stage::Transfer;
   int OpenEvent = 0;
 };
 
