@@ -70,6 +70,18 @@ from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
 REPO = BENCH.parent
+
+
+def shown_path(path):
+    """A path as a report shows it: relative to the repository where it lies
+    in it, else its file name alone (a cache of this machine's, such as the
+    brains scripts/make_brain_dataset.py writes), never this machine's
+    layout."""
+    p = Path(str(path))
+    try:
+        return str(p.resolve().relative_to(REPO))
+    except ValueError:
+        return f"{p.name} (made by the benchmark)" if p.suffix else p.name
 APPS = REPO / "apps"
 DEFAULT_BUILD = REPO / "build"
 DEFAULT_WORK = Path("/tmp/cellproj-bench")
@@ -905,7 +917,7 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
     w(f"- Code: git HEAD {m_info['git_commit']} at the start"
       + (f", {end} at the end" if end and end != m_info["git_commit"] else "")
       + f"{' (working tree with uncommitted changes)' if m_info['git_dirty'] else ''};"
-      f" module from build `{b_info['build']}` ({b_info.get('build_type', '?')}, built "
+      f" module from build `{shown_path(b_info['build'])}` ({b_info.get('build_type', '?')}, built "
       f"{b_info.get('module_mtime', '?')}, sha256 {b_info.get('module_sha256', '?')}"
       + ("; copied at the start, so rebuilds during the run do not affect it)"
          if b_info.get("snapshot") else ")"))
@@ -1037,7 +1049,7 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
         w("## Images")
         w("")
         w("Top row: each mapper's first view; bottom row: |mapper − reference| "
-          "(max over RGB), amplified ×4. Full-size images: " + f"`{meta['run_dir']}/images`.")
+          "(max over RGB), amplified ×4. Full-size images: in the run's work folder (`--work-dir`, " + f"`{Path(meta['run_dir']).name}/images`).")
         w("")
         for p in meta["montages"]:
             w(f"- [{p}]({link_prefix}{p})")
@@ -1058,7 +1070,7 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
     w("## Scenes")
     w("")
     for name, st in meta["scene_settings"].items():
-        w(f"- **{name}**: mesh `{st['mesh']}`, array `{st['array']}`, colour map "
+        w(f"- **{name}**: mesh `{shown_path(st['mesh'])}`, array `{st['array']}`, colour map "
           f"'{st['colormap']}', opacity `{st['opacity']}` (% of the scalar range), unit distance "
           f"= diagonal / 100, camera azimuth {st['azimuth']:g}°, elevation {st['elevation']:g}°,"
           f" zoom {st['zoom']:g}")
