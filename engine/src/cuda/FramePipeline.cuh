@@ -141,6 +141,16 @@ private:
   void renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm, const Region& r,
     int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity, bool maxDepth,
     const RenderOptions& options);
+
+  // render()'s steps, over one frame's state.
+  struct FrameState;
+  void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+    const FramePlan& layout, FrameState& st, RenderStats& stats);
+  uint64_t passCapacity(uint64_t budget, size_t pixels, uint64_t records);
+  void runPasses(FrameState& st, const View& view, const RenderOptions& options,
+    std::deque<Region> queue, bool merge, Image& image);
+  void finishImage(const FrameState& st, const RenderOptions& options, bool merge, bool bytesOnly,
+    Image& image, RenderStats& stats);
   Tally readTally(int slot)
   {
     Tally t;
@@ -337,22 +347,36 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.end(Stage::Composite);
 }
 
+// What render()'s steps share: the frame, the device's view of the mesh,
+// the extraction order, the whole image's record counts and the pass plan.
 template <class Exec>
-void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
-  const RenderOptions& options, Image& image, RenderStats& stats)
+struct FramePipeline<Exec>::FrameState
+{
+  Frame f;
+  ColorMapView cm;
+  MeshView mv;
+  const uint32_t* order = nullptr;
+  uint32_t ids = 0;
+  int constant = 0;
+  Tally plan;               // a: records of the whole image; b: degenerate tetrahedra
+  int side = 1, blocks = 1; // the hash window
+  int planned = 1;          // blocks to render, in progressive order
+  uint64_t capacity = 0;    // records a pass may hold
+  // Filled by runPasses.
+  uint64_t records = 0;
+  int passes = 0, done = 0;
+};
+
+// Uploads what changed, projects and clips, orders the tetrahedra by depth
+// and counts the whole image's records (which plan the passes).
+template <class Exec>
+void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+  const FramePlan& layout, FrameState& st, RenderStats& stats)
 {
   const int W = view.width, H = view.height;
   const size_t npix = static_cast<size_t>(W) * H;
-  Ex.beginFrame();
-  FloatHeld = false;
-  BackendCaps caps;
-  caps.defaultBudget = Ex.defaultBudget();
-  const FramePlan layout = planFrame(options, caps);
-  if (!layout.problem.empty())
-    throw std::invalid_argument(layout.problem);
   // If the budget shrank below what earlier frames kept, start over.
-  const uint64_t budget = layout.budget;
-  if (Ex.bytesInUse() > residentBytes() + budget)
+  if (Ex.bytesInUse() > residentBytes() + layout.budget)
     releaseWork();
 
   Ex.begin(Stage::Transfer);
@@ -366,11 +390,10 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   Ex.end(Stage::Transfer);
 
   // Bounds given with the mesh are read every frame (the origin is too).
-  const Frame f =
-    makeFrame(view, mesh.origin, mesh.bounds[0] <= mesh.bounds[1] ? meshBounds(mesh) : Bounds);
-  const ColorMapView cm = {Nodes.data(), static_cast<int>(colorMap.nodes.size()),
-    colorMap.clampBelow ? 1 : 0, colorMap.clampAbove ? 1 : 0};
-  const int constant = mesh.cellScalars ? 1 : 0;
+  st.f = makeFrame(view, mesh.origin, mesh.bounds[0] <= mesh.bounds[1] ? meshBounds(mesh) : Bounds);
+  st.cm = {Nodes.data(), static_cast<int>(colorMap.nodes.size()), colorMap.clampBelow ? 1 : 0,
+    colorMap.clampAbove ? 1 : 0};
+  st.constant = mesh.cellScalars ? 1 : 0;
   const uint32_t nv = static_cast<uint32_t>(mesh.numVertices);
   const uint32_t nt = static_cast<uint32_t>(mesh.numTetrahedra);
 
@@ -382,126 +405,120 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   // Projection and near clipping.
   Ex.begin(Stage::Project);
   Ex.reserve(Projected, nv);
-  Ex.forEach(ProjectItem{f, Vertices.data(), Projected.data()}, nv, Tallies.data() + TallyProject);
-  MeshView mv = {Vertices.data(), Tets.data(), mesh.cellScalars ? CellScalars.data() : nullptr,
+  Ex.forEach(
+    ProjectItem{st.f, Vertices.data(), Projected.data()}, nv, Tallies.data() + TallyProject);
+  st.mv = {Vertices.data(), Tets.data(), mesh.cellScalars ? CellScalars.data() : nullptr,
     mesh.numVertices, mesh.numTetrahedra, Projected.data(), nullptr, nullptr, 0};
   const Tally projected = readTally(TallyProject);
-  if (f.perspective && projected.a > 0)
-    mv.numPieces = clipNear(f, mv);
+  if (st.f.perspective && projected.a > 0)
+    st.mv.numPieces = clipNear(st.f, st.mv);
   Ex.end(Stage::Project);
-  const uint32_t ids = nt + mv.numPieces;
+  st.ids = nt + st.mv.numPieces;
 
   Ex.begin(Stage::Sort);
-  const uint32_t* order = depthOrder(f, mv, ids);
+  st.order = depthOrder(st.f, st.mv, st.ids);
   Ex.end(Stage::Sort);
 
   // Counts for the whole image: the total plans the passes.
   Ex.begin(Stage::Extract);
-  Ex.reserve(Counts, size_t(ids) + 1, 1.0);
+  Ex.reserve(Counts, size_t(st.ids) + 1, 1.0);
   Ex.reserve(RowRecords, static_cast<size_t>(H));
   Ex.zero(RowRecords.data(), static_cast<size_t>(H) * sizeof(unsigned long long));
   const Region full = fullImageRegion(W, H);
-  Ex.forEach(CountItem{f, mv, full, constant, 1, order, Counts.data(), RowRecords.data()}, ids,
-    Tallies.data() + TallyPlan);
-  const Tally plan = readTally(TallyPlan);
+  Ex.forEach(
+    CountItem{st.f, st.mv, full, st.constant, 1, st.order, Counts.data(), RowRecords.data()},
+    st.ids, Tallies.data() + TallyPlan);
+  st.plan = readTally(TallyPlan);
   Ex.end(Stage::Extract);
-  stats.skippedTetrahedra = static_cast<int64_t>(plan.b);
+  stats.skippedTetrahedra = static_cast<int64_t>(st.plan.b);
+}
 
-  // Hash blocks as planned; where the budget is short, the passes are cut
-  // into screen strips (see PassPlan.cuh), not into more blocks.
-  const int side = layout.hashSide;
-  const int blocks = side * side;
-  int rendered = layout.blocksToRender;
-
-  // Records a pass may hold: the budget less the frame's fixed arrays, at
-  // 32 bytes a record (keys and values double-buffered, segment), plus the
-  // pass's pixel bounds (8 bytes a pixel; a pass's share of the pixels is
-  // about its share of the records) and the sort's scratch.
+// Records a pass may hold: the budget less the frame's fixed arrays, at 32
+// bytes a record (keys and values double-buffered, segment), plus the pass's
+// pixel bounds (8 bytes a pixel; a pass's share of the pixels is about its
+// share of the records) and the sort's scratch.
+template <class Exec>
+uint64_t FramePipeline<Exec>::passCapacity(uint64_t budget, size_t pixels, uint64_t records)
+{
   const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - Ex.scratchBytes() -
     (Ex.bytes(Keys[0]) + Ex.bytes(Keys[1]) + Ex.bytes(Values[0]) + Ex.bytes(Values[1]) +
       Ex.bytes(Segments) + Ex.bytes(First) + Ex.bytes(Last));
   const double perRecord = 2 * sizeof(uint32_t) + 2 * sizeof(uint32_t) + sizeof(Seg4) +
-    2 * sizeof(uint32_t) * std::min(1.0, static_cast<double>(npix) / std::max<uint64_t>(1, plan.a));
+    2 * sizeof(uint32_t) *
+      std::min(1.0, static_cast<double>(pixels) / std::max<uint64_t>(1, records));
   const uint64_t avail = budget > fixedBytes ? budget - fixedBytes : 0;
   uint64_t capacity = static_cast<uint64_t>(avail / perRecord);
   const uint64_t sortScratch = Ex.sortTempBytes(std::min<uint64_t>(capacity, 1u << 31));
   capacity = static_cast<uint64_t>((avail - std::min(avail, sortScratch)) / perRecord);
-  capacity = std::min<uint64_t>(std::max<uint64_t>(capacity, 1u << 12), uint64_t(1) << 31);
+  return std::min<uint64_t>(std::max<uint64_t>(capacity, 1u << 12), uint64_t(1) << 31);
+}
 
-  // All blocks at once when nobody watches them one by one: then strips
-  // (side 1) touch fewer tetrahedra per pass than hash blocks would.
-  const bool merge = !options.onBlock || blocks == 1;
-  const int planSide = (merge && rendered == blocks) ? 1 : side;
-  const int planBlocks = planSide == 1 ? 1 : rendered;
-  std::vector<unsigned long long> rows;
-  if (!(planSide == 1 && plan.a <= capacity))
-  {
-    rows.resize(static_cast<size_t>(H));
-    Ex.download(rows.data(), RowRecords.data(), rows.size() * sizeof(unsigned long long));
-  }
-  std::deque<Region> queue = planPasses(W, H, planSide, planBlocks, plan.a, rows, capacity);
+// Renders the planned passes, splitting any that holds more records than
+// a pass may; per block (not merged) the image goes to onBlock.
+template <class Exec>
+void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const RenderOptions& options,
+  std::deque<Region> queue, bool merge, Image& image)
+{
+  const int H = view.height;
+  const size_t npix = static_cast<size_t>(view.width) * H;
   bool countsValid = queue.size() == 1 && queue.front().side == 1 && queue.front().ly0 == 0 &&
     queue.front().ly1 == H;
-
-  image.width = W;
-  image.height = H;
-  // Bytes alone come from the device, the floats then staying there, unless
-  // the host needs the floats (per block, or to fill blocks not rendered).
-  const bool bytesOnly = merge && options.bytes && rendered == blocks;
-  if (bytesOnly)
-    image.rgba.clear();
-  else
-    image.rgba.resize(npix * 4);
-  uint64_t records = 0;
-  int passes = 0, done = 0;
   while (!queue.empty())
   {
     const Region r = queue.front();
     queue.pop_front();
-    uint64_t total = plan.a;
+    uint64_t total = st.plan.a;
     if (r.pixels() == 0)
       total = 0;
     else if (!countsValid)
     {
       Ex.begin(Stage::Extract);
       Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
-      Ex.forEach(CountItem{f, mv, r, constant, 0, order, Counts.data(), nullptr}, ids,
-        Tallies.data() + TallyPass);
+      Ex.forEach(CountItem{st.f, st.mv, r, st.constant, 0, st.order, Counts.data(), nullptr},
+        st.ids, Tallies.data() + TallyPass);
       total = readTally(TallyPass).a;
       Ex.end(Stage::Extract);
     }
     countsValid = false;
-    if (total > capacity)
+    if (total > st.capacity)
     {
       Region a, b;
       if (!splitRegion(r, a, b))
         throw std::runtime_error("memory budget too small: one image row of a pass has " +
-          std::to_string(total) + " records, room for " + std::to_string(capacity));
+          std::to_string(total) + " records, room for " + std::to_string(st.capacity));
       queue.push_front(b);
       queue.push_front(a);
       continue;
     }
-    ++passes;
-    records += total;
+    ++st.passes;
+    st.records += total;
     if (total > 0)
-      renderPass(f, mv, cm, r, constant, order, ids, static_cast<uint32_t>(total), capacity,
-        view.maxDepth != nullptr, options);
+      renderPass(st.f, st.mv, st.cm, r, st.constant, st.order, st.ids, static_cast<uint32_t>(total),
+        st.capacity, view.maxDepth != nullptr, options);
 
     // A block is done when the next pass belongs to another one.
     const bool blockDone = queue.empty() || queue.front().bx != r.bx || queue.front().by != r.by;
     if (!merge && blockDone)
     {
-      ++done;
+      ++st.done;
       Ex.begin(Stage::Transfer);
       Ex.download(image.rgba.data(), ImageBuf.data(), npix * sizeof(Pixel4));
       Ex.end(Stage::Transfer);
-      if (!options.onBlock(done, blocks, image))
+      if (!options.onBlock(st.done, st.blocks, image))
         break;
     }
   }
-  if (!merge)
-    rendered = done;
-  else
+}
+
+// Brings the image back (bytes alone where that is all the host needs),
+// fills blocks not rendered and reports the frame.
+template <class Exec>
+void FramePipeline<Exec>::finishImage(const FrameState& st, const RenderOptions& options,
+  bool merge, bool bytesOnly, Image& image, RenderStats& stats)
+{
+  const size_t npix = static_cast<size_t>(image.width) * image.height;
+  const int rendered = merge ? st.planned : st.done;
+  if (merge)
   {
     Ex.begin(Stage::Transfer);
     if (bytesOnly)
@@ -520,20 +537,70 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
       options.onBlock(1, 1, image);
   }
   const Tally composited = readTally(TallyComposite);
-  if (rendered < blocks)
-    fillFromRenderedBlocks(image.rgba.data(), W, H, side, rendered);
+  if (rendered < st.blocks)
+    fillFromRenderedBlocks(image.rgba.data(), image.width, image.height, st.side, rendered);
   if (options.bytes && !bytesOnly)
     fillImageBytes(image);
 
-  stats.records = records;
+  stats.records = st.records;
   stats.recordsComposited = composited.a;
   stats.pixelsResorted = composited.b;
-  stats.passes = passes;
-  stats.hashBlocks = blocks;
+  stats.passes = st.passes;
+  stats.hashBlocks = st.blocks;
   stats.blocksRendered = rendered;
   Ex.endFrame(stats);
   stats.deviceBytes = Ex.peakBytes();
   stats.peakWorkBytes = stats.deviceBytes - std::min<uint64_t>(stats.deviceBytes, residentBytes());
+}
+
+template <class Exec>
+void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, const View& view,
+  const RenderOptions& options, Image& image, RenderStats& stats)
+{
+  const int W = view.width, H = view.height;
+  const size_t npix = static_cast<size_t>(W) * H;
+  Ex.beginFrame();
+  FloatHeld = false;
+  BackendCaps caps;
+  caps.defaultBudget = Ex.defaultBudget();
+  const FramePlan layout = planFrame(options, caps);
+  if (!layout.problem.empty())
+    throw std::invalid_argument(layout.problem);
+
+  FrameState st;
+  prepareFrame(mesh, colorMap, view, layout, st, stats);
+  // Hash blocks as planned; where the budget is short, the passes are cut
+  // into screen strips (see PassPlan.cuh), not into more blocks.
+  st.side = layout.hashSide;
+  st.blocks = st.side * st.side;
+  const int rendered = layout.blocksToRender;
+  st.planned = rendered;
+  st.capacity = passCapacity(layout.budget, npix, st.plan.a);
+
+  // All blocks at once when nobody watches them one by one: then strips
+  // (side 1) touch fewer tetrahedra per pass than hash blocks would.
+  const bool merge = !options.onBlock || st.blocks == 1;
+  const int planSide = (merge && rendered == st.blocks) ? 1 : st.side;
+  const int planBlocks = planSide == 1 ? 1 : rendered;
+  std::vector<unsigned long long> rows;
+  if (!(planSide == 1 && st.plan.a <= st.capacity))
+  {
+    rows.resize(static_cast<size_t>(H));
+    Ex.download(rows.data(), RowRecords.data(), rows.size() * sizeof(unsigned long long));
+  }
+
+  image.width = W;
+  image.height = H;
+  // Bytes alone come from the device, the floats then staying there, unless
+  // the host needs the floats (per block, or to fill blocks not rendered).
+  const bool bytesOnly = merge && options.bytes && rendered == st.blocks;
+  if (bytesOnly)
+    image.rgba.clear();
+  else
+    image.rgba.resize(npix * 4);
+  runPasses(st, view, options, planPasses(W, H, planSide, planBlocks, st.plan.a, rows, st.capacity),
+    merge, image);
+  finishImage(st, options, merge, bytesOnly, image, stats);
 }
 
 } // namespace gpu
