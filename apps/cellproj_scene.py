@@ -587,6 +587,22 @@ def check_drawn(window):
                                  "(is the camera looking at the data?)")
 
 
+def scene_window(grid, values, backend="auto", size=(800, 800)):
+    """The cellprojection volume of grid with a scene's values (SCENES: colour
+    map, opacity, camera), its unit distance the default; returns (window,
+    renderer, mapper, camera), not yet rendered."""
+    scalars = pick_scalars(grid, None, False)
+    prop = make_property(load_colormap(values["colormap"]),
+                         parse_opacity(values["opacity"], scalars.range),
+                         scalars.range, default_unit_distance(grid))
+    mapper = make_mapper("cellprojection", scalars, backend)
+    mapper.SetInputData(grid)
+    window, renderer = make_render_window(size)
+    renderer.AddVolume(make_volume(mapper, prop))
+    camera = setup_camera(renderer, values["azimuth"], values["elevation"], 0.0, values["zoom"])
+    return window, renderer, mapper, camera
+
+
 def grab(window):
     """The window's RGB pixels (back buffer) as a vtkImageData of its own."""
     grabber = vtk.vtkWindowToImageFilter()

@@ -40,15 +40,7 @@ if name.startswith("wavelet"):
 else:
     grid = scene.load_grid(scene.DEFAULT_DATA)
     values = scene.BRAIN_SCENE
-scalars = scene.pick_scalars(grid, None, False)
-prop = scene.make_property(scene.load_colormap(values["colormap"]),
-                           scene.parse_opacity(values["opacity"], scalars.range),
-                           scalars.range, scene.default_unit_distance(grid))
-mapper = scene.make_mapper("cellprojection", scalars, backend)
-mapper.SetInputData(grid)
-window, renderer = scene.make_render_window((size, size))
-renderer.AddVolume(scene.make_volume(mapper, prop))
-camera = scene.setup_camera(renderer, values["azimuth"], values["elevation"], 0.0, values["zoom"])
+window, renderer, mapper, camera = scene.scene_window(grid, values, backend, (size, size))
 window.Render()
 times = []
 for _ in range(frames):

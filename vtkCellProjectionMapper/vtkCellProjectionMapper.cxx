@@ -152,14 +152,9 @@ void vtkCellProjectionMapper::ReleaseGraphicsResources(vtkWindow* win)
 {
   // The image is drawn through the display helper's texture and shader,
   // which belong to the window's context: they go with it, and the next
-  // render draws with a new helper (the released one keeps OpenGL state
-  // that a new context does not have). The engine keeps no graphics
-  // resources.
+  // render makes them again. The engine keeps no graphics resources.
   if (this->Impl->Display)
-  {
     this->Impl->Display->ReleaseGraphicsResources(win);
-    this->Impl->Display = NewDisplayHelper();
-  }
 }
 
 void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)

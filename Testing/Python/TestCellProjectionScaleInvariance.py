@@ -34,16 +34,7 @@ MAX_LIT_CHANGE = 0.002
 
 
 def render(grid, backend):
-    scalars = scene.pick_scalars(grid, None, False)
-    values = scene.BRAIN_SCENE
-    prop = scene.make_property(scene.load_colormap(values["colormap"]),
-                               scene.parse_opacity(values["opacity"], scalars.range),
-                               scalars.range, scene.default_unit_distance(grid))
-    mapper = scene.make_mapper("cellprojection", scalars, backend)
-    mapper.SetInputData(grid)
-    window, renderer = scene.make_render_window((SIZE, SIZE))
-    renderer.AddVolume(scene.make_volume(mapper, prop))
-    scene.setup_camera(renderer, values["azimuth"], values["elevation"], 0.0, values["zoom"])
+    window, _, mapper, _ = scene.scene_window(grid, scene.BRAIN_SCENE, backend, (SIZE, SIZE))
     window.Render()
     image = scene.grab(window)
     pixels = vtk_to_numpy(image.GetPointData().GetScalars()).astype(int)

@@ -10,7 +10,7 @@ OUT=${OUT:-/tmp/cellproj-out}
 mkdir -p "$OUT"
 export PATH="$PATH:/usr/local/cuda/bin"
 old=/tmp/cellproj-old
-( cd .device/old && mkdir -p .device && ln -sfn ../../googletest .device/googletest &&
+( cd .device/old &&
   cmake -S scripts/device/engine-only -B "$old" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_CUDA_ARCHITECTURES=90 -DCMAKE_CUDA_COMPILER="$(command -v nvcc)" \
     -DCMAKE_POLICY_VERSION_MINIMUM=3.5 -DCELLPROJ_GTEST_DIR="$PWD/../googletest" &&
