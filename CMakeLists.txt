@@ -24,6 +24,14 @@ if(CELLPROJ_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The project's own C++ files fail on a deprecated VTK or ParaView call
+# (scripts/test_in_debian.sh sets it on the newest stack), so that a newer
+# VTK's deprecations are found before they become removals.
+option(CELLPROJ_WERROR_DEPRECATED "Make deprecated-declarations warnings errors" OFF)
+if(CELLPROJ_WERROR_DEPRECATED)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Werror=deprecated-declarations>)
+endif()
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

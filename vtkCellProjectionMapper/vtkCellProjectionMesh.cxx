@@ -12,14 +12,17 @@
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkIdList.h"
+#include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
 #include "vtkPoints.h"
 #include "vtkSmartPointer.h"
 #include "vtkUnstructuredGrid.h"
-#include "vtkUnsignedCharArray.h"
+#include "vtkTypeInt32Array.h"
+#include "vtkTypeInt64Array.h"
 #include "vtkUnstructuredGridVolumeMapper.h"
+#include "vtkVersionMacros.h"
 
 #include <algorithm>
 #include <cmath>
@@ -74,26 +77,24 @@ int CellDimension(int type)
   }
 }
 
-// Calls f(cell, type, npts, pts) for every cell; straight from the cell
-// array for unstructured grids (no per-cell copies), else through the
-// generic interface.
+// The per-cell type array. VTK 9.6 may hold it as any vtkDataArray (a
+// constant array when all cells share a type) and deprecates the accessor
+// that returns it as unsigned chars.
+vtkDataArray* CellTypes(vtkUnstructuredGrid* ug)
+{
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 6, 0)
+  return ug->GetCellTypes();
+#else
+  return ug->GetCellTypesArray();
+#endif
+}
+
+// Calls f(cell, type, npts, pts) for every cell, through vtkIdList copies:
+// VTK 9.6's cell arrays may use fixed-size or generic storage, which offers
+// no pointer into its ids.
 template <class F>
 void ForEachCell(vtkDataSet* ds, F&& f)
 {
-  auto* ug = vtkUnstructuredGrid::SafeDownCast(ds);
-  if (ug && ug->GetCells() && ug->GetCellTypesArray())
-  {
-    vtkCellArray* cells = ug->GetCells();
-    vtkUnsignedCharArray* types = ug->GetCellTypesArray();
-    for (vtkIdType i = 0; i < cells->GetNumberOfCells(); ++i)
-    {
-      vtkIdType n;
-      const vtkIdType* pts;
-      cells->GetCellAtId(i, n, pts);
-      f(i, static_cast<int>(types->GetValue(i)), n, pts);
-    }
-    return;
-  }
   vtkNew<vtkIdList> ids;
   for (vtkIdType i = 0; i < ds->GetNumberOfCells(); ++i)
   {
@@ -225,17 +226,14 @@ vtkSmartPointer<vtkDataSet> WithScalarsOnly(vtkDataSet* input, vtkDataArray* sca
 // unstructured grid of tetrahedra only, every id valid. False (and out
 // untouched) for anything else, which takes the general path.
 template <class Ids>
-bool CopyTetrahedra(const Ids* conn, const Ids* offsets, vtkIdType nc, vtkIdType np,
+bool CopyTetrahedra(const Ids* conn, vtkIdType nc, vtkIdType np,
   std::vector<cellproj::Tetrahedron>& out)
 {
-  if (offsets[nc] != 4 * static_cast<Ids>(nc))
-    return false;
   std::vector<cellproj::Tetrahedron> tets(static_cast<size_t>(nc));
   int bad = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad)
   for (vtkIdType i = 0; i < nc; ++i)
   {
-    bad |= offsets[i] != 4 * static_cast<Ids>(i);
     for (int k = 0; k < 4; ++k)
     {
       const Ids id = conn[4 * i + k];
@@ -249,23 +247,31 @@ bool CopyTetrahedra(const Ids* conn, const Ids* offsets, vtkIdType nc, vtkIdType
   return true;
 }
 
+// Every cell a tetrahedron of 4 ids, with the ids in one 32- or 64-bit
+// array: then cell i's ids are entries 4i..4i+3. Other storage (VTK 9.6's
+// generic arrays) takes the general path.
 bool FastTetrahedra(vtkDataSet* ds, std::vector<cellproj::Tetrahedron>& out)
 {
   auto* ug = vtkUnstructuredGrid::SafeDownCast(ds);
-  if (!ug || !ug->GetCells() || !ug->GetCellTypesArray() || ds->GetNumberOfPoints() >= (1ll << 31))
+  vtkDataArray* types = ug ? CellTypes(ug) : nullptr;
+  vtkCellArray* cells = ug ? ug->GetCells() : nullptr;
+  if (!types || !cells || ds->GetNumberOfPoints() >= (1ll << 31))
     return false;
   const vtkIdType nc = ug->GetNumberOfCells();
-  const unsigned char* types = ug->GetCellTypesArray()->GetPointer(0);
-  for (vtkIdType i = 0; i < nc; ++i)
-    if (types[i] != VTK_TETRA)
-      return false;
-  vtkCellArray* cells = ug->GetCells();
+  double range[2];
+  types->GetRange(range, 0);
+  if (types->GetNumberOfTuples() != nc || range[0] != VTK_TETRA || range[1] != VTK_TETRA ||
+    cells->GetNumberOfCells() != nc || cells->IsHomogeneous() != 4)
+    return false;
+  vtkDataArray* conn = cells->GetConnectivityArray();
+  if (!conn || conn->GetNumberOfValues() != 4 * nc)
+    return false;
   const vtkIdType np = ds->GetNumberOfPoints();
-  if (cells->IsStorage64Bit())
-    return CopyTetrahedra(cells->GetConnectivityArray64()->GetPointer(0),
-      cells->GetOffsetsArray64()->GetPointer(0), nc, np, out);
-  return CopyTetrahedra(cells->GetConnectivityArray32()->GetPointer(0),
-    cells->GetOffsetsArray32()->GetPointer(0), nc, np, out);
+  if (auto* c64 = vtkArrayDownCast<vtkTypeInt64Array>(conn))
+    return CopyTetrahedra(c64->GetPointer(0), nc, np, out);
+  if (auto* c32 = vtkArrayDownCast<vtkTypeInt32Array>(conn))
+    return CopyTetrahedra(c32->GetPointer(0), nc, np, out);
+  return false;
 }
 
 // Component k of an array's tuples: straight from float or double storage,
@@ -323,6 +329,25 @@ cellproj::Placement CopyPoints(vtkDataSet* ds, std::vector<cellproj::Vertex>& ou
 }
 
 } // namespace
+
+void FiniteBounds(vtkDataSet* ds, double bounds[6])
+{
+  vtkMath::UninitializeBounds(bounds);
+  bool any = false;
+  for (vtkIdType i = 0; i < ds->GetNumberOfPoints(); ++i)
+  {
+    double p[3];
+    ds->GetPoint(i, p);
+    if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+      continue;
+    for (int k = 0; k < 3; ++k)
+    {
+      bounds[2 * k] = any ? std::min(bounds[2 * k], p[k]) : p[k];
+      bounds[2 * k + 1] = any ? std::max(bounds[2 * k + 1], p[k]) : p[k];
+    }
+    any = true;
+  }
+}
 
 bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, MeshCache& cache)
 {

@@ -41,6 +41,10 @@ struct MeshCache
 // Returns false (after vtkErrorMacro) when there is nothing to render.
 bool UpdateMesh(vtkUnstructuredGridVolumeMapper* mapper, vtkDataSet* input, MeshCache& cache);
 
+// The bounds of the data set's points that have finite coordinates (all
+// uninitialized when none has).
+void FiniteBounds(vtkDataSet* ds, double bounds[6]);
+
 }
 
 #endif
