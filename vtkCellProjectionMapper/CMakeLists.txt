@@ -5,11 +5,13 @@ set(classes
 set(private_sources
   vtkCellProjectionColorMap.cxx
   vtkCellProjectionDevice.cxx
+  vtkCellProjectionDisplay.cxx
   vtkCellProjectionMesh.cxx
   vtkCellProjectionView.cxx)
 set(private_headers
   vtkCellProjectionColorMap.h
   vtkCellProjectionDevice.h
+  vtkCellProjectionDisplay.h
   vtkCellProjectionMesh.h
   vtkCellProjectionView.h)
 

@@ -3,6 +3,7 @@
 
 #include "vtkCellProjectionColorMap.h"
 #include "vtkCellProjectionDevice.h"
+#include "vtkCellProjectionDisplay.h"
 #include "vtkCellProjectionMesh.h"
 #include "vtkCellProjectionView.h"
 
@@ -14,12 +15,16 @@
 #include "vtkDataSet.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkMath.h"
 #include "vtkPointData.h"
 #include "vtkObjectFactory.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLState.h"
 #include "vtkRayCastImageDisplayHelper.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSmartPointer.h"
+#include "vtkTextureUnitManager.h"
 #include "vtkTimerLog.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
@@ -55,6 +60,7 @@ struct vtkCellProjectionMapper::Internals
   std::vector<float> Depth;
   std::map<std::pair<vtkRenderer*, vtkVolume*>, double> RenderTimes;
   vtkSmartPointer<vtkRayCastImageDisplayHelper> Display;
+  vtkCellProjection::PixelExactDisplay Exact;
   vtkNew<vtkTimerLog> Timer;
   vtkNew<vtkImageData> Result;
   double FullFrameSeconds = 0; // the last frame that rendered every block
@@ -100,6 +106,17 @@ float MinimumBoundsDepth(vtkRenderer* ren, vtkVolume* vol)
     minz = std::min(minz, ren->GetDisplayPoint()[2]);
   }
   return static_cast<float>(std::max(0.001, minz));
+}
+
+// Window depth of the volume's centre, where the display helper draws the
+// image when no geometry is intermixed.
+float CentreDepth(vtkRenderer* ren, vtkVolume* vol)
+{
+  const double* c = vol->GetCenter();
+  ren->SetWorldPoint(c[0], c[1], c[2], 1.0);
+  ren->WorldToDisplay();
+  const double z = ren->GetDisplayPoint()[2];
+  return static_cast<float>(std::isfinite(z) ? std::min(1.0, std::max(0.0, z)) : 0.5);
 }
 
 // The helper that draws the image as the ray-cast mapper does (colours
@@ -148,13 +165,29 @@ void vtkCellProjectionMapper::SetNumberOfHashBlocks(int blocks)
   }
 }
 
+double* vtkCellProjectionMapper::GetBounds()
+{
+  double* bounds = this->Superclass::GetBounds();
+  vtkDataSet* input = this->GetDataSetInput();
+  // VTK 9.6 lets a non-finite point into the data set's bounds (9.1 skipped
+  // it); the slow pass runs only then.
+  if (input && vtkMath::AreBoundsInitialized(bounds) &&
+    !std::all_of(bounds, bounds + 6, [](double b) { return std::isfinite(b); }))
+  {
+    vtkCellProjection::FiniteBounds(input, this->Bounds);
+  }
+  return this->Bounds;
+}
+
 void vtkCellProjectionMapper::ReleaseGraphicsResources(vtkWindow* win)
 {
-  // The image is drawn through the display helper's texture and shader,
-  // which belong to the window's context: they go with it, and the next
+  // The image is drawn through a texture and a shader (the pixel-exact
+  // display's or the display helper's), which belong to the window's
+  // context: they go with it, and the next
   // render makes them again. The engine keeps no graphics resources.
   if (this->Impl->Display)
     this->Impl->Display->ReleaseGraphicsResources(win);
+  this->Impl->Exact.ReleaseGraphicsResources(win);
 }
 
 void vtkCellProjectionMapper::Render(vtkRenderer* ren, vtkVolume* vol)
@@ -377,29 +410,45 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   }
   I.BudgetShort = frame.Stats.budgetExceeded;
 
-  // The display helper wants a power-of-two RGBA8 texture: the engine's
-  // bytes themselves when the image is one, else copied into one.
-  const int* inUse = frame.InUse;
-  int memorySize[2] = {NextPowerOfTwo(inUse[0]), NextPowerOfTwo(inUse[1])};
-  unsigned char* texture = I.Image.rgba8.data();
-  if (memorySize[0] != inUse[0] || memorySize[1] != inUse[1])
-  {
-    I.Texture.resize(static_cast<size_t>(memorySize[0]) * memorySize[1] * 4);
-    for (int j = 0; j < inUse[1]; ++j)
-      std::copy_n(&I.Image.rgba8[static_cast<size_t>(j) * inUse[0] * 4], inUse[0] * 4,
-        &I.Texture[static_cast<size_t>(j) * memorySize[0] * 4]);
-    texture = I.Texture.data();
-  }
-
   if (ren->GetRenderWindow()->GetAbortRender())
   {
     this->ImageSampleDistance = frame.OldSampleDistance;
     return;
   }
   const float depth = this->IntermixIntersectingGeometry ? MinimumBoundsDepth(ren, vol) : -1.0f;
-  int origin[2] = {0, 0};
-  I.Display->RenderTexture(
-    vol, ren, memorySize, frame.ViewportSize, frame.InUse, origin, depth, texture);
+  RepairTextureUnits(ren->GetRenderWindow());
+  const int* inUse = frame.InUse;
+  // A whole frame at the viewport's size is shown pixel for pixel; a smaller
+  // image (ImageSampleDistance > 1) or a progressive frame's blocks are
+  // filtered up by the display helper, as the ray-cast mapper shows them.
+  if (inUse[0] == frame.ViewportSize[0] && inUse[1] == frame.ViewportSize[1] &&
+    frame.Stats.blocksRendered == frame.Stats.hashBlocks)
+  {
+    if (!I.Exact.Draw(ren, I.Image.rgba8.data(), inUse[0], inUse[1],
+          depth > 0 ? depth : CentreDepth(ren, vol)))
+    {
+      vtkErrorMacro("The window could not take the image as a texture (its graphics "
+                    "resources released and not yet made again?); this frame is not drawn.");
+    }
+  }
+  else
+  {
+    // The display helper wants a power-of-two RGBA8 texture: the engine's
+    // bytes themselves when the image is one, else copied into one.
+    int memorySize[2] = {NextPowerOfTwo(inUse[0]), NextPowerOfTwo(inUse[1])};
+    unsigned char* texture = I.Image.rgba8.data();
+    if (memorySize[0] != inUse[0] || memorySize[1] != inUse[1])
+    {
+      I.Texture.resize(static_cast<size_t>(memorySize[0]) * memorySize[1] * 4);
+      for (int j = 0; j < inUse[1]; ++j)
+        std::copy_n(&I.Image.rgba8[static_cast<size_t>(j) * inUse[0] * 4], inUse[0] * 4,
+          &I.Texture[static_cast<size_t>(j) * memorySize[0] * 4]);
+      texture = I.Texture.data();
+    }
+    int origin[2] = {0, 0};
+    I.Display->RenderTexture(
+      vol, ren, memorySize, frame.ViewportSize, frame.InUse, origin, depth, texture);
+  }
   I.Timer->StopTimer();
   this->LastDisplayTime = vtkTimerLog::GetUniversalTime() - displayStart;
   this->LastRenderTime = I.Timer->GetElapsedTime();
@@ -408,6 +457,25 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   if (frame.Stats.blocksRendered == frame.Stats.hashBlocks)
   {
     I.FullFrameSeconds = this->LastRenderTime;
+  }
+}
+
+void vtkCellProjectionMapper::RepairTextureUnits(vtkRenderWindow* win)
+{
+  // vtkOpenGLRenderWindow::ReleaseGraphicsResources (VTK 9.1 to 9.6) gives
+  // the window's state a new texture unit manager and never initializes it,
+  // so every texture drawn after it fails: VTK 9.6 then aborts in
+  // vtkTextureObject::Bind, inside the display helper. The units are the
+  // context's own, so asking the current context for them is safe.
+  auto* glwin = vtkOpenGLRenderWindow::SafeDownCast(win);
+  vtkOpenGLState* state = glwin ? glwin->GetState() : nullptr;
+  vtkTextureUnitManager* units = state ? state->GetTextureUnitManager() : nullptr;
+  if (units && units->GetNumberOfTextureUnits() == 0)
+  {
+    glwin->MakeCurrent();
+    units->Initialize();
+    vtkDebugMacro("initialized the window's texture units after a release: "
+      << units->GetNumberOfTextureUnits());
   }
 }
 

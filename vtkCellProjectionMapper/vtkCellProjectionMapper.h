@@ -37,6 +37,7 @@
 
 class vtkImageData;
 class vtkRayCastImageDisplayHelper;
+class vtkRenderWindow;
 class vtkRenderer;
 class vtkTimerLog;
 class vtkVolume;
@@ -220,6 +221,14 @@ public:
 
   void ReleaseGraphicsResources(vtkWindow*) override;
 
+  /**
+   * The bounds of the input's finite points. Points with a NaN or infinite
+   * coordinate are not rendered (with a warning), so they do not widen the
+   * bounds that the renderer's ResetCamera and clipping range use either.
+   */
+  double* GetBounds() VTK_SIZEHINT(6) override;
+  void GetBounds(double bounds[6]) override { this->Superclass::GetBounds(bounds); }
+
 protected:
   vtkCellProjectionMapper();
   ~vtkCellProjectionMapper() override;
@@ -254,6 +263,8 @@ private:
 
   // Blocks to render this frame (-1: all), from the allocated render time.
   int BlocksForThisFrame(vtkVolume* vol);
+  // Gives the window back the texture units its release took away.
+  void RepairTextureUnits(vtkRenderWindow* win);
   // Render's steps: the inputs checked and converted, the frame's view and
   // options, the engine (CUDA falling back to OpenMP), the image drawn.
   struct FrameSetup;

@@ -19,6 +19,7 @@ set(driver_entries ${tests}
   MakeCellProjectionBaselines.cxx
   TestCellProjectionBadInput.cxx
   TestCellProjectionFuzz.cxx
+  TestCellProjectionPixelExact.cxx
   TestCellProjectionSoak.cxx)
 vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING_FACTORY
   CellProjectionScenes.cxx
@@ -34,11 +35,20 @@ target_include_directories(vtkCellProjectionMapperCxxTests PRIVATE
   "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper")
 
 foreach(case empty nontetra missing nonnumeric nan degenerate inverted badids nogpu
-    shortscalars shortcellscalars badtetra nonfinitepoints nanopacity hashblocks lifecycle)
+    shortscalars shortcellscalars badtetra nonfinitepoints nanopacity hashblocks cellstorage lifecycle)
   add_test(NAME CellProjection-BadInput-${case}
     COMMAND vtkCellProjectionMapperCxxTests TestCellProjectionBadInput ${case})
   set_tests_properties(CellProjection-BadInput-${case} PROPERTIES
     LABELS "CellProjection;badinput" TIMEOUT 120)
+endforeach()
+
+# Each pixel shows its own sample (ImageSampleDistance 1), on screen and
+# offscreen.
+foreach(mode onscreen offscreen)
+  add_test(NAME CellProjection-PixelExact-${mode}
+    COMMAND vtkCellProjectionMapperCxxTests TestCellProjectionPixelExact ${mode})
+  set_tests_properties(CellProjection-PixelExact-${mode} PROPERTIES
+    LABELS "CellProjection" TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASSED")
 endforeach()
 
 # Random bad input for a bounded time (seed, seconds): no crash, and every
