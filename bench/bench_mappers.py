@@ -27,7 +27,7 @@ Scenes (--scenes, comma separated; --list-scenes):
                  (5 tets per voxel: wavelet16 = 164k, wavelet32 = 1.31M, wavelet64 = 10.5M)
   brain<V>mm     MNI152 T1 at V mm (brain3mm = Data/mni152_t1_3mm.vtu, 402k tets;
                  others /tmp/mni152_t1_<V>mm.vtu, made by scripts/make_brain_dataset.py
-                 if missing), with apps/cellproj_scene.py's BRAIN_SCENE
+                 if missing), with python/cellprojection/scene.py's BRAIN_SCENE
   delaunay<N>k   vtkDelaunay3D of N thousand points in the unit ball, denser towards
                  the centre (graded element sizes), smooth scalar field
 Generated meshes are cached in --work-dir/meshes.
@@ -82,7 +82,7 @@ def shown_path(path):
         return str(p.resolve().relative_to(REPO))
     except ValueError:
         return f"{p.name} (made by the benchmark)" if p.suffix else p.name
-APPS = REPO / "apps"
+SCENE_MODULE = REPO / "python" / "cellprojection" / "scene.py"
 DEFAULT_BUILD = REPO / "build"
 DEFAULT_WORK = Path("/tmp/cellproj-bench")
 DEFAULT_RESULTS = BENCH / "results"
@@ -275,8 +275,14 @@ class Scene:
 
 
 def import_scene_module():
-    if str(APPS) not in sys.path:
-        sys.path.insert(0, str(APPS))
+    """The checkout's scene module as cellproj_scene (read from the source
+    tree, so that a build without the Python package can still be measured)."""
+    if "cellproj_scene" not in sys.modules:
+        import importlib.util
+        spec = importlib.util.spec_from_file_location("cellproj_scene", SCENE_MODULE)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["cellproj_scene"] = module
+        spec.loader.exec_module(module)
 
 
 def make_wavelet(extent):
@@ -1414,7 +1420,7 @@ def main(argv=None):
             print(f"warning: {snapshot_warning}", flush=True)
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
-        [str(module), str(APPS)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+        [str(module)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
 
     runner = Runner(args, run_dir, env)
     runner.meta = {

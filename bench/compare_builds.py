@@ -22,10 +22,11 @@ REPO = Path(__file__).resolve().parents[1]
 SITE = "lib/python3/dist-packages"
 
 WORKER = r'''
-import json, sys
-sys.path.insert(0, sys.argv[1])
+import importlib.util, json, sys
 import vtk
-import cellproj_scene as scene
+spec = importlib.util.spec_from_file_location("cellproj_scene", sys.argv[1])
+scene = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(scene)
 name, size, frames, backend = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
 if name.startswith("wavelet"):
     e = int(name[len("wavelet"):])
@@ -56,7 +57,7 @@ print(json.dumps({"times": times, "records": mapper.GetNumberOfIntersectionRecor
 def run(build, name, args):
     env = dict(os.environ, PYTHONPATH=str(Path(build).resolve() / SITE))
     out = subprocess.run(
-        ["/usr/bin/python3", "-c", WORKER, str(REPO / "apps"), name, str(args.size),
+        ["/usr/bin/python3", "-c", WORKER, str(REPO / "python" / "cellprojection" / "scene.py"), name, str(args.size),
          str(args.frames), args.backend],
         env=env, capture_output=True, text=True, timeout=600, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])

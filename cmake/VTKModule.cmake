@@ -8,8 +8,17 @@ vtk_module_scan(
   ENABLE_TESTS      "${BUILD_TESTING}")
 
 # Where the Python package goes, in the build tree and under the prefix (the
-# tests, added by vtk_module_build below, need it).
-set(CELLPROJ_PYTHON_SITE "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages")
+# tests, added by vtk_module_build below, need it). Under scikit-build-core
+# (pip install .) the prefix is the wheel's site-packages, and the module's
+# libraries go into the package beside the extension that loads them.
+if(SKBUILD)
+  set(CELLPROJ_PYTHON_SITE ".")
+  set(cellproj_library_destination "cellprojection")
+  set(CMAKE_INSTALL_RPATH "$ORIGIN")
+else()
+  set(CELLPROJ_PYTHON_SITE "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages")
+  set(cellproj_library_destination "${CMAKE_INSTALL_LIBDIR}")
+endif()
 
 # Baselines live in the source tree as plain files; ExternalData only needs
 # somewhere to look for content links, of which there are none.
@@ -19,6 +28,7 @@ vtk_module_build(
   MODULES             ${cellproj_modules}
   INSTALL_EXPORT      CellProjection
   ARCHIVE_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+  LIBRARY_DESTINATION "${cellproj_library_destination}"
   HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/cellprojection"
   CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/cellprojection"
   VERSION             "${PROJECT_VERSION}"
@@ -41,16 +51,11 @@ if(CELLPROJ_WRAP_PYTHON)
     PYTHON_PACKAGE      "cellprojection"
     MODULE_DESTINATION  "${CELLPROJ_PYTHON_SITE}"
     CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/cellprojection"
-    LIBRARY_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+    LIBRARY_DESTINATION "${cellproj_library_destination}"
     INSTALL_HEADERS     OFF
     BUILD_STATIC        OFF
     INSTALL_EXPORT      CellProjectionPython)
-  # The package's __init__ so `import cellprojection` works from the build
-  # tree and the install prefix alike.
-  file(GENERATE OUTPUT "${CMAKE_BINARY_DIR}/${CELLPROJ_PYTHON_SITE}/cellprojection/__init__.py"
-    CONTENT "\"\"\"CellProjection: cell-projection volume rendering for VTK.\"\"\"\n")
-  install(FILES "${CMAKE_BINARY_DIR}/${CELLPROJ_PYTHON_SITE}/cellprojection/__init__.py"
-    DESTINATION "${CELLPROJ_PYTHON_SITE}/cellprojection")
+  include("${CMAKE_SOURCE_DIR}/python/CellProjectionPythonPackage.cmake")
 endif()
 
 # The C++ benchmark beside VTK's ray-cast mapper (bench/vtk).

@@ -11,13 +11,11 @@ Run: PYTHONPATH=<build>/lib/python3/dist-packages xvfb-run -a /usr/bin/python3 \
 """
 import argparse
 import sys
-from pathlib import Path
 
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "apps"))
-import cellproj_scene as scene  # noqa: E402
+from cellprojection import scene
 
 # (scale, shift): millimetres to kilometres, UTM, geocentric offsets.
 PLACEMENTS = [(1e-6, (0, 0, 0)), (10.0, (0, 0, 0)), (100.0, (0, 0, 0)), (1e3, (0, 0, 0)),

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 # SPDX-License-Identifier: BSD-3-Clause
 """Volume render an unstructured grid to a PNG with vtkCellProjectionMapper.
 
@@ -7,7 +6,7 @@ Run with no arguments to render the bundled MNI152 brain
 same scene with VTK's own unstructured-grid volume mappers for comparison.
 
 Needs an X display for the OpenGL context; headless, use
-    xvfb-run -a /usr/bin/python3 apps/cellproj_render.py [options]
+    xvfb-run -a cellproj-render [options]
 
 Defaults (--scene generic): colour map "Cool to Warm"; opacity a linear
 ramp from 0 at the scalar minimum to 1 at the maximum; camera VTK's default
@@ -25,8 +24,7 @@ import math
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import cellproj_scene as scene  # noqa: E402
+from cellprojection import scene
 
 
 # The largest framebuffer side common OpenGL implementations offer (Mesa's
@@ -72,7 +70,7 @@ def build_parser():
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("input", nargs="?", type=Path, default=None,
                    help=f"mesh file (.vtu .pvtu .vtk .vti .vts .vtr .vtm .ex2 .exo); "
-                        f"default {scene.DEFAULT_DATA.relative_to(scene.REPO)}")
+                        f"default the bundled brain, {scene.DEFAULT_DATA.name}")
     g = p.add_argument_group("data and transfer functions")
     g.add_argument("--array", help="scalar array name (default: active point scalars, "
                                    "else first numeric point array, else cell array)")

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Scene setup shared by ``cellproj_render.py`` and the benchmark scripts.
+"""Scene setup shared by the CLI (``cellprojection.render``) and the benchmarks.
 
 Everything needed to turn a mesh file into a rendered image:
 
@@ -23,7 +23,6 @@ ParaView's preset format; they are a subset of ParaView's
 import json
 import math
 import os
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,10 +31,20 @@ import vtk
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.vtkConstants import VTK_STRING
 
-REPO = Path(__file__).resolve().parents[1]
-DEFAULT_DATA = REPO / "Data" / "mni152_t1_3mm.vtu"
-BUILD_PYTHON = REPO / "build" / "lib" / "python3" / "dist-packages"
-PRESETS_FILE = Path(__file__).resolve().with_name("colormaps.json")
+HERE = Path(__file__).resolve().parent
+PRESETS_FILE = HERE / "colormaps.json"
+
+
+def _default_data(name="mni152_t1_3mm.vtu"):
+    """The bundled brain: in the package's data/ when built or installed, in
+    the checkout's Data/ when this file is read from the source tree."""
+    for candidate in (HERE / "data" / name, HERE.parents[1] / "Data" / name):
+        if candidate.is_file():
+            return candidate
+    return HERE / "data" / name
+
+
+DEFAULT_DATA = _default_data()
 
 MAPPERS = ("cellprojection", "raycast", "projected", "zsweep")
 BACKENDS = ("auto", "serial", "openmp", "cuda")      # BACKEND_AUTO..BACKEND_CUDA
@@ -395,23 +404,16 @@ def default_unit_distance(grid, fraction=0.01):
 # --------------------------------------------------------------------------
 
 def import_cellprojection():
-    """Import vtkCellProjectionMapper; if that fails, retry with the build
-    tree's lib/python3/dist-packages on sys.path."""
-    error = None
-    for extra in (None, BUILD_PYTHON):
-        if extra is not None:
-            if not extra.is_dir() or str(extra) in sys.path:
-                break
-            sys.path.insert(0, str(extra))
-        try:
-            from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper
-            return vtkCellProjectionMapper
-        except ImportError as exc:
-            error = exc
-    raise SceneError(
-        f"cannot import cellprojection.vtkCellProjectionMapper ({error}).\n"
-        f"Build the project and put <build>/lib/python3/dist-packages on PYTHONPATH "
-        f"(looked in {BUILD_PYTHON}), or use --mapper raycast|projected|zsweep.")
+    """Import vtkCellProjectionMapper, or say why it cannot be."""
+    try:
+        from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper
+        return vtkCellProjectionMapper
+    except ImportError as exc:
+        raise SceneError(
+            f"cannot import cellprojection.vtkCellProjectionMapper ({exc}).\n"
+            f"Install the package (pip install .) or build the project and put "
+            f"<build>/lib/python3/dist-packages on PYTHONPATH, or use "
+            f"--mapper raycast|projected|zsweep.") from exc
 
 
 def _cellprojection_mapper(backend, integration, samples, threads):
