@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Install what the ParaView plugin build and its tests need (Debian 12).
+# Install what the ParaView plugin build and its tests need (Debian 12, 13
+# or sid).
 #
 #   scripts/setup_paraview.sh [PREFIX]
 #
-# - paraview + paraview-dev (5.11) from apt, WITHOUT recommends: paraview
-#   recommends python3-paraview, which conflicts with python3-vtk9 and would
-#   remove libvtk9-dev / python3-vtk9 that the plain VTK build needs.
-# - python3-paraview is fetched with `apt-get download` and unpacked with
-#   `dpkg -x` into PREFIX (default: <repo>/build-deps/paraview-python), so it
-#   never touches the system's python3-vtk9. Use it with
+# - paraview + paraview-dev from apt, WITHOUT recommends: paraview
+#   recommends python3-paraview, which on Debian 12 and 13 (ParaView 5.11 and
+#   5.13, each with its own VTK) conflicts with python3-vtk9 and would remove
+#   libvtk9-dev / python3-vtk9 that the plain VTK build needs.
+# - There python3-paraview is fetched with `apt-get download` and unpacked
+#   with `dpkg -x` into PREFIX (default: <repo>/build-deps/paraview-python),
+#   so it never touches the system's python3-vtk9. Use it with
 #     PYTHONPATH=PREFIX/usr/lib/python3/dist-packages pvbatch ...
+#   On sid ParaView 6.1 is built on Debian's VTK 9.6 and python3-paraview
+#   depends on python3-vtk9: it is installed as usual.
 # - xvfb/xauth for headless rendering, openmpi for mpiexec.
 #
 # Prints the PYTHONPATH to use on its last line.
@@ -50,8 +54,13 @@ if [ "${#need[@]}" -gt 0 ]; then
   apt_install "${need[@]}"
 fi
 
+has_simple() { [ -f "$1/paraview/simple.py" ] || [ -f "$1/paraview/simple/__init__.py" ]; }
 site="$prefix/usr/lib/python3/dist-packages"
-if [ ! -f "$site/paraview/simple.py" ]; then
+if ! apt-cache show python3-paraview 2>/dev/null | grep -q '^Conflicts:.*python3-vtk9'; then
+  dpkg-query -W -f='${Status}' python3-paraview 2>/dev/null | grep -q "install ok installed" \
+    || apt_install python3-paraview
+  site=/usr/lib/python3/dist-packages
+elif ! has_simple "$site"; then
   tmp="$(mktemp -d)"
   trap 'rm -rf "$tmp"' EXIT
   chmod a+rwx "$tmp"  # let apt's _apt user write the download
@@ -60,5 +69,8 @@ if [ ! -f "$site/paraview/simple.py" ]; then
   (cd "$tmp" && apt-get download "python3-paraview=$version")
   dpkg -x "$tmp"/python3-paraview_*.deb "$prefix"
 fi
-test -f "$site/paraview/simple.py"
+if ! has_simple "$site"; then
+  echo "setup_paraview.sh: ParaView's Python modules (paraview.simple) not found in $site" >&2
+  exit 1
+fi
 echo "PYTHONPATH=$site"

@@ -3,13 +3,13 @@
 # The test command: installs what is missing, builds, runs every test
 # (engine unit tests, VTK regression tests, Python, bad input, fuzz and soak,
 # the C++ tests again under ASan and UBSan, ParaView plugin) under a
-# virtual display.
+# virtual display. Arguments go to both CMake configurations.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
-bash scripts/build.sh
+bash scripts/build.sh "$@"
 if [ "${CELLPROJ_WITH_PARAVIEW:-1}" = 1 ] && [ -f cmake/ParaViewPlugin.cmake ]; then
-  bash scripts/build_paraview_plugin.sh
+  bash scripts/build_paraview_plugin.sh "$@"
 fi
 # A private X server (Xvfb -displayfd): xvfb-run -a can race other jobs for
 # one display number.

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Workarounds for building against Debian 12's paraview-dev without
+# Workarounds for building against Debian 12's or 13's paraview-dev without
 # python3-paraview installed.
 #
 # python3-paraview conflicts with python3-vtk9 (which the plain VTK build
@@ -25,12 +25,13 @@ function (cellproj_paraview_prefind)
   if (NOT EXISTS "${_dir}/paraview-config.cmake")
     set(_dir "")
     foreach (_prefix IN LISTS CMAKE_PREFIX_PATH CMAKE_SYSTEM_PREFIX_PATH)
-      foreach (_sub IN ITEMS "lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/paraview-5.11"
-                             "lib/cmake/paraview-5.11")
-        if (NOT _dir AND EXISTS "${_prefix}/${_sub}/paraview-config.cmake")
-          set(_dir "${_prefix}/${_sub}")
-        endif ()
-      endforeach ()
+      file(GLOB _candidates
+        "${_prefix}/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/paraview-*/paraview-config.cmake"
+        "${_prefix}/lib/cmake/paraview-*/paraview-config.cmake")
+      if (NOT _dir AND _candidates)
+        list(GET _candidates 0 _config)
+        get_filename_component(_dir "${_config}" DIRECTORY)
+      endif ()
     endforeach ()
   endif ()
   if (NOT _dir)
@@ -38,7 +39,13 @@ function (cellproj_paraview_prefind)
   endif ()
   # <prefix> is four levels above vtk/VTKPython-targets.cmake.
   get_filename_component(_prefix "${_dir}/../../../.." ABSOLUTE)
-  foreach (_export IN ITEMS "vtk/VTKPython" "ParaViewPython" "ParaViewTools")
+  # Every export set is checked: which ones ship files that python3-paraview
+  # holds, or name a file Debian installs under another name (sid's
+  # ParaViewPythonIncubator: vtkPVIncubatorCore.so for the installed
+  # vtkPVIncubatorCore.cpython-*.so), varies with the release.
+  file(GLOB _exports RELATIVE "${_dir}" "${_dir}/*-targets.cmake" "${_dir}/vtk/*-targets.cmake")
+  list(TRANSFORM _exports REPLACE "-targets\\.cmake$" "")
+  foreach (_export IN LISTS _exports)
     set(_missing FALSE)
     file(GLOB _configs "${_dir}/${_export}-targets-*.cmake")
     foreach (_config IN LISTS _configs)
@@ -59,7 +66,7 @@ function (cellproj_paraview_prefind)
     string(REGEX REPLACE ".*IN ITEMS ([^)]*)\\).*" "\\1" _targets "${_line}")
     separate_arguments(_targets UNIX_COMMAND "${_targets}")
     message(STATUS "CellProjection: files of ${_export} targets missing "
-      "(python3-paraview not installed); using stand-in targets.")
+      "(python3-paraview not installed, or named otherwise); using stand-in targets.")
     file(STRINGS "${_dir}/${_export}-targets.cmake" _executables
       REGEX "^add_executable\\(")
     foreach (_target IN LISTS _targets)

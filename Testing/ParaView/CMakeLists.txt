@@ -2,16 +2,24 @@
 # pvbatch tests of the CellProjection plugin, each under its own Xvfb
 # (scripts/with_xvfb.sh).
 #
-# python3-paraview conflicts with Debian's python3-vtk9, so it is unpacked
-# next to the tree by scripts/setup_paraview.sh and put on PYTHONPATH here.
+# On Debian 12 and 13 python3-paraview conflicts with python3-vtk9, so it is
+# unpacked next to the tree by scripts/setup_paraview.sh and put on
+# PYTHONPATH here; on sid it is installed (ParaView 6's paraview.simple is a
+# package).
 find_program(CELLPROJ_PVBATCH pvbatch HINTS "${ParaView_PREFIX_PATH}/bin")
 find_program(CELLPROJ_XVFB Xvfb)
 find_program(CELLPROJ_MPIEXEC NAMES mpiexec mpirun)
 set(CELLPROJ_PARAVIEW_PYTHONPATH
   "${CELLPROJ_PARAVIEW_DEPS_PREFIX}/usr/lib/python3/dist-packages"
   CACHE PATH "dist-packages holding ParaView's python modules (scripts/setup_paraview.sh)")
-if (NOT EXISTS "${CELLPROJ_PARAVIEW_PYTHONPATH}/paraview/simple.py" AND
-    NOT EXISTS "${ParaView_PREFIX_PATH}/lib/python3/dist-packages/paraview/simple.py")
+set(_cp_simple_found FALSE)
+foreach (_site IN ITEMS "${CELLPROJ_PARAVIEW_PYTHONPATH}"
+                        "${ParaView_PREFIX_PATH}/lib/python3/dist-packages")
+  if (EXISTS "${_site}/paraview/simple.py" OR EXISTS "${_site}/paraview/simple/__init__.py")
+    set(_cp_simple_found TRUE)
+  endif ()
+endforeach ()
+if (NOT _cp_simple_found)
   message(WARNING "ParaView's python modules not found in "
     "${CELLPROJ_PARAVIEW_PYTHONPATH}: run scripts/setup_paraview.sh, or the "
     "paraview.* tests will fail.")
