@@ -11,13 +11,20 @@ vtk_module_scan(
 # tests, added by vtk_module_build below, need it). Under scikit-build-core
 # (pip install .) the prefix is the wheel's site-packages, and the module's
 # libraries go into the package beside the extension that loads them.
+# The wheel needs no headers or CMake package.
 if(SKBUILD)
   set(CELLPROJ_PYTHON_SITE ".")
   set(cellproj_library_destination "cellprojection")
+  set(cellproj_cmake_destination "cellprojection/cmake")
+  set(cellproj_install_headers OFF)
+  set(cellproj_library_version "") # a wheel holds files, not the soname links
   set(CMAKE_INSTALL_RPATH "$ORIGIN")
 else()
   set(CELLPROJ_PYTHON_SITE "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages")
   set(cellproj_library_destination "${CMAKE_INSTALL_LIBDIR}")
+  set(cellproj_cmake_destination "${CMAKE_INSTALL_LIBDIR}/cmake/cellprojection")
+  set(cellproj_install_headers ON)
+  set(cellproj_library_version "${PROJECT_VERSION}")
 endif()
 
 # Baselines live in the source tree as plain files; ExternalData only needs
@@ -30,8 +37,9 @@ vtk_module_build(
   ARCHIVE_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
   LIBRARY_DESTINATION "${cellproj_library_destination}"
   HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/cellprojection"
-  CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/cellprojection"
-  VERSION             "${PROJECT_VERSION}"
+  INSTALL_HEADERS     "${cellproj_install_headers}"
+  CMAKE_DESTINATION   "${cellproj_cmake_destination}"
+  VERSION             "${cellproj_library_version}"
   TEST_DIRECTORY_NAME "../Testing"
   TEST_DATA_TARGET    CellProjectionData
   TEST_INPUT_DATA_DIRECTORY  "${CMAKE_SOURCE_DIR}/Testing"
@@ -50,7 +58,7 @@ if(CELLPROJ_WRAP_PYTHON)
     TARGET              CellProjection::Python
     PYTHON_PACKAGE      "cellprojection"
     MODULE_DESTINATION  "${CELLPROJ_PYTHON_SITE}"
-    CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/cellprojection"
+    CMAKE_DESTINATION   "${cellproj_cmake_destination}"
     LIBRARY_DESTINATION "${cellproj_library_destination}"
     INSTALL_HEADERS     OFF
     BUILD_STATIC        OFF

@@ -41,6 +41,11 @@ if(BUILD_TESTING)
 endif()
 
 # Static and private to the mapper, but CMake's export of the mapper needs it
-# in the same export set.
+# in the same export set (in a wheel, beside that export).
+if(SKBUILD)
+  set(cellproj_engine_destination "cellprojection/cmake")
+else()
+  set(cellproj_engine_destination "${CMAKE_INSTALL_LIBDIR}")
+endif()
 install(TARGETS CellProjectionEngine EXPORT CellProjection
-  ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+  ARCHIVE DESTINATION "${cellproj_engine_destination}")

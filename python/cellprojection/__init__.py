@@ -25,7 +25,7 @@ def _check_vtk():
         raise ImportError(
             f"cellprojection {__version__} was built for VTK {built_for_vtk}, but the VTK "
             f"imported is {found} (from {vtkmodules.__path__[0]}). Rebuild the package "
-            f"against this VTK (pip install --force-reinstall --no-binary :all: .) or use "
+            f"against this VTK (pip install --force-reinstall . from its sources) or use "
             f"the VTK it was built for.")
     return found
 
