@@ -65,6 +65,7 @@ struct vtkCellProjectionMapper::Internals
   vtkNew<vtkImageData> Result;
   double FullFrameSeconds = 0; // the last frame that rendered every block
   bool BudgetShort = false; // the last frame could not keep to the memory budget
+  int WarnedBlendMode = vtkUnstructuredGridVolumeMapper::COMPOSITE_BLEND;
 };
 
 namespace
@@ -252,6 +253,13 @@ bool vtkCellProjectionMapper::PrepareInputs(vtkVolume* vol)
     vtkErrorMacro("No input.");
     return false;
   }
+  if (this->BlendMode != COMPOSITE_BLEND && this->BlendMode != I.WarnedBlendMode)
+  {
+    // Said once per mode: the frame is still drawn, composited.
+    vtkWarningMacro("Blend mode " << this->BlendMode
+                                  << " is not supported yet; rendering with composite blending.");
+  }
+  I.WarnedBlendMode = this->BlendMode;
   this->GetInputAlgorithm()->UpdateWholeExtent();
   vtkDataSet* input = vtkDataSet::SafeDownCast(this->GetInputDataObject(0, 0));
   if (!input)

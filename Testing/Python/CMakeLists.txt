@@ -37,3 +37,19 @@ add_test(NAME CellProjection-Python-CLIErrors
 set_tests_properties(CellProjection-Python-CLIErrors PROPERTIES
   ENVIRONMENT "PYTHONPATH=${cellproj_pythonpath}" LABELS "CellProjection;python" TIMEOUT 300
   PASS_REGULAR_EXPRESSION "PASSED")
+
+# cellprojection.pyvista against PyVista's own add_volume (skipped where
+# PyVista is not installed: Debian 12).
+add_test(NAME CellProjection-Python-PyVista
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestCellProjectionPyVista.py")
+set_tests_properties(CellProjection-Python-PyVista PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${cellproj_pythonpath}" LABELS "CellProjection;python" TIMEOUT 300
+  SKIP_RETURN_CODE 77)
+
+# pip install . into a virtual environment, the console script, and the
+# refusal to load into another VTK.
+add_test(NAME CellProjection-Python-Package
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestCellProjectionPackage.py"
+    "${CMAKE_SOURCE_DIR}" "${CMAKE_BINARY_DIR}/Testing/Temporary/package")
+set_tests_properties(CellProjection-Python-Package PROPERTIES
+  LABELS "CellProjection;python;package" TIMEOUT 1200 PASS_REGULAR_EXPRESSION "PASSED")
