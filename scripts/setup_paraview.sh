@@ -56,9 +56,12 @@ fi
 
 has_simple() { [ -f "$1/paraview/simple.py" ] || [ -f "$1/paraview/simple/__init__.py" ]; }
 site="$prefix/usr/lib/python3/dist-packages"
-if ! apt-cache show python3-paraview 2>/dev/null | grep -q '^Conflicts:.*python3-vtk9'; then
+# (Read into a variable first: grep -q under pipefail would fail the pipe.)
+conflicts=$(apt-cache show python3-paraview 2>/dev/null | sed -n 's/^Conflicts: //p')
+if [[ "$conflicts" != *python3-vtk9* ]]; then
+  # --no-remove: never trade the plain build's python3-vtk9 for it.
   dpkg-query -W -f='${Status}' python3-paraview 2>/dev/null | grep -q "install ok installed" \
-    || apt_install python3-paraview
+    || apt_install --no-remove python3-paraview
   site=/usr/lib/python3/dist-packages
 elif ! has_simple "$site"; then
   tmp="$(mktemp -d)"

@@ -88,9 +88,28 @@ function (cellproj_paraview_prefind)
 endfunction ()
 
 # Points module targets whose wrapping hierarchy file is missing at the copy
-# unpacked under CELLPROJ_PARAVIEW_DEPS_PREFIX.
+# unpacked under CELLPROJ_PARAVIEW_DEPS_PREFIX. And stands in for the
+# third-party targets that ParaView's own VTK names in link interfaces but
+# only finds for the modules that use them (Debian 13's ParaView 5.13:
+# hdf5::hdf5, NetCDF::NetCDF): the plugin calls none of them, and the shared
+# libraries that do carry their own dependencies.
 function (cellproj_paraview_postfind)
   get_directory_property(_targets IMPORTED_TARGETS)
+  set(_stand_ins)
+  foreach (_target IN LISTS _targets)
+    get_target_property(_links "${_target}" INTERFACE_LINK_LIBRARIES)
+    foreach (_link IN LISTS _links)
+      if (_link MATCHES "^[A-Za-z0-9_]+::[A-Za-z0-9_]+$" AND NOT TARGET "${_link}"
+          AND NOT _link MATCHES "^(VTK|ParaView)::")
+        add_library("${_link}" INTERFACE IMPORTED GLOBAL)
+        list(APPEND _stand_ins "${_link}")
+      endif ()
+    endforeach ()
+  endforeach ()
+  if (_stand_ins)
+    message(STATUS "CellProjection: stand-in targets for ${_stand_ins} (named by "
+      "ParaView's VTK, not found for the modules the plugin uses)")
+  endif ()
   set(_unresolved)
   foreach (_target IN LISTS _targets)
     get_target_property(_hierarchy "${_target}" INTERFACE_vtk_module_hierarchy)
