@@ -66,6 +66,7 @@ struct vtkCellProjectionMapper::Internals
   double FullFrameSeconds = 0; // the last frame that rendered every block
   bool BudgetShort = false; // the last frame could not keep to the memory budget
   int WarnedBlendMode = vtkUnstructuredGridVolumeMapper::COMPOSITE_BLEND;
+  int WarnedClipPlanes = 0; // the number of planes last warned about (over the limit)
 };
 
 namespace
@@ -308,6 +309,13 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
 
   cellproj::View& view = frame.View;
   vtkCellProjection::MakeView(ren, vol, frame.InUse[0], frame.InUse[1], view);
+  const int planes = vtkCellProjection::SetClippingPlanes(ren, this->ClippingPlanes, view);
+  if (planes > cellproj::MaxClipPlanes && planes != I.WarnedClipPlanes)
+  {
+    vtkWarningMacro(<< planes << " clipping planes given; the first " << cellproj::MaxClipPlanes
+                    << " are used.");
+  }
+  I.WarnedClipPlanes = planes > cellproj::MaxClipPlanes ? planes : 0;
   if (this->IntermixIntersectingGeometry && ren->GetNumberOfPropsRendered())
   {
     double* vp = ren->GetViewport();

@@ -20,8 +20,18 @@
  * Cells that are not tetrahedra are tetrahedralized (vtkDataSetTriangleFilter).
  *
  * The image is composited over the frame buffer like the ray-cast mapper's
- * (premultiplied RGBA, no depth written). With IntermixIntersectingGeometry on,
- * rays stop at opaque geometry already in the z-buffer.
+ * (premultiplied RGBA, no depth written), at ImageSampleDistance 1 one sample
+ * per pixel centre, shown in exactly that pixel. With
+ * IntermixIntersectingGeometry on, rays stop at opaque geometry already in the
+ * z-buffer.
+ *
+ * Clipping planes (vtkAbstractMapper::AddClippingPlane, world coordinates,
+ * the side the normal points to kept, as vtkBoxWidget cropping uses them): up
+ * to six; each ray keeps the part inside all of them, so the cut is exact and
+ * has no cracks. More than six: a warning, the first six are used.
+ *
+ * Blend modes: composite. Others are not supported yet: a warning, and the
+ * frame is composited.
  *
  * Backends: Serial (the reference), OpenMP, CUDA; Auto picks CUDA when a device
  * is present, else OpenMP. A backend that fails falls back to OpenMP for that

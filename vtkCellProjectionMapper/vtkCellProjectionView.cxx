@@ -4,9 +4,13 @@
 #include "vtkCamera.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
+#include "vtkPlane.h"
+#include "vtkPlaneCollection.h"
 #include "vtkRenderer.h"
 #include "vtkVolume.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace vtkCellProjection
@@ -31,6 +35,38 @@ void MakeView(vtkRenderer* ren, vtkVolume* vol, int width, int height, cellproj:
                                                  : cellproj::Projection::Perspective;
   view.nearDepth = cam->GetClippingRange()[0];
   view.maxDepth = nullptr;
+  view.numClipPlanes = 0;
+}
+
+int SetClippingPlanes(vtkRenderer* ren, vtkPlaneCollection* planes, cellproj::View& view)
+{
+  view.numClipPlanes = 0;
+  const int given = planes ? planes->GetNumberOfItems() : 0;
+  if (given == 0)
+    return 0;
+  // A world plane as a row vector (n, -n.o), times eye-to-world, is the same
+  // plane in eye coordinates.
+  vtkNew<vtkMatrix4x4> eyeToWorld;
+  vtkMatrix4x4::Invert(ren->GetActiveCamera()->GetViewTransformMatrix(), eyeToWorld);
+  for (int i = 0; i < given && view.numClipPlanes < cellproj::MaxClipPlanes; ++i)
+  {
+    vtkPlane* plane = planes->GetItem(i);
+    if (!plane)
+      continue;
+    const double* n = plane->GetNormal();
+    const double* o = plane->GetOrigin();
+    const double w[4] = {n[0], n[1], n[2], -(n[0] * o[0] + n[1] * o[1] + n[2] * o[2])};
+    double e[4] = {0, 0, 0, 0};
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        e[c] += w[r] * eyeToWorld->GetElement(r, c);
+    if (!(std::isfinite(e[0]) && std::isfinite(e[1]) && std::isfinite(e[2]) &&
+          std::isfinite(e[3])) ||
+      (e[0] == 0 && e[1] == 0 && e[2] == 0))
+      continue; // no plane (a zero or non-finite normal): it cuts nothing
+    std::copy_n(e, 4, view.clipPlanes[view.numClipPlanes++]);
+  }
+  return given;
 }
 
 void DepthFromZBuffer(

@@ -20,6 +20,7 @@ set(driver_entries ${tests}
   TestCellProjectionBadInput.cxx
   TestCellProjectionFuzz.cxx
   TestCellProjectionPixelExact.cxx
+  TestCellProjectionClipPlanes.cxx
   TestCellProjectionSoak.cxx)
 vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING_FACTORY
   CellProjectionScenes.cxx
@@ -50,6 +51,12 @@ foreach(mode onscreen offscreen)
   set_tests_properties(CellProjection-PixelExact-${mode} PROPERTIES
     LABELS "CellProjection" TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASSED")
 endforeach()
+
+# Clipping planes against the mesh cut by vtkTableBasedClipDataSet.
+add_test(NAME CellProjection-ClipPlanes
+  COMMAND vtkCellProjectionMapperCxxTests TestCellProjectionClipPlanes)
+set_tests_properties(CellProjection-ClipPlanes PROPERTIES
+  LABELS "CellProjection" TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASSED")
 
 # Random bad input for a bounded time (seed, seconds): no crash, and every
 # frame draws or says why not.

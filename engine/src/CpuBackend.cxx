@@ -388,10 +388,12 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
       Item item;
       item.pixel = p;
       item.seg = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
-      const double farDepth = fd.view->maxDepth
+      double nearDepth = f.nearDepth;
+      double farDepth = fd.view->maxDepth
         ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
         : std::numeric_limits<double>::infinity();
-      if (clipSegmentToView(item.seg, f.dm, f.nearDepth, farDepth) > 0.0)
+      clipRayToPlanes(f, x + 0.5, y + 0.5, nearDepth, farDepth);
+      if (clipSegmentToView(item.seg, f.dm, nearDepth, farDepth) > 0.0)
         s.items.push_back(item);
     };
     coverPixels(t, f.width, f.height, region, emit);

@@ -71,6 +71,18 @@ void unproject(const double inv[16], const View& v, double px, double py, double
     e[i] = r[i] / r[3];
 }
 
+// Eye-space point at depth 0 on the ray through (px, py) of a parallel view,
+// whose rays are point(z) = that + z * d0.
+void rayOrigin(const double inv[16], const View& v, const double d0[3], double px, double py,
+  double a[3])
+{
+  double e[3];
+  unproject(inv, v, px, py, 0.0, e);
+  const double depth = -e[2];
+  for (int i = 0; i < 3; ++i)
+    a[i] = e[i] - depth * d0[i];
+}
+
 // Direction of the ray through (px, py), scaled to unit depth.
 void rayDirection(const double inv[16], const View& v, double px, double py, double d[3])
 {
@@ -80,6 +92,33 @@ void rayDirection(const double inv[16], const View& v, double px, double py, dou
   const double dz = -(b[2] - a[2]);
   for (int i = 0; i < 3; ++i)
     d[i] = (b[i] - a[i]) / dz;
+}
+// Frame::clip from the view's eye-space planes: along the ray through
+// (px, py), point(z) = A + z B with A = 0, B = d0 + px dx + py dy
+// (perspective) or A = origin(px, py), B = d0 (parallel); a plane (n, w)
+// there is n.A + w + z n.B, linear in px and py.
+void setClipPlanes(const double inv[16], const View& view, Frame& f)
+{
+  f.numClipPlanes = std::max(0, std::min(view.numClipPlanes, MaxClipPlanes));
+  double a00[3] = {0, 0, 0}, a10[3] = {0, 0, 0}, a01[3] = {0, 0, 0};
+  if (!f.perspective)
+  {
+    rayOrigin(inv, view, f.d0, 0.0, 0.0, a00);
+    rayOrigin(inv, view, f.d0, 1.0, 0.0, a10);
+    rayOrigin(inv, view, f.d0, 0.0, 1.0, a01);
+  }
+  auto dot = [](const double* n, const double* v) { return n[0] * v[0] + n[1] * v[1] + n[2] * v[2]; };
+  for (int k = 0; k < f.numClipPlanes; ++k)
+  {
+    const double* n = view.clipPlanes[k];
+    double* c = f.clip[k];
+    c[0] = dot(n, a00) + n[3];
+    c[1] = dot(n, a10) - dot(n, a00);
+    c[2] = dot(n, a01) - dot(n, a00);
+    c[3] = dot(n, f.d0);
+    c[4] = dot(n, f.dx);
+    c[5] = dot(n, f.dy);
+  }
 }
 } // namespace
 
@@ -171,6 +210,7 @@ Frame makeFrame(const View& view, const double origin[3], const MeshBounds& boun
   f.perspective = view.projection == Projection::Perspective;
   f.nearDepth = view.nearDepth;
   f.dm = makeDepthMap(f, bounds);
+  f.numClipPlanes = 0;
   double inv[16];
   if (!invert4(view.eyeToClip, inv))
   {
@@ -190,6 +230,7 @@ Frame makeFrame(const View& view, const double origin[3], const MeshBounds& boun
     f.dx[i] = f.perspective ? x[i] - o[i] : 0.0;
     f.dy[i] = f.perspective ? y[i] - o[i] : 0.0;
   }
+  setClipPlanes(inv, view, f);
   return f;
 }
 

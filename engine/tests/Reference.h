@@ -316,6 +316,24 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
       R tFar = INFINITY;
       if (view.maxDepth)
         tFar = (view.maxDepth[static_cast<size_t>(j) * view.width + i] - depthAtO) / depthRate;
+      // Clipping planes, taken to data space (a plane is a row vector: n_data
+      // = n_eye dataToEye) and cut along the ray's distance parameter.
+      for (int k = 0; k < view.numClipPlanes; ++k)
+      {
+        R n[4] = {0, 0, 0, 0};
+        for (int c = 0; c < 4; ++c)
+          for (int r = 0; r < 3; ++r)
+            n[c] += static_cast<R>(view.clipPlanes[k][r]) * eye[4 * r + c];
+        n[3] += view.clipPlanes[k][3];
+        const R a = n[0] * o[0] + n[1] * o[1] + n[2] * o[2] + n[3];
+        const R b = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+        if (b > 0)
+          tNear = std::max(tNear, -a / b);
+        else if (b < 0)
+          tFar = std::min(tFar, -a / b);
+        else if (a < 0)
+          tFar = -INFINITY;
+      }
       hits.clear();
       for (const int64_t t : bins[static_cast<size_t>(j / B) * bx + i / B])
       {

@@ -13,10 +13,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace
 {
@@ -250,6 +252,76 @@ TEST_P(InvarianceTest, TelephotoViews)
     expectMatchesReference(*this, baseMesh(), c, ("telephoto " + std::to_string(distance)).c_str());
   }
 }
+
+// Clipping planes (View::clipPlanes, eye space): each ray keeps the part
+// inside every plane. Against the reference, which cuts its rays in data
+// space; one plane, a slab, and six planes around the middle of the mesh.
+class ClipPlaneTest : public InvarianceTest
+{
+};
+
+// Eye-space plane a x + b y + c z + d >= 0 through the eye-space point p.
+void addPlane(cellproj::View& v, double a, double b, double c, const double p[3])
+{
+  const double n = std::sqrt(a * a + b * b + c * c);
+  double* q = v.clipPlanes[v.numClipPlanes++];
+  q[0] = a / n, q[1] = b / n, q[2] = c / n;
+  q[3] = -(q[0] * p[0] + q[1] * p[1] + q[2] * p[2]);
+}
+
+TEST_P(ClipPlaneTest, PlanesCutTheVolumeExactly)
+{
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  for (const Camera& camera : {PerspectiveCamera, ParallelCamera})
+  {
+    const cellproj::View whole = viewOf(camera, 40, 36);
+    // The mesh's middle in eye space: where the eye-space planes go through.
+    double mid[3];
+    for (int r = 0; r < 3; ++r)
+      mid[r] = whole.dataToEye[4 * r + 3];
+    const double full = alphaSum(reference::render(baseMesh().view(), cm, whole, 60));
+    struct Case
+    {
+      const char* name;
+      std::vector<std::array<double, 3>> normals;
+    };
+    const Case cases[] = {{"one oblique plane", {{0.6, -0.3, 0.5}}},
+      {"a slab", {{1, 0.2, 0}, {-1, -0.2, 0}}},
+      {"six planes", {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}}};
+    for (const Case& c : cases)
+    {
+      cellproj::View view = whole;
+      for (const auto& n : c.normals)
+      {
+        // Each plane 0.15 units past the middle along its normal's opposite,
+        // so opposite planes keep a slab 0.3 thick.
+        const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        const double p[3] = {mid[0] - 0.15 * n[0] / len, mid[1] - 0.15 * n[1] / len,
+          mid[2] - 0.15 * n[2] / len};
+        addPlane(view, n[0], n[1], n[2], p);
+      }
+      const Image ref = reference::render(baseMesh().view(), cm, view, 60);
+      const Image img = render(baseMesh(), cm, view);
+      const Diff d = compare(img, ref);
+      std::cout << "[" << GetParam() << "] " << (camera.perspective ? "perspective " : "parallel ")
+                << c.name << ": max " << d.max << " mean " << d.mean << ", coverage "
+                << alphaSum(ref) << " of " << full << "\n";
+      EXPECT_GT(alphaSum(ref), 1.0) << c.name;
+      EXPECT_LT(alphaSum(ref), 0.9 * full) << c.name;
+      EXPECT_LT(d.max, 2e-3) << c.name;
+      EXPECT_LT(d.mean, 1e-4) << c.name;
+    }
+    // A plane with everything on its removed side: an empty image.
+    cellproj::View none = whole;
+    const double far[3] = {mid[0], mid[1], mid[2] - 100.0};
+    addPlane(none, 0, 0, -1, far);
+    EXPECT_EQ(alphaSum(render(baseMesh(), cm, none)), 0.0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, ClipPlaneTest,
+  ::testing::Values("serial", "openmp", "host", "cuda"),
+  [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 INSTANTIATE_TEST_SUITE_P(Backends, InvarianceTest,
   ::testing::Values("serial", "openmp", "host", "cuda"),

@@ -102,6 +102,9 @@ enum class Projection
 
 // What the camera sees. Image pixels are row-major from the bottom row, as in
 // VTK; pixel (i, j) is sampled at its centre (i + 0.5, j + 0.5).
+// VTK's volume mappers take up to six clipping planes.
+constexpr int MaxClipPlanes = 6;
+
 struct View
 {
   int width = 0, height = 0;
@@ -112,6 +115,11 @@ struct View
   // Optional per-pixel eye-space depth of opaque geometry (width*height):
   // rays stop there. nullptr: no geometry.
   const float* maxDepth = nullptr;
+  // Clipping planes in eye coordinates: a point (x, y, z) is kept where
+  // a x + b y + c z + d >= 0 for each plane (a, b, c, d). The volume is cut
+  // exactly: every ray keeps the part of it inside all of them.
+  int numClipPlanes = 0;
+  double clipPlanes[MaxClipPlanes][4] = {};
 };
 
 // Premultiplied RGBA, row-major from the bottom row: 4 floats a pixel and,

@@ -68,6 +68,11 @@ struct Frame
   // Eye-space ray direction per unit depth at pixel centre (px, py):
   // d0 + px * dx + py * dy (perspective); d0 alone (parallel).
   double d0[3], dx[3], dy[3];
+  // The clipping planes along the ray through pixel centre (px, py): plane
+  // k's value at eye depth z is (c[0] + px c[1] + py c[2]) + z (c[3] + px
+  // c[4] + py c[5]), c = clip[k]; the ray is kept where every one is >= 0.
+  int numClipPlanes;
+  double clip[MaxClipPlanes][6];
 };
 
 // A projected vertex: screen position, w, scalar.
@@ -445,6 +450,28 @@ CP_INLINE double clipSegment(Segment& s, double nearDepth, double farDepth)
   s.dIn = static_cast<float>(a);
   s.length = static_cast<float>(b - a);
   return b - a;
+}
+
+// Narrows the eye depths [nearDepth, farDepth] of the ray through pixel
+// centre (px, py) to the part the clipping planes keep: along a ray a plane's
+// value is linear in depth, so each plane bounds the depth from one side and
+// all of them leave one interval (empty: farDepth below nearDepth). Every
+// segment of the pixel is cut to the same interval, so the cut has no cracks.
+CP_INLINE void clipRayToPlanes(const Frame& f, double px, double py, double& nearDepth,
+  double& farDepth)
+{
+  for (int k = 0; k < f.numClipPlanes; ++k)
+  {
+    const double* c = f.clip[k];
+    const double a = c[0] + px * c[1] + py * c[2];
+    const double b = c[3] + px * c[4] + py * c[5];
+    if (b > 0.0)
+      nearDepth = fmax(nearDepth, -a / b);
+    else if (b < 0.0)
+      farDepth = fmin(farDepth, -a / b);
+    else if (a < 0.0)
+      farDepth = -INFINITY; // parallel to the plane, on its removed side
+  }
 }
 
 // Clip to the view's eye depths: rays start at nearDepth and stop at

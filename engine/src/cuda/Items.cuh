@@ -325,16 +325,17 @@ constexpr uint32_t NoPixel = ~0u;
 // One record of tetrahedron t at pixel (x, y), written to `slot`: key (pixel
 // in pass), value (the slot itself, which the composite breaks depth ties
 // with) and the clipped segment.
-CP_INLINE void emitRecord(const TetSetup& t, const DepthMap& dm, int width, double nearDepth,
-  const float* maxDepth, int x, int y, uint32_t pixel, uint32_t slot, uint32_t* keys,
-  uint32_t* values, Seg4* segments)
+CP_INLINE void emitRecord(const TetSetup& t, const Frame& f, const float* maxDepth, int x, int y,
+  uint32_t pixel, uint32_t slot, uint32_t* keys, uint32_t* values, Seg4* segments)
 {
-  Segment s = evaluateRecord(t, dm, x + 0.5, y + 0.5);
-  const double farDepth = maxDepth
-    ? static_cast<double>(maxDepth[static_cast<size_t>(y) * width + x])
+  Segment s = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
+  double nearDepth = f.nearDepth;
+  double farDepth = maxDepth
+    ? static_cast<double>(maxDepth[static_cast<size_t>(y) * f.width + x])
     : static_cast<double>(INFINITY);
+  clipRayToPlanes(f, x + 0.5, y + 0.5, nearDepth, farDepth);
   uint32_t key = NoPixel;
-  if (clipSegmentToView(s, dm, nearDepth, farDepth) > 0.0)
+  if (clipSegmentToView(s, f.dm, nearDepth, farDepth) > 0.0)
   {
     key = pixel;
     segments[slot] = Seg4{s.dIn, s.length, s.sIn, s.sOut};
@@ -355,9 +356,7 @@ CP_INLINE void padRecord(uint32_t slot, uint32_t* keys, uint32_t* values)
 struct EmitPixel
 {
   const TetSetup* t;
-  DepthMap dm;
-  int width;
-  double nearDepth;
+  const Frame* f;
   const float* maxDepth;
   uint32_t next, end;
   uint32_t* keys;
@@ -367,7 +366,7 @@ struct EmitPixel
   {
     if (next >= end)
       return;
-    emitRecord(*t, dm, width, nearDepth, maxDepth, x, y, pixel, next, keys, values, segments);
+    emitRecord(*t, *f, maxDepth, x, y, pixel, next, keys, values, segments);
     ++next;
   }
 };
@@ -393,7 +392,7 @@ struct EmitItem
     ProjectedVertex v[4];
     float cell;
     TetSetup t;
-    EmitPixel e = {&t, f.dm, f.width, f.nearDepth, maxDepth, begin, end, keys, values, segments};
+    EmitPixel e = {&t, &f, maxDepth, begin, end, keys, values, segments};
     if (gatherTet(m, tetAt(order, i), v, cell) &&
       setupTetrahedron(v, f.dm, constant, cell, t) == SetupOk)
       coverPixels(t, f.width, f.height, r, e);
