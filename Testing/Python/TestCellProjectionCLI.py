@@ -35,6 +35,10 @@ def main():
         (["-o", str(out / "a-file" / "x.png")], 1, "is not a folder"),
         (["-o", str(out)], 1, "it is a directory"),
         (["--zoom", "1e-9", "-o", str(out / "tiny.png")], 1, "nothing was drawn"),
+        (["--clip", "0,0,0,1"], 2, "non-zero normal"),
+        (["--clip", "1,0"], 2, "expected nx,ny,nz,d"),
+        # A plane that keeps nothing: an empty image, said, and no error.
+        (["--clip", "1,0,0,1e6", "-o", str(out / "empty.png")], 0, "leave nothing"),
     ]
     failed = 0
     for args, rc, text in cases:

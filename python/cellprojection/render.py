@@ -63,6 +63,18 @@ def _rgb(text):
     return rgb
 
 
+def _plane(text):
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 4 or not all(math.isfinite(v) for v in values) or \
+            not any(values[:3]):
+        raise argparse.ArgumentTypeError(
+            f"expected nx,ny,nz,d with a non-zero normal, got '{text}'")
+    return values
+
+
 def build_parser():
     scenes = "\n".join(f"  --scene {name}: {values}" for name, values in scene.SCENES.items())
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
@@ -94,6 +106,10 @@ def build_parser():
     g.add_argument("--parallel", action="store_true", help="parallel projection")
     g.add_argument("--background", type=_rgb, default=(0.0, 0.0, 0.0),
                    help="r,g,b in 0..1 (default 0,0,0)")
+    g.add_argument("--clip", type=_plane, action="append", default=[], metavar="NX,NY,NZ,D",
+                   help="clipping plane keeping the points x with n.x >= d (world "
+                        "coordinates; repeatable, up to 6; VTK's own unstructured "
+                        "mappers ignore them)")
     g = p.add_argument_group("mapper")
     g.add_argument("--mapper", choices=scene.MAPPERS, default="cellprojection")
     g.add_argument("--backend", choices=scene.BACKENDS, default="auto",
@@ -132,6 +148,8 @@ def build_scene(args):
     mapper = scene.make_mapper(args.mapper, scalars, args.backend, args.integration,
                                args.samples, args.threads)
     mapper.SetInputData(grid)
+    for plane in args.clip:
+        mapper.AddClippingPlane(scene.make_plane(*plane))
     window, renderer = scene.make_render_window(args.size, args.background)
     renderer.AddVolume(scene.make_volume(mapper, prop))
     scene.setup_camera(renderer, args.azimuth, args.elevation, args.roll, args.zoom,

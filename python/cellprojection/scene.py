@@ -23,6 +23,7 @@ ParaView's preset format; they are a subset of ParaView's
 import json
 import math
 import os
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -570,6 +571,16 @@ def check_writable(path):
         raise SceneError(f"cannot write {path}: permission denied")
 
 
+def make_plane(nx, ny, nz, d):
+    """vtkPlane keeping the points x with n.x >= d (VTK keeps the side the
+    normal points to)."""
+    plane = vtk.vtkPlane()
+    plane.SetNormal(nx, ny, nz)
+    k = d / (nx * nx + ny * ny + nz * nz)
+    plane.SetOrigin(k * nx, k * ny, k * nz)
+    return plane
+
+
 def check_drawn(window):
     """SceneError when a cellprojection volume that should show drew nothing:
     no intersection records although its opacity is positive somewhere."""
@@ -584,6 +595,12 @@ def check_drawn(window):
             for i in range(otf.GetSize()):
                 otf.GetNodeValue(i, node)
                 visible = visible or node[1] > 0
+            # Clipping planes may rightly leave nothing (said, not an error).
+            if visible and mapper.GetNumberOfIntersectionRecords() == 0 and \
+                    mapper.GetNumberOfClippingPlanes():
+                print("warning: the clipping planes leave nothing of the volume to draw",
+                      file=sys.stderr)
+                continue
             if visible and mapper.GetNumberOfIntersectionRecords() == 0:
                 raise SceneError("nothing was drawn: the volume gave no intersection records "
                                  "(is the camera looking at the data?)")
