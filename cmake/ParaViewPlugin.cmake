@@ -18,7 +18,13 @@ if (NOT ParaView_FOUND)
   # Only what the plugin needs: no COMPONENTS would also require Qt5 dev
   # files. VTK::Python, linked through RemotingViews, wants Python3::Module.
   find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
-  find_package(ParaView 5.11 REQUIRED COMPONENTS RemotingViews)
+  find_package(ParaView 5.11 COMPONENTS RemotingViews)
+  if (NOT ParaView_FOUND)
+    message(FATAL_ERROR "CellProjection: ParaView 5.11 or later (with RemotingViews) "
+      "was not found, so the plugin cannot be built. Install it (Debian: "
+      "scripts/setup_paraview.sh installs paraview-dev) or point ParaView_DIR at "
+      "its lib/cmake/paraview-X.Y, or configure without CELLPROJ_BUILD_PARAVIEW_PLUGIN.")
+  endif ()
 endif ()
 cellproj_paraview_postfind()
 message(STATUS "CellProjection: ParaView ${ParaView_VERSION} plugin build")
