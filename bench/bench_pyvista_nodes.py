@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """What PyVista's dense transfer functions cost: the same scene through
 cellprojection.pyvista.add_volume with a 256-node colour map (what PyVista
-makes of "viridis" and every named map) and with a 3-node one, rendered in
+makes of "viridis" and every named map) and with 3- and 8-node ones, rendered in
 turn (A B A B ...) in one process, rotated frames, the engine's own time
 (LastEngineTime). Prints a Markdown table with the ratio; --out writes it.
 
@@ -55,7 +55,9 @@ def main():
     p.add_argument("--backend", default="openmp")
     p.add_argument("--out", type=Path)
     args = p.parse_args()
-    cases = {"3 nodes": (["blue", "white", "red"], 3), "256 nodes": ("viridis", 256)}
+    eight = ["navy", "blue", "cyan", "green", "yellow", "orange", "red", "darkred"]
+    cases = {"3 nodes": (["blue", "white", "red"], 3), "8 nodes": (eight, 8),
+             "256 nodes": ("viridis", 256)}
     plots = {name: scene(args.extent, args.size, cmap, n, args.backend)
              for name, (cmap, n) in cases.items()}
     best = {name: float("inf") for name in cases}
@@ -74,12 +76,12 @@ def main():
         f"PyVista {pv.__version__}, {platform.node()}; median engine time of "
         f"{args.frames} rotated frames, fastest of {args.rounds} interleaved rounds.",
         "",
-        "| colour map | nodes (colour) | engine (s) | ratio |",
-        "|---|---:|---:|---:|",
+        "| colour map | nodes (colour) | engine (s) | / 3 nodes | / 8 nodes |",
+        "|---|---:|---:|---:|---:|",
     ]
     for name in cases:
         lines.append(f"| {name} | {nodes[name]} | {best[name]:.3f} | "
-                     f"{best[name] / best['3 nodes']:.2f} |")
+                     f"{best[name] / best['3 nodes']:.2f} | {best[name] / best['8 nodes']:.2f} |")
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:
