@@ -46,8 +46,8 @@ bool PixelExactDisplay::Draw(
   this->Texture->SetMagnificationFilter(vtkTextureObject::Nearest);
   this->Texture->SetWrapS(vtkTextureObject::ClampToEdge);
   this->Texture->SetWrapT(vtkTextureObject::ClampToEdge);
-  if (!this->Texture->Create2DFromRaw(width, height, 4, VTK_UNSIGNED_CHAR,
-        const_cast<unsigned char*>(rgba)) ||
+  if (!this->Texture->Create2DFromRaw(
+        width, height, 4, VTK_UNSIGNED_CHAR, const_cast<unsigned char*>(rgba)) ||
     !this->Texture->GetHandle())
     return false;
   if (!this->Quad)
@@ -69,7 +69,7 @@ bool PixelExactDisplay::Draw(
   if (this->Texture->GetTextureUnit() < 0)
     return false;
   this->Quad->Program->SetUniformi("image", this->Texture->GetTextureUnit());
-  const float size[2] = { static_cast<float>(width), static_cast<float>(height) };
+  const float size[2] = {static_cast<float>(width), static_cast<float>(height)};
   this->Quad->Program->SetUniform2f("size", size);
   this->Quad->Program->SetUniformf("depth", depth);
   this->Quad->Render();

@@ -64,7 +64,7 @@ struct vtkCellProjectionMapper::Internals
   vtkNew<vtkTimerLog> Timer;
   vtkNew<vtkImageData> Result;
   double FullFrameSeconds = 0; // the last frame that rendered every block
-  bool BudgetShort = false; // the last frame could not keep to the memory budget
+  bool BudgetShort = false;    // the last frame could not keep to the memory budget
   int WarnedBlendMode = vtkUnstructuredGridVolumeMapper::COMPOSITE_BLEND;
   int WarnedClipPlanes = 0; // the number of planes last warned about (over the limit)
 };
@@ -440,8 +440,8 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   if (inUse[0] == frame.ViewportSize[0] && inUse[1] == frame.ViewportSize[1] &&
     frame.Stats.blocksRendered == frame.Stats.hashBlocks)
   {
-    if (!I.Exact.Draw(ren, I.Image.rgba8.data(), inUse[0], inUse[1],
-          depth > 0 ? depth : CentreDepth(ren, vol)))
+    if (!I.Exact.Draw(
+          ren, I.Image.rgba8.data(), inUse[0], inUse[1], depth > 0 ? depth : CentreDepth(ren, vol)))
     {
       vtkErrorMacro("The window could not take the image as a texture (its graphics "
                     "resources released and not yet made again?); this frame is not drawn.");

@@ -226,8 +226,8 @@ vtkSmartPointer<vtkDataSet> WithScalarsOnly(vtkDataSet* input, vtkDataArray* sca
 // unstructured grid of tetrahedra only, every id valid. False (and out
 // untouched) for anything else, which takes the general path.
 template <class Ids>
-bool CopyTetrahedra(const Ids* conn, vtkIdType nc, vtkIdType np,
-  std::vector<cellproj::Tetrahedron>& out)
+bool CopyTetrahedra(
+  const Ids* conn, vtkIdType nc, vtkIdType np, std::vector<cellproj::Tetrahedron>& out)
 {
   std::vector<cellproj::Tetrahedron> tets(static_cast<size_t>(nc));
   int bad = 0;

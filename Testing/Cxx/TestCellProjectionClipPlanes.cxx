@@ -57,8 +57,8 @@ struct Frame
   std::string messages;
 };
 
-Frame Render(vtkDataSet* grid, const std::vector<vtkSmartPointer<vtkPlane>>& planes,
-  bool rotated = false)
+Frame Render(
+  vtkDataSet* grid, const std::vector<vtkSmartPointer<vtkPlane>>& planes, bool rotated = false)
 {
   vtkNew<vtkCellProjectionMapper> mapper;
   CellProjectionScenes::ApplyTestBackend(mapper);
@@ -68,8 +68,8 @@ Frame Render(vtkDataSet* grid, const std::vector<vtkSmartPointer<vtkPlane>>& pla
   mapper->SetInputData(grid);
   for (const auto& p : planes)
     mapper->AddClippingPlane(p);
-  CellProjectionTest::VolumeScene scene(mapper, 200,
-    {{37, 0.2, 0.3, 1.0, 0.0}, {150, 0.9, 0.9, 0.3, 0.5}, {277, 1.0, 0.2, 0.1, 1.0}});
+  CellProjectionTest::VolumeScene scene(
+    mapper, 200, {{37, 0.2, 0.3, 1.0, 0.0}, {150, 0.9, 0.9, 0.3, 0.5}, {277, 1.0, 0.2, 0.1, 1.0}});
   scene.prop->SetScalarOpacityUnitDistance(3.0);
   if (rotated)
     scene.vol->RotateZ(30); // the planes stay in world coordinates

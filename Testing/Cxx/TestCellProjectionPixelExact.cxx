@@ -114,8 +114,8 @@ bool WindowIsTheEngineImage(bool offscreen, bool geometry)
   vtkNew<vtkCellProjectionMapper> mapper;
   CellProjectionScenes::ApplyTestBackend(mapper);
   mapper->SetInputData(Tetrahedralize(wavelet->GetOutput()));
-  CellProjectionTest::VolumeScene scene(mapper, 160,
-    {{37, 0.2, 0.3, 1.0, 0.0}, {150, 0.9, 0.9, 0.3, 0.4}, {277, 1.0, 0.2, 0.1, 0.9}});
+  CellProjectionTest::VolumeScene scene(
+    mapper, 160, {{37, 0.2, 0.3, 1.0, 0.0}, {150, 0.9, 0.9, 0.3, 0.4}, {277, 1.0, 0.2, 0.1, 0.9}});
   scene.win->SetOffScreenRendering(offscreen);
   scene.ren->SetBackground(0.1, 0.2, 0.3);
   scene.prop->SetScalarOpacityUnitDistance(2.0);

@@ -389,9 +389,8 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
       item.pixel = p;
       item.seg = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
       double nearDepth = f.nearDepth;
-      double farDepth = fd.view->maxDepth
-        ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
-        : std::numeric_limits<double>::infinity();
+      double farDepth = fd.view->maxDepth ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
+                                          : std::numeric_limits<double>::infinity();
       clipRayToPlanes(f, x + 0.5, y + 0.5, nearDepth, farDepth);
       if (clipSegmentToView(item.seg, f.dm, nearDepth, farDepth) > 0.0)
         s.items.push_back(item);

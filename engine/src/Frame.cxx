@@ -73,8 +73,8 @@ void unproject(const double inv[16], const View& v, double px, double py, double
 
 // Eye-space point at depth 0 on the ray through (px, py) of a parallel view,
 // whose rays are point(z) = that + z * d0.
-void rayOrigin(const double inv[16], const View& v, const double d0[3], double px, double py,
-  double a[3])
+void rayOrigin(
+  const double inv[16], const View& v, const double d0[3], double px, double py, double a[3])
 {
   double e[3];
   unproject(inv, v, px, py, 0.0, e);
@@ -107,7 +107,9 @@ void setClipPlanes(const double inv[16], const View& view, Frame& f)
     rayOrigin(inv, view, f.d0, 1.0, 0.0, a10);
     rayOrigin(inv, view, f.d0, 0.0, 1.0, a01);
   }
-  auto dot = [](const double* n, const double* v) { return n[0] * v[0] + n[1] * v[1] + n[2] * v[2]; };
+  auto dot = [](const double* n, const double* v) {
+    return n[0] * v[0] + n[1] * v[1] + n[2] * v[2];
+  };
   for (int k = 0; k < f.numClipPlanes; ++k)
   {
     const double* n = view.clipPlanes[k];

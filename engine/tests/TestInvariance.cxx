@@ -296,8 +296,8 @@ TEST_P(ClipPlaneTest, PlanesCutTheVolumeExactly)
         // Each plane 0.15 units past the middle along its normal's opposite,
         // so opposite planes keep a slab 0.3 thick.
         const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        const double p[3] = {mid[0] - 0.15 * n[0] / len, mid[1] - 0.15 * n[1] / len,
-          mid[2] - 0.15 * n[2] / len};
+        const double p[3] = {
+          mid[0] - 0.15 * n[0] / len, mid[1] - 0.15 * n[1] / len, mid[2] - 0.15 * n[2] / len};
         addPlane(view, n[0], n[1], n[2], p);
       }
       const Image ref = reference::render(baseMesh().view(), cm, view, 60);

@@ -457,8 +457,8 @@ CP_INLINE double clipSegment(Segment& s, double nearDepth, double farDepth)
 // value is linear in depth, so each plane bounds the depth from one side and
 // all of them leave one interval (empty: farDepth below nearDepth). Every
 // segment of the pixel is cut to the same interval, so the cut has no cracks.
-CP_INLINE void clipRayToPlanes(const Frame& f, double px, double py, double& nearDepth,
-  double& farDepth)
+CP_INLINE void clipRayToPlanes(
+  const Frame& f, double px, double py, double& nearDepth, double& farDepth)
 {
   for (int k = 0; k < f.numClipPlanes; ++k)
   {

@@ -330,9 +330,8 @@ CP_INLINE void emitRecord(const TetSetup& t, const Frame& f, const float* maxDep
 {
   Segment s = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
   double nearDepth = f.nearDepth;
-  double farDepth = maxDepth
-    ? static_cast<double>(maxDepth[static_cast<size_t>(y) * f.width + x])
-    : static_cast<double>(INFINITY);
+  double farDepth = maxDepth ? static_cast<double>(maxDepth[static_cast<size_t>(y) * f.width + x])
+                             : static_cast<double>(INFINITY);
   clipRayToPlanes(f, x + 0.5, y + 0.5, nearDepth, farDepth);
   uint32_t key = NoPixel;
   if (clipSegmentToView(s, f.dm, nearDepth, farDepth) > 0.0)
@@ -591,7 +590,8 @@ struct CompositeItem
   // tile rather than 32 pixels of a row, so its lanes have more alike record
   // counts and share more tetrahedra; false for the padding past the pass's
   // edges.
-  static constexpr uint32_t TileW = CompositePolicy::TileWidth > 0 ? CompositePolicy::TileWidth : 32;
+  static constexpr uint32_t TileW =
+    CompositePolicy::TileWidth > 0 ? CompositePolicy::TileWidth : 32;
   static constexpr uint32_t TileH = 32 / TileW;
   static_assert(TileW * TileH == 32, "a tile is one warp of pixels");
   CP_HD static uint32_t items(const Region& r)

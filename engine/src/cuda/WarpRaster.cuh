@@ -113,8 +113,8 @@ __device__ inline void walkWork(
             sh.cursor[o] = c + static_cast<uint32_t>(__popc(peers));
           const uint32_t slot = c + static_cast<uint32_t>(__popc(peers & ((1u << lane) - 1u)));
           if (slot < sh.end[o])
-            emitRecord(sh.tet[o].t, f, out.maxDepth, x, y, pixel, slot, out.keys, out.values,
-              out.segments);
+            emitRecord(
+              sh.tet[o].t, f, out.maxDepth, x, y, pixel, slot, out.keys, out.values, out.segments);
         }
         __syncwarp();
       }
