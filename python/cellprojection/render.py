@@ -53,21 +53,23 @@ def _positive(text):
     return v
 
 
-def _rgb(text):
+def _numbers(text):
+    """The comma-separated numbers of text (empty when one is not a number)."""
     try:
-        rgb = tuple(float(v) for v in text.split(","))
+        return tuple(float(v) for v in text.split(","))
     except ValueError:
-        rgb = ()
+        return ()
+
+
+def _rgb(text):
+    rgb = _numbers(text)
     if len(rgb) != 3:
         raise argparse.ArgumentTypeError(f"expected r,g,b in 0..1, got '{text}'")
     return rgb
 
 
 def _plane(text):
-    try:
-        values = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        values = ()
+    values = _numbers(text)
     if len(values) != 4 or not all(math.isfinite(v) for v in values) or \
             not any(values[:3]):
         raise argparse.ArgumentTypeError(
