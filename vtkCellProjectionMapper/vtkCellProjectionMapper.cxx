@@ -221,6 +221,7 @@ struct vtkCellProjectionMapper::FrameSetup
   cellproj::View View;
   cellproj::RenderOptions Options;
   cellproj::RenderStats Stats;
+  int Viewport[2] = {1, 1};     // the viewport in window pixels
   int ViewportSize[2] = {1, 1}; // the viewport in image pixels
   int InUse[2] = {1, 1};        // the rendered image
   float OldSampleDistance = 1.0f;
@@ -299,7 +300,7 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
     }
   }
 
-  int viewport[2];
+  int* viewport = frame.Viewport;
   ren->GetTiledSize(&viewport[0], &viewport[1]);
   for (int k = 0; k < 2; ++k)
   {
@@ -437,7 +438,7 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   // A whole frame at the viewport's size is shown pixel for pixel; a smaller
   // image (ImageSampleDistance > 1) or a progressive frame's blocks are
   // filtered up by the display helper, as the ray-cast mapper shows them.
-  if (inUse[0] == frame.ViewportSize[0] && inUse[1] == frame.ViewportSize[1] &&
+  if (inUse[0] == frame.Viewport[0] && inUse[1] == frame.Viewport[1] &&
     frame.Stats.blocksRendered == frame.Stats.hashBlocks)
   {
     if (!I.Exact.Draw(

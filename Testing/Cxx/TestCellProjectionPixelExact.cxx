@@ -5,6 +5,9 @@
 //     view, one world unit a pixel) lights exactly the pixels whose centres
 //     project inside it: no halo, no stretch (the display helper drew it one
 //     pixel wider on every side, at about half the colour).
+//     At ImageSampleDistance 2 the half-size image is filtered up by the
+//     display helper instead (as the ray-cast mapper shows it): the box's
+//     silhouette then holds colours between its own and the background's.
 //  2. The window's pixels equal the engine's float image converted to bytes,
 //     blended over what was drawn before the volume, within one level
 //     everywhere: over the background, and over an opaque sphere.
@@ -28,6 +31,7 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <set>
 
 namespace
 {
@@ -39,7 +43,9 @@ vtkSmartPointer<vtkDataSet> Tetrahedralize(vtkImageData* image)
   return tet->GetOutput();
 }
 
-bool BoxCoversExactlyItsPixels(bool offscreen)
+// A 64-pixel window on a box whose faces fall between pixel centres; returns
+// the window's pixels.
+vtkSmartPointer<vtkImageData> RenderBox(bool offscreen, float sampleDistance)
 {
   // x and y from -10.2 to 10.3 in a 64-pixel window 64 units high: pixel i's
   // centre is at -32 + i + 0.5, so pixels 22 .. 41 lie inside on each axis.
@@ -55,6 +61,7 @@ bool BoxCoversExactlyItsPixels(bool offscreen)
   vtkNew<vtkCellProjectionMapper> mapper;
   CellProjectionScenes::ApplyTestBackend(mapper);
   mapper->SetInputData(Tetrahedralize(box));
+  mapper->SetImageSampleDistance(sampleDistance);
   CellProjectionTest::VolumeScene scene(
     mapper, 64, {{0.0, 1.0, 0.6, 0.3, 0.5}, {2.0, 1.0, 0.6, 0.3, 0.5}});
   scene.win->SetOffScreenRendering(offscreen);
@@ -67,7 +74,12 @@ bool BoxCoversExactlyItsPixels(bool offscreen)
   cam->SetViewUp(0, 1, 0);
   scene.ren->ResetCameraClippingRange();
   scene.win->Render();
-  auto img = CellProjectionTest::Grab(scene.win);
+  return CellProjectionTest::Grab(scene.win);
+}
+
+bool BoxCoversExactlyItsPixels(bool offscreen)
+{
+  auto img = RenderBox(offscreen, 1.0f);
   int wrong = 0, lit = 0;
   for (int j = 0; j < 64; ++j)
     for (int i = 0; i < 64; ++i)
@@ -80,6 +92,18 @@ bool BoxCoversExactlyItsPixels(bool offscreen)
     }
   std::cout << "box: " << lit << " pixels lit, 400 expected, " << wrong << " wrong\n";
   return wrong == 0;
+}
+
+bool HalfSizeImageIsFiltered(bool offscreen)
+{
+  auto img = RenderBox(offscreen, 2.0f);
+  std::set<int> reds;
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i)
+      reds.insert(CellProjectionTest::Pixel(img, i, j)[0]);
+  std::cout << "ImageSampleDistance 2: " << reds.size()
+            << " red levels (more than background and box: filtered)\n";
+  return reds.size() > 2;
 }
 
 // Largest difference, in levels, between the window and the engine's image
@@ -152,6 +176,7 @@ int TestCellProjectionPixelExact(int argc, char* argv[])
     offscreen = offscreen || std::strcmp(argv[i], "offscreen") == 0;
   std::cout << (offscreen ? "offscreen" : "on screen") << "\n";
   bool ok = BoxCoversExactlyItsPixels(offscreen);
+  ok = HalfSizeImageIsFiltered(offscreen) && ok;
   ok = WindowIsTheEngineImage(offscreen, false) && ok;
   ok = WindowIsTheEngineImage(offscreen, true) && ok;
   std::cout << (ok ? "PASSED" : "FAILED") << "\n";
