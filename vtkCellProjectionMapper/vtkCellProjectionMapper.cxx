@@ -222,8 +222,7 @@ struct vtkCellProjectionMapper::FrameSetup
   cellproj::RenderOptions Options;
   cellproj::RenderStats Stats;
   int Viewport[2] = {1, 1};     // the viewport in window pixels
-  int ViewportSize[2] = {1, 1}; // the viewport in image pixels
-  int InUse[2] = {1, 1};        // the rendered image
+  int ViewportSize[2] = {1, 1}; // the viewport in image pixels: the rendered image
   float OldSampleDistance = 1.0f;
   double EngineStart = 0.0;
 };
@@ -305,11 +304,10 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
   for (int k = 0; k < 2; ++k)
   {
     frame.ViewportSize[k] = std::max(1, static_cast<int>(viewport[k] / this->ImageSampleDistance));
-    frame.InUse[k] = frame.ViewportSize[k];
   }
 
   cellproj::View& view = frame.View;
-  vtkCellProjection::MakeView(ren, vol, frame.InUse[0], frame.InUse[1], view);
+  vtkCellProjection::MakeView(ren, vol, frame.ViewportSize[0], frame.ViewportSize[1], view);
   const int planes = vtkCellProjection::SetClippingPlanes(ren, this->ClippingPlanes, view);
   if (planes > cellproj::MaxClipPlanes && planes != I.WarnedClipPlanes)
   {
@@ -421,7 +419,7 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
     vtkWarningMacro("The memory budget ("
       << (this->MemoryBudget ? std::to_string(this->MemoryBudget) + " bytes"
                              : std::string("default"))
-      << ") cannot be met at " << frame.InUse[0] << " x " << frame.InUse[1]
+      << ") cannot be met at " << frame.ViewportSize[0] << " x " << frame.ViewportSize[1]
       << " even with the smallest tiles and most hash blocks; this frame used "
       << frame.Stats.peakWorkBytes << " bytes of working memory.");
   }
@@ -434,7 +432,7 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
   }
   const float depth = this->IntermixIntersectingGeometry ? MinimumBoundsDepth(ren, vol) : -1.0f;
   RepairTextureUnits(ren->GetRenderWindow());
-  const int* inUse = frame.InUse;
+  const int* inUse = frame.ViewportSize; // the image covers the viewport
   // A whole frame at the viewport's size is shown pixel for pixel; a smaller
   // image (ImageSampleDistance > 1) or a progressive frame's blocks are
   // filtered up by the display helper, as the ray-cast mapper shows them.
@@ -464,7 +462,7 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
     }
     int origin[2] = {0, 0};
     I.Display->RenderTexture(
-      vol, ren, memorySize, frame.ViewportSize, frame.InUse, origin, depth, texture);
+      vol, ren, memorySize, frame.ViewportSize, frame.ViewportSize, origin, depth, texture);
   }
   I.Timer->StopTimer();
   this->LastDisplayTime = vtkTimerLog::GetUniversalTime() - displayStart;
