@@ -2,7 +2,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Makes a Debian chroot of a given suite from scratch and runs a command in it.
 #
-#   scripts/debian_chroot.sh make SUITE [DIR]       create DIR (default build-chroot/SUITE)
+#   scripts/debian_chroot.sh make SUITE [--fresh]   make build-chroot/SUITE (or
+#                                                   CELLPROJ_CHROOT_DIR/SUITE); a ready
+#                                                   one is kept unless --fresh
+#   scripts/debian_chroot.sh dir  SUITE             print where that chroot is
 #   scripts/debian_chroot.sh run  SUITE CMD...      run CMD as root inside it
 #
 # Needs root and mmdebstrap (installed here if missing). The chroot holds only
@@ -12,8 +15,8 @@
 # suites' Release files may be past Valid-Until; apt is told not to check it.
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
-mode=${1:?usage: debian_chroot.sh make|run SUITE ...}
-suite=${2:?usage: debian_chroot.sh make|run SUITE ...}
+mode=${1:?usage: debian_chroot.sh make|dir|run SUITE ...}
+suite=${2:?usage: debian_chroot.sh make|dir|run SUITE ...}
 shift 2
 mirror=${CELLPROJ_DEBIAN_MIRROR:-http://deb.debian.org/debian}
 root_of() { echo "${CELLPROJ_CHROOT_DIR:-$repo/build-chroot}/$suite"; }
@@ -22,8 +25,9 @@ die() { echo "debian_chroot.sh: $*" >&2; exit 1; }
 [ "$(id -u)" -eq 0 ] || die "needs root (chroot and mounts)"
 
 make_chroot() {
-  local dir=${1:-$(root_of)}
-  if [ -x "$dir/usr/bin/apt-get" ] && [ -f "$dir/.cellproj-ready" ]; then
+  local dir
+  dir=$(root_of)
+  if [ "${1:-}" != --fresh ] && [ -x "$dir/usr/bin/apt-get" ] && [ -f "$dir/.cellproj-ready" ]; then
     echo "chroot for $suite already at $dir"
     return 0
   fi
@@ -74,6 +78,7 @@ run_in_chroot() {
 
 case "$mode" in
   make) make_chroot "$@" ;;
+  dir) root_of ;;
   run) run_in_chroot "$@" ;;
-  *) die "unknown mode '$mode' (make or run)" ;;
+  *) die "unknown mode '$mode' (make, dir or run)" ;;
 esac

@@ -15,14 +15,12 @@
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 suite=${1:?usage: test_in_debian.sh SUITE (trixie, sid, bookworm)}
-root="${CELLPROJ_CHROOT_DIR:-$repo/build-chroot}/$suite"
 cd "$repo"
+root=$(bash scripts/debian_chroot.sh dir "$suite")
 start=$(date +%s)
-if [ "${CELLPROJ_REUSE_CHROOT:-0}" != 1 ] && [ -d "$root" ]; then
-  grep -q " $root/" /proc/mounts && { echo "test_in_debian.sh: $root is in use" >&2; exit 1; }
-  rm -rf --one-file-system "$root"
-fi
-bash scripts/debian_chroot.sh make "$suite"
+fresh=--fresh
+[ "${CELLPROJ_REUSE_CHROOT:-0}" = 1 ] && fresh=
+bash scripts/debian_chroot.sh make "$suite" $fresh
 echo "test_in_debian.sh: chroot ready after $(( $(date +%s) - start )) s"
 mkdir -p "$root/src"
 git ls-files -co --exclude-standard -z | tar --null -cf - -T - | tar -xf - -C "$root/src"
