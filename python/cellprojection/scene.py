@@ -595,15 +595,15 @@ def check_drawn(window):
             for i in range(otf.GetSize()):
                 otf.GetNodeValue(i, node)
                 visible = visible or node[1] > 0
+            if not visible or mapper.GetNumberOfIntersectionRecords():
+                continue
             # Clipping planes may rightly leave nothing (said, not an error).
-            if visible and mapper.GetNumberOfIntersectionRecords() == 0 and \
-                    mapper.GetNumberOfClippingPlanes():
+            if mapper.GetNumberOfClippingPlanes():
                 print("warning: the clipping planes leave nothing of the volume to draw",
                       file=sys.stderr)
                 continue
-            if visible and mapper.GetNumberOfIntersectionRecords() == 0:
-                raise SceneError("nothing was drawn: the volume gave no intersection records "
-                                 "(is the camera looking at the data?)")
+            raise SceneError("nothing was drawn: the volume gave no intersection records "
+                             "(is the camera looking at the data?)")
 
 
 def scene_window(grid, values, backend="auto", size=(800, 800)):
