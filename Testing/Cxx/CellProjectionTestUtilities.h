@@ -5,6 +5,7 @@
 
 #include "vtkAbstractVolumeMapper.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkDataSetTriangleFilter.h"
 #include "vtkImageData.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkRenderer.h"
@@ -15,6 +16,7 @@
 #include "vtkRenderWindow.h"
 #include "vtkSmartPointer.h"
 #include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
 #include "vtkWindowToImageFilter.h"
 
 #include <algorithm>
@@ -24,6 +26,18 @@
 
 namespace CellProjectionTest
 {
+// A tetrahedra-only copy of the data set (vtkDataSetTriangleFilter).
+inline vtkSmartPointer<vtkUnstructuredGrid> Tetrahedralize(vtkDataSet* input)
+{
+  vtkNew<vtkDataSetTriangleFilter> tet;
+  tet->SetInputData(input);
+  tet->TetrahedraOnlyOn();
+  tet->Update();
+  auto out = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  out->DeepCopy(tet->GetOutput());
+  return out;
+}
+
 // A size x size window with one volume rendered by mapper. Transfer-function
 // nodes are (scalar, r, g, b, opacity): opacity nodes sit at colour nodes,
 // as the ray-cast comparisons need. The camera is reset on the volume.

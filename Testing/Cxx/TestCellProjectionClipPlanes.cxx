@@ -14,7 +14,6 @@
 #include "vtkCamera.h"
 #include "vtkCellProjectionMapper.h"
 #include "vtkCommand.h"
-#include "vtkDataSetTriangleFilter.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPlane.h"
@@ -31,17 +30,6 @@
 
 namespace
 {
-vtkSmartPointer<vtkUnstructuredGrid> Tetrahedralize(vtkAlgorithmOutput* port)
-{
-  vtkNew<vtkDataSetTriangleFilter> tet;
-  tet->SetInputConnection(port);
-  tet->TetrahedraOnlyOn();
-  tet->Update();
-  auto out = vtkSmartPointer<vtkUnstructuredGrid>::New();
-  out->DeepCopy(tet->GetOutput());
-  return out;
-}
-
 vtkSmartPointer<vtkPlane> Plane(double ox, double oy, double oz, double nx, double ny, double nz)
 {
   auto p = vtkSmartPointer<vtkPlane>::New();
@@ -95,7 +83,8 @@ int TestCellProjectionClipPlanes(int, char*[])
 {
   vtkNew<vtkRTAnalyticSource> wavelet;
   wavelet->SetWholeExtent(-10, 10, -10, 10, -10, 10);
-  auto tets = Tetrahedralize(wavelet->GetOutputPort());
+  wavelet->Update();
+  auto tets = CellProjectionTest::Tetrahedralize(wavelet->GetOutput());
   const unsigned char black[3] = {0, 0, 0};
   bool ok = true;
 
@@ -115,12 +104,7 @@ int TestCellProjectionClipPlanes(int, char*[])
       clip->SetInputData(cut);
       clip->SetClipFunction(p);
       clip->Update();
-      vtkNew<vtkDataSetTriangleFilter> tet;
-      tet->SetInputConnection(clip->GetOutputPort());
-      tet->TetrahedraOnlyOn();
-      tet->Update();
-      cut = vtkSmartPointer<vtkUnstructuredGrid>::New();
-      cut->DeepCopy(tet->GetOutput());
+      cut = CellProjectionTest::Tetrahedralize(clip->GetOutput());
     }
     const Frame clipped = Render(tets, planes);
     const Frame reference = Render(cut, {});
@@ -164,7 +148,7 @@ int TestCellProjectionClipPlanes(int, char*[])
     clip->SetClipFunction(plane);
     clip->Update();
     const Frame a = Render(tets, {Plane(1.3, -0.7, 0.4, 0.6, 0.3, -0.74)}, true);
-    const Frame b = Render(Tetrahedralize(clip->GetOutputPort()), {}, true);
+    const Frame b = Render(CellProjectionTest::Tetrahedralize(clip->GetOutput()), {}, true);
     const int diff = CellProjectionTest::MaxDifference(a.pixels, b.pixels);
     std::cout << "rotated volume: largest difference " << diff << " level(s)\n";
     ok = ok && diff <= 2;

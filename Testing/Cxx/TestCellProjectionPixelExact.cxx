@@ -18,7 +18,6 @@
 #include "vtkActor.h"
 #include "vtkCamera.h"
 #include "vtkCellProjectionMapper.h"
-#include "vtkDataSetTriangleFilter.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkPointData.h"
@@ -26,7 +25,6 @@
 #include "vtkRTAnalyticSource.h"
 #include "vtkRenderer.h"
 #include "vtkSphereSource.h"
-#include "vtkUnstructuredGrid.h"
 
 #include <cmath>
 #include <cstring>
@@ -35,14 +33,6 @@
 
 namespace
 {
-vtkSmartPointer<vtkDataSet> Tetrahedralize(vtkImageData* image)
-{
-  vtkNew<vtkDataSetTriangleFilter> tet;
-  tet->SetInputData(image);
-  tet->Update();
-  return tet->GetOutput();
-}
-
 // A 64-pixel window on a box whose faces fall between pixel centres; returns
 // the window's pixels.
 vtkSmartPointer<vtkImageData> RenderBox(bool offscreen, float sampleDistance)
@@ -60,7 +50,7 @@ vtkSmartPointer<vtkImageData> RenderBox(bool offscreen, float sampleDistance)
   box->GetPointData()->SetScalars(s);
   vtkNew<vtkCellProjectionMapper> mapper;
   CellProjectionScenes::ApplyTestBackend(mapper);
-  mapper->SetInputData(Tetrahedralize(box));
+  mapper->SetInputData(CellProjectionTest::Tetrahedralize(box));
   mapper->SetImageSampleDistance(sampleDistance);
   CellProjectionTest::VolumeScene scene(
     mapper, 64, {{0.0, 1.0, 0.6, 0.3, 0.5}, {2.0, 1.0, 0.6, 0.3, 0.5}});
@@ -137,7 +127,7 @@ bool WindowIsTheEngineImage(bool offscreen, bool geometry)
   wavelet->Update();
   vtkNew<vtkCellProjectionMapper> mapper;
   CellProjectionScenes::ApplyTestBackend(mapper);
-  mapper->SetInputData(Tetrahedralize(wavelet->GetOutput()));
+  mapper->SetInputData(CellProjectionTest::Tetrahedralize(wavelet->GetOutput()));
   CellProjectionTest::VolumeScene scene(
     mapper, 160, {{37, 0.2, 0.3, 1.0, 0.0}, {150, 0.9, 0.9, 0.3, 0.4}, {277, 1.0, 0.2, 0.1, 0.9}});
   scene.win->SetOffScreenRendering(offscreen);
