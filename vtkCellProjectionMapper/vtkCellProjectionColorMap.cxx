@@ -184,6 +184,7 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
       static_cast<float>(rgb[2]), static_cast<float>(opacity / unit)});
   }
   cache.map.clampBelow = cache.map.clampAbove = otf->GetClamping() != 0;
+  cache.map.unitDistance = unit;
   return true;
 }
 

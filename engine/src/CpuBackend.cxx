@@ -138,6 +138,7 @@ struct CpuBackend::FrameData
 {
   const Mesh* mesh;
   ColorMapView cm;
+  BlendParams blend;
   Frame frame;
   const View* view;
   RenderOptions options;
@@ -417,9 +418,7 @@ int CpuBackend::compositeChunk(
   for (uint32_t r = 0; r < s.items.size(); ++r)
     s.lists[s.counts[s.items[r].pixel]++] = r; // counts[p] ends as pixel p's end
   const Frame& f = fd.frame;
-  const bool exact = fd.options.integration == Integration::Exact;
-  const int samples = std::max(1, fd.options.samplesPerCell);
-  const float opaque = fd.options.terminationAlpha;
+  const float opaque = fd.blend.opaque;
   s.carry.clear();
   int finished = 0;
   uint32_t begin = 0;
@@ -442,11 +441,7 @@ int CpuBackend::compositeChunk(
       const Segment& e = s.items[static_cast<uint32_t>(s.keys[k])].seg;
       if (e.dIn >= boundary)
         break;
-      const double len = e.length * scale;
-      if (exact)
-        integrateExact(fd.cm, e.sIn, e.sOut, len, opaque, acc);
-      else
-        integrateSampled(fd.cm, e.sIn, e.sOut, len, samples, opaque, acc);
+      accumulateRecord(fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, acc);
       ++s.composited;
       if (acc.a >= opaque)
       {
@@ -499,10 +494,11 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
     if ((x - block.x) % S != 0 || (y - block.y) % S != 0)
       continue;
     float* out = &image.rgba[4 * (static_cast<size_t>(y) * fd.frame.width + x)];
-    out[0] = s.acc[p].r;
-    out[1] = s.acc[p].g;
-    out[2] = s.acc[p].b;
-    out[3] = s.acc[p].a;
+    const Rgba c = resolvePixel(fd.blend, fd.cm, s.acc[p]);
+    out[0] = c.r;
+    out[1] = c.g;
+    out[2] = c.b;
+    out[3] = c.a;
   }
 }
 
@@ -621,6 +617,9 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   FrameData& fd = *(Data ? Data : (Data = std::make_unique<FrameData>()));
   fd.mesh = &mesh;
   fd.cm = indexedColorMapView(colorMap, fd.cmIndex);
+  fd.blend = makeBlendParams(options, colorMap);
+  if (!blendSkipsTransparent(fd.blend.mode))
+    fd.cm.visibleBefore = nullptr;
   fd.frame = makeFrame(view, mesh);
   fd.view = &view;
   fd.options = options;

@@ -287,6 +287,53 @@ ColorMapView indexedColorMapView(const ColorMap& colorMap, ColorMapIndex& index)
   return cm;
 }
 
+std::string blendProblem(const RenderOptions& options)
+{
+  const int mode = static_cast<int>(options.blend);
+  if (mode < 0 || mode > static_cast<int>(BlendMode::Isosurface))
+    return "blend mode " + std::to_string(mode) + " is not one of 0 (composite) to 5 (isosurface)";
+  if (options.blend == BlendMode::Isosurface)
+  {
+    if (options.isoValues.size() > static_cast<size_t>(MaxIsoValues))
+      return std::to_string(options.isoValues.size()) + " isovalues; at most " +
+        std::to_string(MaxIsoValues) + " are taken";
+    for (double v : options.isoValues)
+      if (!std::isfinite(v))
+        return "an isovalue is not finite";
+  }
+  const bool averaged =
+    options.blend == BlendMode::AverageIntensity || options.blend == BlendMode::Additive;
+  if (averaged && !(std::isfinite(options.scalarRange[0]) && std::isfinite(options.scalarRange[1])))
+    return "the scalar range is not finite";
+  if (options.blend == BlendMode::AverageIntensity &&
+    !(options.averageRange[0] <= options.averageRange[1]))
+    return "the average intensity range is empty or not a number";
+  return std::string();
+}
+
+BlendParams makeBlendParams(const RenderOptions& options, const ColorMap& colorMap)
+{
+  BlendParams bp;
+  bp.mode = static_cast<int>(options.blend);
+  bp.exact = options.integration == Integration::Exact ? 1 : 0;
+  bp.samples = std::max(1, options.samplesPerCell);
+  // The extremes, averages and sums need every record of a ray.
+  const bool terminates =
+    options.blend == BlendMode::Composite || options.blend == BlendMode::Isosurface;
+  bp.opaque = terminates ? options.terminationAlpha : 2.0f;
+  bp.unitDistance = colorMap.unitDistance > 0 ? colorMap.unitDistance : 1.0;
+  const double span = options.scalarRange[1] - options.scalarRange[0];
+  bp.scalarLo = options.scalarRange[0];
+  bp.scalarScale = span > 0 ? 1.0 / span : 1.0;
+  bp.averageLo = options.averageRange[0];
+  bp.averageHi = options.averageRange[1];
+  std::vector<double> iso = options.isoValues;
+  std::sort(iso.begin(), iso.end());
+  bp.numIso = static_cast<int>(std::min<size_t>(iso.size(), MaxIsoValues));
+  std::copy(iso.begin(), iso.begin() + bp.numIso, bp.iso);
+  return bp;
+}
+
 uint64_t physicalMemoryBytes()
 {
 #if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
@@ -353,6 +400,9 @@ bool answerTrivialFrame(const Mesh& mesh, const ColorMap& colorMap, const View& 
       std::to_string(have >> 20) + " MiB";
     return true;
   }
+  error = blendProblem(options);
+  if (!error.empty())
+    return true;
   if (mesh.numTetrahedra != 0 && !colorMap.nodes.empty())
     return false;
   blankImage(image, view.width, view.height, options.bytes);

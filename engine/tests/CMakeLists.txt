@@ -7,6 +7,7 @@ add_executable(CellProjectionEngineTests
   TestGeometry.cxx
   TestRender.cxx
   TestInvariance.cxx
+  TestBlendModes.cxx
   TestPlan.cxx)
 target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngine GTest::gtest_main)
 # The unit tests check the per-record math itself.

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <memory>
 #include <numeric>
+#include <string>
 #include <vector>
 
 namespace hostexec
@@ -289,5 +290,24 @@ public:
 private:
   cellproj::gpu::FramePipeline<HostExec> Pipeline;
 };
+
+// The backend a parameterized test names: "serial", "openmp", "host" (the
+// CUDA pipeline on this host, warp raster on) or "cuda"; nullptr, with why,
+// when this machine has none (no device).
+inline std::unique_ptr<cellproj::Backend> testBackend(const std::string& name, std::string& why)
+{
+  if (name == "host")
+  {
+    auto host = std::make_unique<HostPipelineBackend>();
+    host->Exec.WarpRaster = true;
+    return host;
+  }
+  if (name == "cuda" && !cellproj::cudaDeviceAvailable(&why))
+    return nullptr;
+  const cellproj::BackendKind kind = name == "serial" ? cellproj::BackendKind::Serial
+    : name == "openmp"                                ? cellproj::BackendKind::OpenMP
+                                                      : cellproj::BackendKind::Cuda;
+  return cellproj::createBackend(kind, why);
+}
 
 } // namespace hostexec

@@ -230,14 +230,18 @@ inline Vec3 position(const cellproj::Mesh& mesh, int id)
     mesh.origin[2] + static_cast<R>(v.z)};
 }
 
-// Renders the mesh pixel by pixel; premultiplied RGBA like the engine.
-inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorMap& cm,
-  const cellproj::View& view, int steps = 400)
+// Where a pixel's ray crosses a tetrahedron: distances along the ray and
+// the scalar at both ends.
+struct Hit
 {
-  cellproj::Image img;
-  img.width = view.width;
-  img.height = view.height;
-  img.rgba.assign(4 * static_cast<size_t>(view.width) * view.height, 0.0f);
+  R t0, t1, s0, s1;
+};
+
+// Calls pixel(i, j, hits) for every pixel, with the ray's hits sorted by
+// their entry distance.
+template <class PixelFn>
+void forEachRay(const cellproj::Mesh& mesh, const cellproj::View& view, PixelFn pixel)
+{
   const Mat4 clipFromData = multiply(view.eyeToClip, view.dataToEye);
   const Mat4 dataFromClip = inverse(clipFromData);
   Mat4 eye{};
@@ -253,10 +257,6 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
   auto depthOf = [&](const Vec3& q) {
     return (q[0] - eyeOrigin[0]) * axis[0] + (q[1] - eyeOrigin[1]) * axis[1] +
       (q[2] - eyeOrigin[2]) * axis[2];
-  };
-  struct Hit
-  {
-    R t0, t1, s0, s1;
   };
   // Candidate tetrahedra per 16x16-pixel bin, from each tetrahedron's screen
   // bounding box (only to save time; every candidate is intersected exactly).
@@ -366,14 +366,124 @@ inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorM
         hits.push_back({a0, a1, s0, s1});
       }
       std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.t0 < y.t0; });
-      Accum acc;
-      for (const Hit& h : hits)
-        integrate(cm, h.s0, h.s1, h.t1 - h.t0, acc, steps);
-      float* out = &img.rgba[4 * (static_cast<size_t>(j) * view.width + i)];
-      for (int k = 0; k < 3; ++k)
-        out[k] = static_cast<float>(acc.c[k]);
-      out[3] = static_cast<float>(1 - acc.T);
+      pixel(i, j, hits);
     }
+}
+
+inline cellproj::Image blankImage(const cellproj::View& view)
+{
+  cellproj::Image img;
+  img.width = view.width;
+  img.height = view.height;
+  img.rgba.assign(4 * static_cast<size_t>(view.width) * view.height, 0.0f);
+  return img;
+}
+
+// Renders the mesh pixel by pixel; premultiplied RGBA like the engine.
+inline cellproj::Image render(const cellproj::Mesh& mesh, const cellproj::ColorMap& cm,
+  const cellproj::View& view, int steps = 400)
+{
+  cellproj::Image img = blankImage(view);
+  forEachRay(mesh, view, [&](int i, int j, const std::vector<Hit>& hits) {
+    Accum acc;
+    for (const Hit& h : hits)
+      integrate(cm, h.s0, h.s1, h.t1 - h.t0, acc, steps);
+    float* out = &img.rgba[4 * (static_cast<size_t>(j) * view.width + i)];
+    for (int k = 0; k < 3; ++k)
+      out[k] = static_cast<float>(acc.c[k]);
+    out[3] = static_cast<float>(1 - acc.T);
+  });
+  return img;
+}
+
+// The blend modes other than composite, by brute force: each hit sampled at
+// `steps` midpoints (the extremes also at its ends), the isovalues found
+// as sign changes between consecutive samples of the whole ray. What the
+// samples mean follows cellproj::BlendMode's definitions.
+inline cellproj::Image renderBlend(const cellproj::Mesh& mesh, const cellproj::ColorMap& cm,
+  const cellproj::View& view, const cellproj::RenderOptions& o, int steps = 2000)
+{
+  using cellproj::BlendMode;
+  cellproj::Image img = blankImage(view);
+  const R unit = cm.unitDistance;
+  auto opacity = [&](R s, R v[4]) {
+    transfer(cm, s, v);
+    v[3] = std::min<R>(1, std::max<R>(0, v[3] * unit));
+  };
+  auto norm = [&](R s) { return (s - o.scalarRange[0]) / (o.scalarRange[1] - o.scalarRange[0]); };
+  std::vector<R> iso(o.isoValues.begin(), o.isoValues.end());
+  forEachRay(mesh, view, [&](int i, int j, const std::vector<Hit>& hits) {
+    float* out = &img.rgba[4 * (static_cast<size_t>(j) * view.width + i)];
+    if (hits.empty())
+      return;
+    R c[4] = {0, 0, 0, 0};
+    if (o.blend == BlendMode::MaximumIntensity || o.blend == BlendMode::MinimumIntensity)
+    {
+      const bool max = o.blend == BlendMode::MaximumIntensity;
+      R e = max ? -INFINITY : INFINITY;
+      for (const Hit& h : hits)
+        for (int k = 0; k <= steps; ++k)
+        {
+          const R s = h.s0 + (h.s1 - h.s0) * k / steps;
+          e = max ? std::max(e, s) : std::min(e, s);
+        }
+      R v[4];
+      opacity(e, v);
+      for (int k = 0; k < 3; ++k)
+        c[k] = v[k] * v[3];
+      c[3] = v[3];
+    }
+    else if (o.blend == BlendMode::AverageIntensity || o.blend == BlendMode::Additive)
+    {
+      const bool average = o.blend == BlendMode::AverageIntensity;
+      R sum = 0, length = 0;
+      for (const Hit& h : hits)
+      {
+        const R dl = (h.t1 - h.t0) / steps;
+        for (int k = 0; k < steps; ++k)
+        {
+          const R s = h.s0 + (h.s1 - h.s0) * (k + 0.5L) / steps;
+          if (average && !(s >= o.averageRange[0] && s <= o.averageRange[1]))
+            continue;
+          R v[4];
+          opacity(s, v);
+          sum += v[3] * norm(s) * dl;
+          length += dl;
+        }
+      }
+      if (average && !(length > 0))
+        return;
+      const R g = std::min<R>(1, std::max<R>(0, average ? sum / length : sum / unit));
+      c[0] = c[1] = c[2] = g;
+      c[3] = 1;
+    }
+    else if (o.blend == BlendMode::Isosurface)
+    {
+      // The ray's samples in order; a crossing lies between two of them.
+      std::vector<R> samples;
+      for (const Hit& h : hits)
+        for (int k = 0; k <= steps; ++k)
+          samples.push_back(h.s0 + (h.s1 - h.s0) * k / steps);
+      std::vector<R> order = iso;
+      for (size_t k = 1; k < samples.size(); ++k)
+      {
+        const R a = samples[k - 1], b = samples[k];
+        std::sort(order.begin(), order.end(), [&](R x, R y) { return b > a ? x < y : x > y; });
+        for (R v : order)
+          if ((a - v) * (b - v) < 0)
+          {
+            R t[4];
+            opacity(v, t);
+            const R w = 1 - c[3];
+            for (int q = 0; q < 3; ++q)
+              c[q] += w * t[q] * t[3];
+            c[3] += w * t[3];
+          }
+      }
+    }
+    for (int k = 0; k < 4; ++k)
+      out[k] = static_cast<float>(c[k]);
+  });
   return img;
 }
 

@@ -524,8 +524,9 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     std::vector<uint32_t> keys(n, 0u);
     const uint32_t first = 0, last = n;
     Pixel4 px;
-    CompositeItem c{
-      f, r, cm, 1, 1, opaque, keys.data(), order.data(), segs.data(), &first, &last, &px};
+    cellproj::BlendParams bp;
+    bp.opaque = opaque;
+    CompositeItem c{f, r, cm, bp, keys.data(), order.data(), segs.data(), &first, &last, &px};
     c(0, t);
     return px;
   };

@@ -104,20 +104,9 @@ public:
   void SetUp() override
   {
     std::string why;
-    const std::string& p = GetParam();
-    if (p == "host")
-    {
-      auto host = std::make_unique<hostexec::HostPipelineBackend>();
-      host->Exec.WarpRaster = true;
-      Backend = std::move(host);
-      return;
-    }
-    if (p == "cuda" && !cellproj::cudaDeviceAvailable(&why))
+    Backend = hostexec::testBackend(GetParam(), why);
+    if (!Backend && GetParam() == "cuda")
       GTEST_SKIP() << why;
-    const cellproj::BackendKind kind = p == "serial" ? cellproj::BackendKind::Serial
-      : p == "openmp"                                ? cellproj::BackendKind::OpenMP
-                                                     : cellproj::BackendKind::Cuda;
-    Backend = cellproj::createBackend(kind, why);
     ASSERT_TRUE(Backend) << why;
   }
 

@@ -73,6 +73,9 @@ struct ColorMap
   std::vector<ColorMapNode> nodes;
   bool clampBelow = true;
   bool clampAbove = true;
+  // The distance tau is per: opacity = tau * unitDistance. The blend modes
+  // other than composite read the opacity, as VTK's volume mappers do.
+  double unitDistance = 1.0;
   uint64_t version = 0;
 };
 
@@ -138,9 +141,47 @@ enum class Integration
   Sampled // the paper's fixed number of samples per tetrahedron
 };
 
+// How a ray's segments make its pixel; the values of vtkVolumeMapper's
+// BlendModes, so VTK's and ParaView's settings carry over. Each is exact on
+// a segment, where the scalar is linear (vtkGPUVolumeRayCastMapper's
+// meaning, without its sampling):
+// - MaximumIntensity, MinimumIntensity: the extreme scalar v along the ray
+//   (a segment's are at its ends); the pixel is colour(v) opacity(v),
+//   opacity(v).
+// - AverageIntensity: the length-weighted mean of opacity(s) x s' over the
+//   parts of the ray whose scalar lies in averageRange, s' being s mapped
+//   from scalarRange to [0, 1]; a grey, opaque pixel (clamped to [0, 1]);
+//   none where no part lies in the range.
+// - Additive: the integral of opacity(s) x s' along the ray per
+//   unitDistance (the sum of VTK's samples when they are unitDistance
+//   apart), clamped to [0, 1]; grey and opaque where the ray meets the mesh.
+// - Isosurface: each crossing of an isovalue v, front to back, composited
+//   with colour(v) and opacity(v).
+// Integration and samplesPerCell apply to Composite only.
+enum class BlendMode
+{
+  Composite = 0,
+  MaximumIntensity = 1,
+  MinimumIntensity = 2,
+  AverageIntensity = 3,
+  Additive = 4,
+  Isosurface = 5
+};
+
+// Isovalues a frame takes (more are left out, and the frame says so).
+constexpr int MaxIsoValues = 16;
+
 struct RenderOptions
 {
   Integration integration = Integration::Exact;
+  BlendMode blend = BlendMode::Composite;
+  // BlendMode::AverageIntensity and Additive: the scalars' range, mapped to
+  // [0, 1], and the scalars an average takes.
+  double scalarRange[2] = {0.0, 1.0};
+  double averageRange[2] = {-1e300, 1e300};
+  // BlendMode::Isosurface: the isovalues, in any order (non-finite ones
+  // and those past MaxIsoValues are an error).
+  std::vector<double> isoValues;
   int samplesPerCell = 8;          // Integration::Sampled only
   int numThreads = 0;              // 0: all cores (OpenMP backend)
   float terminationAlpha = 0.999f; // early ray termination (paper: 0.9999)

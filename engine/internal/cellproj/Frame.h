@@ -2,7 +2,10 @@
 // Host-side preparation of the per-frame numbers from a View.
 #pragma once
 
+#include "Blend.h"
 #include "Geometry.h"
+
+#include <string>
 
 #include <vector>
 
@@ -31,4 +34,11 @@ struct ColorMapIndex
 // The colour map's view with its interval index and visible intervals (see
 // ColorMapView), built in `index`.
 ColorMapView indexedColorMapView(const ColorMap& colorMap, ColorMapIndex& index);
+
+// What is wrong with the options' blend settings (empty: nothing).
+std::string blendProblem(const RenderOptions& options);
+
+// The blend mode's per-frame numbers, from options that blendProblem
+// accepts: the termination policy, the scalar mapping, sorted isovalues.
+BlendParams makeBlendParams(const RenderOptions& options, const ColorMap& colorMap);
 }

@@ -140,7 +140,7 @@ private:
   const uint32_t* depthOrder(const Frame& f, const MeshView& mv, uint32_t ids);
   void renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm, const Region& r,
     int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity, bool maxDepth,
-    const RenderOptions& options);
+    const BlendParams& blend);
 
   // render()'s steps, over one frame's state.
   struct FrameState;
@@ -302,7 +302,7 @@ const uint32_t* FramePipeline<Exec>::depthOrder(const Frame& f, const MeshView& 
 template <class Exec>
 void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm,
   const Region& r, int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity,
-  bool maxDepth, const RenderOptions& options)
+  bool maxDepth, const BlendParams& blend)
 {
   Ex.begin(Stage::Extract);
   Ex.zero(Counts.data() + ids, sizeof(uint32_t));
@@ -340,9 +340,8 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.zero(First.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data()}, n, nullptr);
-  Ex.forEach(CompositeItem{f, r, cm, options.integration == Integration::Exact ? 1 : 0,
-               std::max(1, options.samplesPerCell), options.terminationAlpha, keys[current],
-               values[current], Segments.data(), First.data(), Last.data(), ImageBuf.data()},
+  Ex.forEach(CompositeItem{f, r, cm, blend, keys[current], values[current], Segments.data(),
+               First.data(), Last.data(), ImageBuf.data()},
     CompositeItem::items(r), Tallies.data() + TallyComposite);
   Ex.end(Stage::Composite);
 }
@@ -354,6 +353,7 @@ struct FramePipeline<Exec>::FrameState
 {
   Frame f;
   ColorMapView cm;
+  BlendParams blend;
   MeshView mv;
   const uint32_t* order = nullptr;
   uint32_t ids = 0;
@@ -494,7 +494,7 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     st.records += total;
     if (total > 0)
       renderPass(st.f, st.mv, st.cm, r, st.constant, st.order, st.ids, static_cast<uint32_t>(total),
-        st.capacity, view.maxDepth != nullptr, options);
+        st.capacity, view.maxDepth != nullptr, st.blend);
 
     // A block is done when the next pass belongs to another one.
     const bool blockDone = queue.empty() || queue.front().bx != r.bx || queue.front().by != r.by;
@@ -569,6 +569,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   FrameState st;
   prepareFrame(mesh, colorMap, view, layout, st, stats);
+  st.blend = makeBlendParams(options, colorMap);
   // Hash blocks as planned; where the budget is short, the passes are cut
   // into screen strips (see PassPlan.cuh), not into more blocks.
   st.side = layout.hashSide;

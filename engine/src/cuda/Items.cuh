@@ -8,7 +8,7 @@
 #pragma once
 
 #include "Tuning.cuh"
-#include "cellproj/Integration.h"
+#include "cellproj/Blend.h"
 #include "cellproj/Coverage.h"
 #include "cellproj/ImageBytes.h"
 #include "cellproj/NearClip.h"
@@ -513,8 +513,7 @@ struct CompositeItem
   Frame f;
   Region r;
   ColorMapView cm;
-  int exact, samples;
-  float opaque;
+  BlendParams bp;
   uint32_t* keys;
   uint32_t* values;
   const Seg4* segments;
@@ -524,13 +523,9 @@ struct CompositeItem
 
   CP_HD bool integrate(const Seg4& s, double scale, Rgba& acc, Tally& tally) const
   {
-    const double len = s.length * scale;
-    if (exact)
-      integrateExact(cm, s.sIn, s.sOut, len, opaque, acc);
-    else
-      integrateSampled(cm, s.sIn, s.sOut, len, samples, opaque, acc);
+    accumulateRecord(bp, cm, s.sIn, s.sOut, s.length * scale, acc);
     tally.a += 1;
-    return acc.a >= opaque;
+    return acc.a >= bp.opaque;
   }
 
   // The window walk; false when the records were too far out of order.
@@ -648,7 +643,8 @@ struct CompositeItem
             break;
       }
     }
-    image[static_cast<size_t>(y) * f.width + x] = Pixel4{acc.r, acc.g, acc.b, acc.a};
+    const Rgba c = resolvePixel(bp, cm, acc);
+    image[static_cast<size_t>(y) * f.width + x] = Pixel4{c.r, c.g, c.b, c.a};
   }
 };
 

@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The blend modes (RenderOptions::blend): what one record adds to its
+// pixel's accumulator, and the pixel's colour from the accumulator once all
+// its records are in. Written once for every backend.
+//
+// The accumulator is the pixel's Rgba. Composite and Isosurface keep the
+// premultiplied colour there. The others keep their state, which
+// resolvePixel turns into a colour:
+// - MaximumIntensity, MinimumIntensity: r the extreme scalar, a 1 once a
+//   record came;
+// - AverageIntensity: r the integral of opacity x s' over the length in the
+//   average range, g that length;
+// - Additive: r the integral per unit distance, a 1 once a record came.
+#pragma once
+
+#include "Integration.h"
+
+namespace cellproj
+{
+
+// Device-copyable per-frame numbers of the blend mode (makeBlendParams).
+struct BlendParams
+{
+  int mode = 0; // BlendMode
+  int exact = 1, samples = 8;
+  // Early ray termination at this alpha; above 1 (never) for the modes
+  // that need every record.
+  float opaque = 0.999f;
+  double unitDistance = 1.0;
+  double scalarLo = 0.0, scalarScale = 1.0; // s' = (s - scalarLo) scalarScale
+  double averageLo = -1e300, averageHi = 1e300;
+  int numIso = 0;
+  double iso[MaxIsoValues] = {}; // ascending
+};
+
+// Whether tetrahedra whose scalars all have zero opacity may be skipped:
+// they add nothing in these modes, while the others read the scalar there.
+CP_INLINE bool blendSkipsTransparent(int mode)
+{
+  return mode == static_cast<int>(BlendMode::Composite) ||
+    mode == static_cast<int>(BlendMode::Isosurface);
+}
+
+// Colour and opacity (tau x unit distance, at most 1) at scalar s.
+CP_INLINE void colorAndOpacity(const BlendParams& bp, const ColorMapView& cm, double s, float v[4])
+{
+  colorMapValue(cm, colorMapInterval(cm, s), s, v);
+  const double o = v[3] * bp.unitDistance;
+  v[3] = static_cast<float>(o < 1.0 ? (o > 0.0 ? o : 0.0) : 1.0);
+}
+
+// Integral over u in [0, 1] of opacity(s(u)) s'(s(u)), s linear from sa to
+// sb inside colour-map interval k: the product of two linear functions.
+CP_INLINE double weightedPiece(
+  const BlendParams& bp, const ColorMapView& cm, int k, double sa, double sb)
+{
+  float f[4], b[4];
+  pieceValues(cm, k, sa, sb, f, b);
+  const double u = bp.unitDistance;
+  const double oa = fmin(1.0, fmax(0.0, f[3] * u)), ob = fmin(1.0, fmax(0.0, b[3] * u));
+  const double na = (sa - bp.scalarLo) * bp.scalarScale, nb = (sb - bp.scalarLo) * bp.scalarScale;
+  return oa * na + 0.5 * (oa * (nb - na) + na * (ob - oa)) + (ob - oa) * (nb - na) / 3.0;
+}
+
+// Integral along a segment of length `length` (scalar linear from s0 to
+// s1) of opacity x s' over its part with scalar in [lo, hi]; `inside` gets
+// that part's length. Split where the scalar crosses a colour-map node,
+// where the opacity has its kinks.
+CP_INLINE double weightedIntegral(const BlendParams& bp, const ColorMapView& cm, double s0,
+  double s1, double length, double lo, double hi, double& inside)
+{
+  inside = 0.0;
+  double a = s0 < s1 ? s0 : s1, b = s0 < s1 ? s1 : s0;
+  if (!(b >= lo && a <= hi) || cm.count == 0)
+    return 0.0;
+  if (a == b)
+  {
+    inside = length;
+    float v[4];
+    colorAndOpacity(bp, cm, a, v);
+    return v[3] * (a - bp.scalarLo) * bp.scalarScale * length;
+  }
+  a = a > lo ? a : lo;
+  b = b < hi ? b : hi;
+  const double perScalar = length / fabs(s1 - s0);
+  inside = (b - a) * perScalar;
+  // Ascending pieces from a to b; the integral does not depend on the
+  // direction the ray takes through them.
+  double sum = 0.0;
+  int k = colorMapInterval(cm, a);
+  double sa = a;
+  while (sa < b)
+  {
+    const double sb = (k < cm.count && cm.nodes[k].s < b) ? cm.nodes[k].s : b;
+    if (sb > sa)
+      sum += weightedPiece(bp, cm, k, sa, sb) * (sb - sa) * perScalar;
+    sa = sb;
+    ++k;
+  }
+  return sum;
+}
+
+// Composites each isovalue the scalar crosses from s0 to s1, in ray order.
+// A crossing belongs to the segment it ends (s0 < v <= s1 upwards, s1 <= v
+// < s0 downwards), so a value at a face shared by two segments counts once.
+CP_INLINE void compositeIsoCrossings(
+  const BlendParams& bp, const ColorMapView& cm, double s0, double s1, Rgba& acc)
+{
+  if (s1 > s0)
+  {
+    for (int i = 0; i < bp.numIso && acc.a < bp.opaque; ++i)
+      if (bp.iso[i] > s0 && bp.iso[i] <= s1)
+      {
+        float v[4];
+        colorAndOpacity(bp, cm, bp.iso[i], v);
+        compositeUnder(acc, v[0] * v[3], v[1] * v[3], v[2] * v[3], v[3]);
+      }
+  }
+  else if (s1 < s0)
+  {
+    for (int i = bp.numIso; i-- > 0 && acc.a < bp.opaque;)
+      if (bp.iso[i] >= s1 && bp.iso[i] < s0)
+      {
+        float v[4];
+        colorAndOpacity(bp, cm, bp.iso[i], v);
+        compositeUnder(acc, v[0] * v[3], v[1] * v[3], v[2] * v[3], v[3]);
+      }
+  }
+}
+
+// One record: a segment of the given length whose scalar runs linearly from
+// s0 to s1, in the pixel's depth order.
+CP_INLINE void accumulateRecord(
+  const BlendParams& bp, const ColorMapView& cm, double s0, double s1, double length, Rgba& acc)
+{
+  switch (static_cast<BlendMode>(bp.mode))
+  {
+    case BlendMode::Composite:
+      if (bp.exact)
+        integrateExact(cm, s0, s1, length, bp.opaque, acc);
+      else
+        integrateSampled(cm, s0, s1, length, bp.samples, bp.opaque, acc);
+      return;
+    case BlendMode::MaximumIntensity:
+    case BlendMode::MinimumIntensity:
+    {
+      const bool max = bp.mode == static_cast<int>(BlendMode::MaximumIntensity);
+      const float e = static_cast<float>(max ? fmax(s0, s1) : fmin(s0, s1));
+      if (e != e) // NaN scalars (the mesh adapter drops them): no value
+        return;
+      if (acc.a == 0.0f || (max ? e > acc.r : e < acc.r))
+        acc.r = e;
+      acc.a = 1.0f;
+      return;
+    }
+    case BlendMode::AverageIntensity:
+    {
+      double inside;
+      acc.r += static_cast<float>(
+        weightedIntegral(bp, cm, s0, s1, length, bp.averageLo, bp.averageHi, inside));
+      acc.g += static_cast<float>(inside);
+      return;
+    }
+    case BlendMode::Additive:
+    {
+      double inside;
+      acc.r += static_cast<float>(
+        weightedIntegral(bp, cm, s0, s1, length, -1e300, 1e300, inside) / bp.unitDistance);
+      acc.a = 1.0f;
+      return;
+    }
+    case BlendMode::Isosurface:
+      compositeIsoCrossings(bp, cm, s0, s1, acc);
+      return;
+  }
+}
+
+// The pixel's premultiplied colour from its accumulator.
+CP_INLINE Rgba resolvePixel(const BlendParams& bp, const ColorMapView& cm, const Rgba& acc)
+{
+  const Rgba none = {0.0f, 0.0f, 0.0f, 0.0f};
+  switch (static_cast<BlendMode>(bp.mode))
+  {
+    case BlendMode::MaximumIntensity:
+    case BlendMode::MinimumIntensity:
+    {
+      if (acc.a == 0.0f)
+        return none;
+      float v[4];
+      colorAndOpacity(bp, cm, acc.r, v);
+      return Rgba{v[0] * v[3], v[1] * v[3], v[2] * v[3], v[3]};
+    }
+    case BlendMode::AverageIntensity:
+    case BlendMode::Additive:
+    {
+      const bool average = bp.mode == static_cast<int>(BlendMode::AverageIntensity);
+      if (average ? !(acc.g > 0.0f) : acc.a == 0.0f)
+        return none;
+      const float x = average ? acc.r / acc.g : acc.r;
+      const float g = x < 1.0f ? (x > 0.0f ? x : 0.0f) : 1.0f;
+      return Rgba{g, g, g, 1.0f};
+    }
+    default:
+      return acc;
+  }
+}
+
+} // namespace cellproj
