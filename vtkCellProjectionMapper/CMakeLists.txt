@@ -3,12 +3,14 @@ set(classes
   vtkCellProjectionMapper)
 # Adapters from VTK to the engine; internal, not wrapped.
 set(private_sources
+  vtkCellProjectionBlend.cxx
   vtkCellProjectionColorMap.cxx
   vtkCellProjectionDevice.cxx
   vtkCellProjectionDisplay.cxx
   vtkCellProjectionMesh.cxx
   vtkCellProjectionView.cxx)
 set(private_headers
+  vtkCellProjectionBlend.h
   vtkCellProjectionColorMap.h
   vtkCellProjectionDevice.h
   vtkCellProjectionDisplay.h

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkCellProjectionMapper.h"
 
+#include "vtkCellProjectionBlend.h"
 #include "vtkCellProjectionColorMap.h"
 #include "vtkCellProjectionDevice.h"
 #include "vtkCellProjectionDisplay.h"
@@ -65,8 +66,8 @@ struct vtkCellProjectionMapper::Internals
   vtkNew<vtkImageData> Result;
   double FullFrameSeconds = 0; // the last frame that rendered every block
   bool BudgetShort = false;    // the last frame could not keep to the memory budget
-  int WarnedBlendMode = vtkUnstructuredGridVolumeMapper::COMPOSITE_BLEND;
-  int WarnedClipPlanes = 0; // the number of planes last warned about (over the limit)
+  std::string WarnedBlend;     // the blend settings' last warning, said once
+  int WarnedClipPlanes = 0;    // the number of planes last warned about (over the limit)
 };
 
 namespace
@@ -254,13 +255,6 @@ bool vtkCellProjectionMapper::PrepareInputs(vtkVolume* vol)
     vtkErrorMacro("No input.");
     return false;
   }
-  if (this->BlendMode != COMPOSITE_BLEND && this->BlendMode != I.WarnedBlendMode)
-  {
-    // Said once per mode: the frame is still drawn, composited.
-    vtkWarningMacro("Blend mode " << this->BlendMode
-                                  << " is not supported yet; rendering with composite blending.");
-  }
-  I.WarnedBlendMode = this->BlendMode;
   this->GetInputAlgorithm()->UpdateWholeExtent();
   vtkDataSet* input = vtkDataSet::SafeDownCast(this->GetInputDataObject(0, 0));
   if (!input)
@@ -333,6 +327,8 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
   options.integration = this->Integration == INTEGRATION_SAMPLED ? cellproj::Integration::Sampled
                                                                  : cellproj::Integration::Exact;
   options.samplesPerCell = this->NumberOfSamples;
+  vtkCellProjection::SetBlendOptions(this, this->BlendMode, this->AverageIPScalarRange,
+    vol->GetProperty(), I.Mesh.scalarRange, options, I.WarnedBlend);
   options.numThreads = this->NumberOfThreads;
   options.terminationAlpha = this->TerminationOpacity;
   options.memoryBudget = static_cast<uint64_t>(this->MemoryBudget);
@@ -542,6 +538,8 @@ void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backend: " << this->GetBackendAsString() << "\n";
   os << indent << "LastBackendUsed: " << this->Impl->LastBackend << "\n";
+  os << indent << "AverageIPScalarRange: " << this->AverageIPScalarRange[0] << ", "
+     << this->AverageIPScalarRange[1] << "\n";
   os << indent << "Integration: " << (this->Integration == INTEGRATION_EXACT ? "Exact" : "Sampled")
      << "\n";
   os << indent << "NumberOfSamples: " << this->NumberOfSamples << "\n";

@@ -30,8 +30,17 @@
  * to six; each ray keeps the part inside all of them, so the cut is exact and
  * has no cracks. More than six: a warning, the first six are used.
  *
- * Blend modes: composite. Others are not supported yet: a warning, and the
- * frame is composited.
+ * Blend modes (SetBlendMode, with vtkVolumeMapper's values, so that
+ * VTK's and ParaView's settings carry over): composite, maximum and minimum
+ * intensity, average intensity (over AverageIPScalarRange), additive and
+ * isosurface (the vtkVolumeProperty's GetIsoSurfaceValues(), at most 16).
+ * Each is exact on every ray segment and means what it means in
+ * vtkGPUVolumeRayCastMapper: the extremes are coloured by the transfer
+ * functions at the extreme scalar; average and additive give grey from
+ * opacity x scalar, the scalar mapped from its range to [0, 1], the sum
+ * taken per ScalarOpacityUnitDistance; isosurfaces are composited front to
+ * back in the transfer functions' colour and opacity at each isovalue.
+ * Slice blending is not supported: a warning, and the frame is composited.
  *
  * Backends: Serial (the reference), OpenMP, CUDA; Auto picks CUDA when a device
  * is present, else OpenMP. A backend that fails falls back to OpenMP for that
@@ -68,6 +77,39 @@ public:
     BACKEND_OPENMP = 2,
     BACKEND_CUDA = 3
   };
+
+  /**
+   * The blend modes vtkUnstructuredGridVolumeMapper lacks, with the values
+   * of vtkVolumeMapper::BlendModes (COMPOSITE_BLEND and
+   * MAXIMUM_INTENSITY_BLEND are the superclass's).
+   */
+  enum ExtraBlendModes
+  {
+    MINIMUM_INTENSITY_BLEND = 2,
+    AVERAGE_INTENSITY_BLEND = 3,
+    ADDITIVE_BLEND = 4,
+    ISOSURFACE_BLEND = 5
+  };
+
+  ///@{
+  /**
+   * Set the blend mode to one that vtkUnstructuredGridVolumeMapper has no
+   * setter for.
+   */
+  void SetBlendModeToMinimumIntensity() { this->SetBlendMode(MINIMUM_INTENSITY_BLEND); }
+  void SetBlendModeToAverageIntensity() { this->SetBlendMode(AVERAGE_INTENSITY_BLEND); }
+  void SetBlendModeToAdditive() { this->SetBlendMode(ADDITIVE_BLEND); }
+  void SetBlendModeToIsoSurface() { this->SetBlendMode(ISOSURFACE_BLEND); }
+  ///@}
+
+  ///@{
+  /**
+   * The scalars that average-intensity blending takes, as in
+   * vtkVolumeMapper. Default: all.
+   */
+  vtkSetVector2Macro(AverageIPScalarRange, double);
+  vtkGetVectorMacro(AverageIPScalarRange, double, 2);
+  ///@}
 
   enum IntegrationType
   {
@@ -244,6 +286,7 @@ protected:
   ~vtkCellProjectionMapper() override;
 
   int Backend = BACKEND_AUTO;
+  double AverageIPScalarRange[2] = {VTK_DOUBLE_MIN, VTK_DOUBLE_MAX};
   int Integration = INTEGRATION_EXACT;
   int NumberOfSamples = 8;
   int NumberOfThreads = 0;

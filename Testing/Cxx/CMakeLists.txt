@@ -36,7 +36,8 @@ target_include_directories(vtkCellProjectionMapperCxxTests PRIVATE
   "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper")
 
 foreach(case empty nontetra missing nonnumeric nan degenerate inverted badids nogpu
-    shortscalars shortcellscalars badtetra nonfinitepoints nanopacity hashblocks cellstorage lifecycle)
+    shortscalars shortcellscalars badtetra nonfinitepoints nanopacity hashblocks cellstorage lifecycle
+    blendmodes)
   add_test(NAME CellProjection-BadInput-${case}
     COMMAND vtkCellProjectionMapperCxxTests TestCellProjectionBadInput ${case})
   set_tests_properties(CellProjection-BadInput-${case} PROPERTIES

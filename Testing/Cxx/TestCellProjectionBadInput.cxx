@@ -3,7 +3,7 @@
 // warning, checked by its text) and renders the rest of the frame.
 //   empty nontetra missing nonnumeric nan degenerate inverted badids nogpu
 //   shortscalars shortcellscalars badtetra nonfinitepoints nanopacity
-//   hashblocks cellstorage lifecycle
+//   hashblocks cellstorage lifecycle blendmodes
 #include "CellProjectionSceneTest.h"
 #include "CellProjectionTestUtilities.h"
 
@@ -12,6 +12,7 @@
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkCellType.h"
+#include "vtkContourValues.h"
 #include "vtkCellProjectionMapper.h"
 #include "vtkDataSetTriangleFilter.h"
 #include "vtkFloatArray.h"
@@ -73,7 +74,9 @@ struct Result
   std::string messages;
 };
 
-Result Render(vtkDataSet* grid, vtkCellProjectionMapper* mapper)
+// isovalues, when given, replace the property's (one at 0 by default).
+Result Render(
+  vtkDataSet* grid, vtkCellProjectionMapper* mapper, const std::vector<double>* isovalues = nullptr)
 {
   vtkNew<vtkTest::ErrorObserver> observer;
   mapper->AddObserver(vtkCommand::ErrorEvent, observer);
@@ -81,6 +84,12 @@ Result Render(vtkDataSet* grid, vtkCellProjectionMapper* mapper)
   mapper->SetInputData(grid);
   CellProjectionTest::VolumeScene scene(
     mapper, 120, {{0, 0.2, 0.4, 1.0, 0.2}, {10, 1.0, 0.8, 0.2, 0.6}});
+  if (isovalues)
+  {
+    scene.prop->GetIsoSurfaceValues()->SetNumberOfContours(static_cast<int>(isovalues->size()));
+    for (size_t i = 0; i < isovalues->size(); ++i)
+      scene.prop->GetIsoSurfaceValues()->SetValue(static_cast<int>(i), (*isovalues)[i]);
+  }
   vtkRenderWindow* win = scene.win;
   scene.ren->GetActiveCamera()->SetPosition(3, 3, 20);
   scene.ren->GetActiveCamera()->SetFocalPoint(3, 3, 3);
@@ -296,6 +305,29 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     }
     std::cout << "last warning: " << observer->GetWarningMessage() << "\n";
     ok = valid;
+  }
+  else if (c == "blendmodes")
+  {
+    // Settings the blend modes cannot take: a warning, and the frame.
+    vtkNew<vtkCellProjectionMapper> plain;
+    CellProjectionScenes::ApplyTestBackend(plain);
+    const Result composite = Render(TetBox(), plain);
+    mapper->SetBlendMode(6); // vtkVolumeMapper::SLICE_BLEND
+    const Result slice = Render(TetBox(), mapper);
+    mapper->SetBlendModeToIsoSurface();
+    const std::vector<double> empty;
+    const Result none = Render(TetBox(), mapper, &empty);
+    std::vector<double> many(18, 1.5);
+    many[3] = std::numeric_limits<double>::quiet_NaN();
+    const Result most = Render(TetBox(), mapper, &many);
+    mapper->SetBlendModeToAverageIntensity();
+    mapper->SetAverageIPScalarRange(5.0, 1.0);
+    const Result average = Render(TetBox(), mapper);
+    ok = slice.warnings && Says(slice, "Blend mode 6 is not supported") &&
+      slice.nonBackground == composite.nonBackground && none.warnings &&
+      Says(none, "no isovalues") && none.nonBackground == 0 && most.warnings &&
+      Says(most, "2 of 18 isovalues left out") && most.nonBackground > 300 && average.warnings &&
+      Says(average, "is empty; averaging over every scalar") && average.nonBackground > 1000;
   }
   else if (c == "cellstorage")
   {

@@ -30,6 +30,15 @@ set_tests_properties(CellProjection-Python-ScaleInvariance PROPERTIES
   ENVIRONMENT "PYTHONPATH=${cellproj_pythonpath}" LABELS "CellProjection;python" TIMEOUT 300
   PASS_REGULAR_EXPRESSION "PASSED")
 
+# Each blend mode against vtkGPUVolumeRayCastMapper on the field resampled
+# to image data.
+add_test(NAME CellProjection-Python-BlendModes
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestCellProjectionBlendModes.py"
+    --save "${CMAKE_BINARY_DIR}/Testing/Temporary")
+set_tests_properties(CellProjection-Python-BlendModes PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${cellproj_pythonpath}" LABELS "CellProjection;python" TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "PASSED")
+
 # The CLI's errors: non-zero exit codes and one line saying why.
 add_test(NAME CellProjection-Python-CLIErrors
   COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestCellProjectionCLI.py"

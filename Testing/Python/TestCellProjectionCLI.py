@@ -39,6 +39,12 @@ def main():
         (["--clip", "1,0"], 2, "expected nx,ny,nz,d"),
         # A plane that keeps nothing: an empty image, said, and no error.
         (["--clip", "1,0,0,1e6", "-o", str(out / "empty.png")], 0, "leave nothing"),
+        (["--blend", "bogus"], 2, "expected one of composite, mip"),
+        (["--blend", "iso:1,nan"], 2, "with finite values"),
+        (["--blend", "mip:3"], 2, "only iso takes values"),
+        (["--blend", "mip", "--mapper", "raycast"], 1, "needs --mapper cellprojection"),
+        # Isovalues past the data: said, an empty image, and no error.
+        (["--blend", "iso:1e9", "-o", str(out / "iso.png")], 0, "draws nothing"),
     ]
     failed = 0
     for args, rc, text in cases:
@@ -47,10 +53,13 @@ def main():
         ok = got == rc and text in line[0]
         print(f"{'ok ' if ok else 'BAD'} rc {got} (want {rc}) {args}: {line[0]}")
         failed += not ok
-    got, stdout, err = run(["-o", str(out / "good.png")])
-    ok = got == 0 and (out / "good.png").stat().st_size > 100 and "wrote" in stdout
-    print(f"{'ok ' if ok else 'BAD'} rc {got} good render: {stdout.strip().splitlines()[-1:]}")
-    failed += not ok
+    for extra in ([], ["--blend", "mip"], ["--blend", "iso:60,110"]):
+        got, stdout, err = run(extra + ["-o", str(out / "good.png")])
+        ok = got == 0 and (out / "good.png").stat().st_size > 100 and "wrote" in stdout \
+            and not err.strip()
+        print(f"{'ok ' if ok else 'BAD'} rc {got} good render {extra}: "
+              f"{stdout.strip().splitlines()[-1:]} {err.strip()}")
+        failed += not ok
     print("PASSED" if not failed else f"FAILED ({failed})")
     return 1 if failed else 0
 

@@ -77,6 +77,24 @@ def _plane(text):
     return values
 
 
+# --blend names and vtkVolumeMapper's blend-mode values.
+BLENDS = {"composite": 0, "mip": 1, "minip": 2, "average": 3, "additive": 4, "iso": 5}
+
+
+def _blend(text):
+    """(mode name, isovalues) from 'mip', ..., or 'iso:V[,V...]'."""
+    name, _, values = text.partition(":")
+    if name not in BLENDS:
+        raise argparse.ArgumentTypeError(
+            f"expected one of {', '.join(BLENDS)} (iso as iso:V[,V...]), got '{text}'")
+    iso = _numbers(values) if values else ()
+    if name == "iso" and (not iso or not all(math.isfinite(v) for v in iso)):
+        raise argparse.ArgumentTypeError(f"expected iso:V[,V...] with finite values, got '{text}'")
+    if name != "iso" and values:
+        raise argparse.ArgumentTypeError(f"only iso takes values, got '{text}'")
+    return name, iso
+
+
 def build_parser():
     scenes = "\n".join(f"  --scene {name}: {values}" for name, values in scene.SCENES.items())
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
@@ -116,6 +134,11 @@ def build_parser():
     g.add_argument("--mapper", choices=scene.MAPPERS, default="cellprojection")
     g.add_argument("--backend", choices=scene.BACKENDS, default="auto",
                    help="cellprojection backend (default auto)")
+    g.add_argument("--blend", type=_blend, default=("composite", ()),
+                   metavar="{" + ",".join(BLENDS) + ":V[,V...]}",
+                   help="blend mode (cellprojection; default composite): maximum or "
+                        "minimum intensity, average, additive, or isosurfaces at the "
+                        "values V")
     g.add_argument("--integration", choices=scene.INTEGRATIONS, default="exact",
                    help="cellprojection ray integration (default exact)")
     g.add_argument("--samples", type=int, help="samples per cell for --integration sampled")
@@ -150,6 +173,18 @@ def build_scene(args):
     mapper = scene.make_mapper(args.mapper, scalars, args.backend, args.integration,
                                args.samples, args.threads)
     mapper.SetInputData(grid)
+    blend, isovalues = args.blend
+    if blend != "composite":
+        if args.mapper != "cellprojection":
+            raise scene.SceneError(f"--blend {blend} needs --mapper cellprojection "
+                                   f"({args.mapper} composites only)")
+        mapper.SetBlendMode(BLENDS[blend])
+    for i, v in enumerate(isovalues):
+        prop.GetIsoSurfaceValues().SetValue(i, v)
+        if not scalars.range[0] <= v <= scalars.range[1]:
+            print(f"warning: isovalue {v:g} lies outside the data range "
+                  f"[{scalars.range[0]:g}, {scalars.range[1]:g}] and draws nothing",
+                  file=sys.stderr)
     for plane in args.clip:
         mapper.AddClippingPlane(scene.make_plane(*plane))
     window, renderer = scene.make_render_window(args.size, args.background)
@@ -159,7 +194,7 @@ def build_scene(args):
     print(f"{args.input}: {grid.GetNumberOfPoints()} points, {grid.GetNumberOfCells()} "
           f"tetrahedra; {scalars.association} array '{scalars.name}' range "
           f"[{scalars.range[0]:g}, {scalars.range[1]:g}]; unit distance {unit:g}; "
-          f"mapper {args.mapper}, scene {args.scene}")
+          f"mapper {args.mapper}, blend {blend}, scene {args.scene}")
     return window
 
 

@@ -1,0 +1,156 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The blend modes against VTK's vtkGPUVolumeRayCastMapper.
+
+A tetrahedralized wavelet is rendered by vtkCellProjectionMapper in each
+blend mode, and the same field resampled to image data (vtkResampleToImage,
+fine enough that its trilinear interpolation follows the tetrahedra's linear
+one) by vtkGPUVolumeRayCastMapper with the same property, camera and blend
+mode. The two agree up to the GPU mapper's sampling (a step of 0.05, or the
+unit distance for additive blending, whose sum counts the samples) and the
+silhouette (the image data fills its bounding box; the mesh's edge pixels are
+covered exactly). Each image must also differ from the composite one, so a
+mode that is ignored fails.
+
+Run: PYTHONPATH=<build>/lib/python3/dist-packages xvfb-run -a /usr/bin/python3 \
+     TestCellProjectionBlendModes.py [--save DIR]
+"""
+import argparse
+import sys
+
+import vtk
+from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper
+
+NODES = [(37, 0.2, 0.3, 1.0, 0.0), (150, 0.9, 0.9, 0.3, 0.4), (277, 1.0, 0.2, 0.1, 0.9)]
+ISOVALUES = (120.0, 200.0)
+
+# mode: (name, GPU sample distance, unit distance, largest mean difference
+# in levels, largest fraction of pixels more than 10 levels apart).
+# Measured on Debian 12's Mesa (llvmpipe), mean and fraction: maximum
+# 0.13 and 0.005, minimum 0.20 and 0.004, average 0.06 and 0.001, additive
+# 0.50 and 0, isosurface 0.27 and 0.007. The extremes and the average differ
+# at the silhouette and by a level or two of sampling; additive is the GPU's
+# sum of samples 0.5 apart against the exact integral; isosurfaces differ on
+# a few grazing rays that cross a surface in one and not in the other. The
+# limits leave room for other Mesa versions' rasterization.
+MODES = {
+    vtk.vtkVolumeMapper.MAXIMUM_INTENSITY_BLEND: ("maximum intensity", 0.05, 3.0, 0.5, 0.02),
+    vtk.vtkVolumeMapper.MINIMUM_INTENSITY_BLEND: ("minimum intensity", 0.05, 3.0, 0.5, 0.02),
+    vtk.vtkVolumeMapper.AVERAGE_INTENSITY_BLEND: ("average intensity", 0.05, 3.0, 0.5, 0.02),
+    vtk.vtkVolumeMapper.ADDITIVE_BLEND: ("additive", 0.5, 0.5, 1.0, 0.02),
+    vtk.vtkVolumeMapper.ISOSURFACE_BLEND: ("isosurface", 0.05, 3.0, 0.5, 0.02),
+}
+# A mode's image against the composite one: at least this mean difference.
+MIN_CHANGE = 5.0
+
+
+def volume_property(unit, scale):
+    ctf = vtk.vtkColorTransferFunction()
+    otf = vtk.vtkPiecewiseFunction()
+    for x, r, g, b, a in NODES:
+        ctf.AddRGBPoint(x, r, g, b)
+        otf.AddPoint(x, a * scale)
+    prop = vtk.vtkVolumeProperty()
+    prop.SetColor(ctf)
+    prop.SetScalarOpacity(otf)
+    prop.SetScalarOpacityUnitDistance(unit)
+    prop.SetInterpolationTypeToLinear()
+    for i, v in enumerate(ISOVALUES):
+        prop.GetIsoSurfaceValues().SetValue(i, v)
+    return prop
+
+
+def render(mapper, data, mode, unit, size=200):
+    # Additive sums over the ray: lower opacities keep it below white.
+    scale = 0.1 if mode == vtk.vtkVolumeMapper.ADDITIVE_BLEND else 1.0
+    mapper.SetInputData(data)
+    mapper.SetBlendMode(mode)
+    vol = vtk.vtkVolume()
+    vol.SetMapper(mapper)
+    vol.SetProperty(volume_property(unit, scale))
+    ren = vtk.vtkRenderer()
+    ren.AddVolume(vol)
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(size, size)
+    win.AddRenderer(ren)
+    cam = ren.GetActiveCamera()
+    cam.SetFocalPoint(0, 0, 0)
+    cam.SetPosition(20, 30, 45)
+    cam.SetViewUp(0, 0, 1)
+    ren.ResetCamera(-10, 10, -10, 10, -10, 10)
+    win.Render()
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(win)
+    grab.Update()
+    img = vtk.vtkImageData()
+    img.DeepCopy(grab.GetOutput())
+    return img
+
+
+def difference(a, b, far=10):
+    """Mean absolute difference (levels, over the RGB channels) and the
+    fraction of pixels where a channel differs by more than `far` levels."""
+    sa, sb = a.GetPointData().GetScalars(), b.GetPointData().GetScalars()
+    n = sa.GetNumberOfTuples()
+    total, off = 0.0, 0
+    for i in range(n):
+        pa, pb = sa.GetTuple3(i), sb.GetTuple3(i)
+        d = [abs(x - y) for x, y in zip(pa, pb)]
+        total += sum(d)
+        off += max(d) > far
+    return total / (3 * n), off / n
+
+
+def save(directory, name, img):
+    w = vtk.vtkPNGWriter()
+    w.SetFileName("%s/blend-%s.png" % (directory, name.replace(" ", "-")))
+    w.SetInputData(img)
+    w.Write()
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--save", help="directory for the images")
+    args = parser.parse_args()
+
+    src = vtk.vtkRTAnalyticSource()
+    src.SetWholeExtent(-10, 10, -10, 10, -10, 10)
+    tets = vtk.vtkDataSetTriangleFilter()
+    tets.SetInputConnection(src.GetOutputPort())
+    tets.Update()
+    resample = vtk.vtkResampleToImage()
+    resample.SetInputConnection(tets.GetOutputPort())
+    resample.SetSamplingDimensions(101, 101, 101)
+    resample.Update()
+    image = resample.GetOutput()
+    image.GetPointData().SetActiveScalars("RTData")
+
+    composite = render(vtkCellProjectionMapper(), tets.GetOutput(),
+                       vtk.vtkVolumeMapper.COMPOSITE_BLEND, 3.0)
+    ok = True
+    for mode, (name, step, unit, allowed, far_allowed) in MODES.items():
+        ours = vtkCellProjectionMapper()
+        a = render(ours, tets.GetOutput(), mode, unit)
+        gpu = vtk.vtkGPUVolumeRayCastMapper()
+        gpu.AutoAdjustSampleDistancesOff()
+        gpu.SetSampleDistance(step)
+        b = render(gpu, image, mode, unit)
+        err, far = difference(a, b)
+        change = difference(a, composite)[0]
+        top = a.GetPointData().GetScalars().GetRange(0)[1]
+        good = err <= allowed and far <= far_allowed and change >= MIN_CHANGE and top > 60
+        print("%-18s vs vtkGPUVolumeRayCastMapper: mean %.3f levels (allowed %.1f), "
+              "%.4f of the pixels > 10 levels apart (allowed %.2f); vs composite %.1f "
+              "(at least %.1f); backend %s %s" %
+              (name, err, allowed, far, far_allowed, change, MIN_CHANGE,
+               ours.GetLastBackendUsed(), "ok" if good else "FAILED"))
+        ok = ok and good
+        if args.save:
+            save(args.save, name + "-cellprojection", a)
+            save(args.save, name + "-gpuraycast", b)
+    print("PASSED" if ok else "FAILED")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
