@@ -101,6 +101,49 @@
         <Documentation>During interaction render only the hash blocks that fit the
         allotted time; the still render draws them all.</Documentation>
       </IntVectorProperty>
+      <!-- As ParaView's image volume representation names them, so that
+           scripts and state files carry over. -->
+      <IntVectorProperty name="BlendMode"
+                         command="SetBlendMode"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <!-- See vtkVolumeMapper::BlendModes -->
+          <Entry value="0" text="Composite" />
+          <Entry value="1" text="Maximum Intensity" />
+          <Entry value="2" text="Minimum Intensity" />
+          <Entry value="3" text="Average Intensity" />
+          <Entry value="4" text="Additive" />
+          <Entry value="5" text="Isosurface" />
+        </EnumerationDomain>
+        <Documentation>How a ray's samples make its pixel: composited, the
+        largest or smallest scalar, their average, their sum, or the
+        isosurfaces at IsosurfaceValues; each exact per cell.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="IsosurfaceValues"
+                            command="SetIsosurfaceValue"
+                            label="Isosurfaces"
+                            number_of_elements="0"
+                            number_of_elements_per_command="1"
+                            repeat_command="1"
+                            set_number_command="SetNumberOfIsosurfaces"
+                            use_index="1"
+                            animateable="1">
+        <ArrayRangeDomain name="scalar_range">
+          <RequiredProperties>
+            <Property function="Input" name="Input" />
+            <Property function="ArraySelection" name="ColorArrayName" />
+          </RequiredProperties>
+        </ArrayRangeDomain>
+        <Documentation>The values at which Isosurface blending shows
+        surfaces (at most 16).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="BlendMode"
+                                   value="5" />
+        </Hints>
+      </DoubleVectorProperty>
       <!-- Values read back from the mapper (tests, GUI "information"). -->
       <IntVectorProperty name="BackendInfo" command="GetBackend" information_only="1" />
       <IntVectorProperty name="IntegrationInfo" command="GetIntegration" information_only="1" />
@@ -109,6 +152,7 @@
       <IntVectorProperty name="NumberOfHashBlocksInfo" command="GetNumberOfHashBlocks" information_only="1" />
       <IntVectorProperty name="MemoryBudgetInfo" command="GetMemoryBudgetMiB" information_only="1" />
       <IntVectorProperty name="ProgressiveRenderingInfo" command="GetProgressiveRendering" information_only="1" />
+      <IntVectorProperty name="BlendModeInfo" command="GetBlendMode" information_only="1" />
       <!-- end of CellProjectionVolumeRepresentation -->
     </RepresentationProxy>
 
@@ -135,6 +179,8 @@
             <Property name="NumberOfHashBlocks" />
             <Property name="MemoryBudget" />
             <Property name="ProgressiveRendering" />
+            <Property name="BlendMode" />
+            <Property name="IsosurfaceValues" />
             <Property name="ScalarOpacityUnitDistance"
                       exposed_name="CellProjectionUnitDistance"
                       panel_visibility="advanced" />
@@ -152,6 +198,7 @@
           <Property name="NumberOfHashBlocksInfo" />
           <Property name="MemoryBudgetInfo" />
           <Property name="ProgressiveRenderingInfo" />
+          <Property name="BlendModeInfo" />
         </ExposedProperties>
       </SubProxy>
     </Extension>

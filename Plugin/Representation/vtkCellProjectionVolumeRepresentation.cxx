@@ -2,7 +2,9 @@
 #include "vtkCellProjectionVolumeRepresentation.h"
 
 #include "vtkCellProjectionMapper.h"
+#include "vtkContourValues.h"
 #include "vtkObjectFactory.h"
+#include "vtkVolumeProperty.h"
 
 vtkStandardNewMacro(vtkCellProjectionVolumeRepresentation);
 
@@ -106,6 +108,30 @@ void vtkCellProjectionVolumeRepresentation::SetProgressiveRendering(int on)
 int vtkCellProjectionVolumeRepresentation::GetProgressiveRendering()
 {
   return this->CellProjectionMapper->GetProgressiveRendering();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetBlendMode(int mode)
+{
+  this->CellProjectionMapper->SetBlendMode(mode);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetBlendMode()
+{
+  return this->CellProjectionMapper->GetBlendMode();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetIsosurfaceValue(int i, double value)
+{
+  this->Property->GetIsoSurfaceValues()->SetValue(i, value);
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetNumberOfIsosurfaces(int number)
+{
+  this->Property->GetIsoSurfaceValues()->SetNumberOfContours(number);
 }
 
 //----------------------------------------------------------------------------

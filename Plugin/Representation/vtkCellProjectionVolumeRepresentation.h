@@ -66,6 +66,17 @@ public:
   int GetMemoryBudgetMiB();
   void SetProgressiveRendering(int on);
   int GetProgressiveRendering();
+  void SetBlendMode(int mode);
+  int GetBlendMode();
+  ///@}
+
+  ///@{
+  /**
+   * The isovalues of isosurface blending, in the volume property (as
+   * ParaView's image volume representation keeps them).
+   */
+  void SetIsosurfaceValue(int i, double value);
+  void SetNumberOfIsosurfaces(int number);
   ///@}
 
 protected:

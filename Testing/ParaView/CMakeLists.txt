@@ -65,6 +65,11 @@ add_test(NAME paraview.state_change
           "${_cp_dir}/test_state_change.py" ${_cp_args})
 _cellproj_pv_test(paraview.state_change)
 
+add_test(NAME paraview.blend_modes
+  COMMAND "${_cp_x}" "${CELLPROJ_PVBATCH}"
+          "${_cp_dir}/test_blend_modes.py" ${_cp_args})
+_cellproj_pv_test(paraview.blend_modes)
+
 if (CELLPROJ_MPIEXEC)
   add_test(NAME paraview.parallel_2ranks
     COMMAND "${_cp_x}"
