@@ -12,7 +12,9 @@ covered exactly). Each image must also differ from the composite one, so a
 mode that is ignored fails.
 
 Run: PYTHONPATH=<build>/lib/python3/dist-packages xvfb-run -a /usr/bin/python3 \
-     TestCellProjectionBlendModes.py [--save DIR]
+     TestCellProjectionBlendModes.py [--save DIR] [--montage PNG]
+(--montage writes the README's picture: the GPU mapper's images above, ours
+below, one column a mode.)
 """
 import argparse
 import sys
@@ -111,6 +113,7 @@ def save(directory, name, img):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--save", help="directory for the images")
+    parser.add_argument("--montage", help="PNG of all images, the GPU mapper's on top")
     args = parser.parse_args()
 
     src = vtk.vtkRTAnalyticSource()
@@ -128,6 +131,7 @@ def main():
     composite = render(vtkCellProjectionMapper(), tets.GetOutput(),
                        vtk.vtkVolumeMapper.COMPOSITE_BLEND, 3.0)
     ok = True
+    rows = [vtk.vtkImageAppend(), vtk.vtkImageAppend()]  # bottom (ours), top (GPU)
     for mode, (name, step, unit, allowed, far_allowed) in MODES.items():
         ours = vtkCellProjectionMapper()
         a = render(ours, tets.GetOutput(), mode, unit)
@@ -145,9 +149,23 @@ def main():
               (name, err, allowed, far, far_allowed, change, MIN_CHANGE,
                ours.GetLastBackendUsed(), "ok" if good else "FAILED"))
         ok = ok and good
+        rows[0].AddInputData(a)
+        rows[1].AddInputData(b)
         if args.save:
             save(args.save, name + "-cellprojection", a)
             save(args.save, name + "-gpuraycast", b)
+    if args.montage:
+        montage = vtk.vtkImageAppend()
+        montage.SetAppendAxis(1)
+        for row in rows:
+            row.SetAppendAxis(0)
+            row.Update()
+            montage.AddInputData(row.GetOutput())
+        montage.Update()
+        w = vtk.vtkPNGWriter()
+        w.SetFileName(args.montage)
+        w.SetInputData(montage.GetOutput())
+        w.Write()
     print("PASSED" if ok else "FAILED")
     return 0 if ok else 1
 
