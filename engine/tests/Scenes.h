@@ -5,6 +5,7 @@
 #include "cellproj/MeshCheck.h"
 #include "cellproj/Types.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -79,6 +80,31 @@ inline OwnedMesh smoothGrid(int n, double jitter, unsigned seed = 1)
   return grid(
     n, 2.0 / n, origin, jitter,
     [](double x, double y, double z) { return 0.5 + 0.4 * x + 0.3 * y * y - 0.2 * z; }, seed);
+}
+
+// The largest and the mean difference of two images' floats; a NaN, or
+// images of different sizes, count as a difference of 1e30.
+struct Diff
+{
+  double max = 0, mean = 0;
+};
+
+inline Diff compare(const cellproj::Image& a, const cellproj::Image& b)
+{
+  Diff d;
+  if (a.rgba.size() != b.rgba.size())
+  {
+    d.max = d.mean = 1e30;
+    return d;
+  }
+  for (size_t i = 0; i < a.rgba.size(); ++i)
+  {
+    const double e = std::fabs(static_cast<double>(a.rgba[i]) - b.rgba[i]);
+    d.max = std::isnan(e) ? 1e30 : std::max(d.max, e);
+    d.mean += e;
+  }
+  d.mean /= std::max<size_t>(1, a.rgba.size());
+  return d;
 }
 
 // Sum of an image's alpha: how much of it a scene covers.

@@ -3,7 +3,7 @@
 // on every backend: Serial, OpenMP, the GPU pipeline on the host, and CUDA
 // where there is a device. Then the frame's layouts (hash blocks, a small
 // memory budget) with each mode, and the bad settings.
-#include "HostExec.h"
+#include "BackendTest.h"
 #include "Reference.h"
 #include "Scenes.h"
 #include "cellproj/Backend.h"
@@ -21,26 +21,8 @@ namespace
 using cellproj::BlendMode;
 using cellproj::Image;
 using scenes::alphaSum;
-
-struct Diff
-{
-  double max = 0, mean = 0;
-};
-
-Diff compare(const Image& a, const Image& b)
-{
-  Diff d;
-  EXPECT_EQ(a.rgba.size(), b.rgba.size());
-  const size_t n = std::min(a.rgba.size(), b.rgba.size());
-  for (size_t i = 0; i < n; ++i)
-  {
-    const double e = std::fabs(static_cast<double>(a.rgba[i]) - b.rgba[i]);
-    d.max = std::isnan(e) ? 1e30 : std::max(d.max, e);
-    d.mean += e;
-  }
-  d.mean /= std::max<size_t>(1, n);
-  return d;
-}
+using scenes::compare;
+using scenes::Diff;
 
 // Opacity zero below 0.4, so that some tetrahedra are transparent (which the
 // extremes and averages must still read), and a unit distance that is not 1
@@ -86,18 +68,9 @@ const Mode Modes[] = {{"maximum intensity", BlendMode::MaximumIntensity, {}},
   {"average intensity", BlendMode::AverageIntensity, {}}, {"additive", BlendMode::Additive, {}},
   {"isosurface", BlendMode::Isosurface, {1.05, 0.62, 0.3}}};
 
-class BlendModeTest : public ::testing::TestWithParam<std::string>
+class BlendModeTest : public BackendTest
 {
 public:
-  void SetUp() override
-  {
-    std::string why;
-    Backend = hostexec::testBackend(GetParam(), why);
-    if (!Backend && GetParam() == "cuda")
-      GTEST_SKIP() << why;
-    ASSERT_TRUE(Backend) << why;
-  }
-
   Image render(const cellproj::ColorMap& cm, const cellproj::View& v,
     const cellproj::RenderOptions& o, cellproj::RenderStats* statsOut = nullptr)
   {
@@ -109,8 +82,6 @@ public:
       *statsOut = stats;
     return img;
   }
-
-  std::unique_ptr<cellproj::Backend> Backend;
 };
 
 const double Eye[3] = {1.4, 0.9, 3.2}, Target[3] = {0, 0, 0};

@@ -6,7 +6,7 @@
 // (the mesh a million of its sizes away) give the long-double reference's
 // image. On every backend: Serial, OpenMP, the GPU pipeline on the host, and
 // CUDA where there is a device.
-#include "HostExec.h"
+#include "BackendTest.h"
 #include "Reference.h"
 #include "Scenes.h"
 #include "cellproj/Backend.h"
@@ -24,27 +24,9 @@ namespace
 {
 using cellproj::Image;
 
-struct Diff
-{
-  double max = 0, mean = 0;
-};
-
-Diff compare(const Image& a, const Image& b)
-{
-  Diff d;
-  EXPECT_EQ(a.rgba.size(), b.rgba.size());
-  const size_t n = std::min(a.rgba.size(), b.rgba.size());
-  for (size_t i = 0; i < n; ++i)
-  {
-    const double e = std::fabs(static_cast<double>(a.rgba[i]) - b.rgba[i]);
-    d.max = std::isnan(e) ? 1e30 : std::max(d.max, e);
-    d.mean += e;
-  }
-  d.mean /= std::max<size_t>(1, n);
-  return d;
-}
-
 using scenes::alphaSum;
+using scenes::compare;
+using scenes::Diff;
 
 // A scene given by its camera; transformed() applies x -> scale x + shift to
 // the mesh, the camera and the unit distance.
@@ -98,18 +80,9 @@ cellproj::ColorMap transformed(cellproj::ColorMap cm, double scale)
   return cm;
 }
 
-class InvarianceTest : public ::testing::TestWithParam<std::string>
+class InvarianceTest : public BackendTest
 {
 public:
-  void SetUp() override
-  {
-    std::string why;
-    Backend = hostexec::testBackend(GetParam(), why);
-    if (!Backend && GetParam() == "cuda")
-      GTEST_SKIP() << why;
-    ASSERT_TRUE(Backend) << why;
-  }
-
   Image render(const scenes::OwnedMesh& m, const cellproj::ColorMap& cm, const cellproj::View& v)
   {
     cellproj::RenderOptions o;
@@ -127,7 +100,6 @@ public:
     return img;
   }
 
-  std::unique_ptr<cellproj::Backend> Backend;
   uint64_t Version = 0;
 };
 

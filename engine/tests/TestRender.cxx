@@ -31,25 +31,6 @@ cellproj::Image renderWith(cellproj::BackendKind kind, const cellproj::Mesh& mes
   return img;
 }
 
-struct Diff
-{
-  double max = 0, mean = 0;
-};
-
-Diff compare(const cellproj::Image& a, const cellproj::Image& b)
-{
-  Diff d;
-  EXPECT_EQ(a.rgba.size(), b.rgba.size());
-  for (size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i)
-  {
-    const double e = std::fabs(a.rgba[i] - b.rgba[i]);
-    d.max = std::max(d.max, e);
-    d.mean += e;
-  }
-  d.mean /= std::max<size_t>(1, a.rgba.size());
-  return d;
-}
-
 double coverage(const cellproj::Image& a)
 {
   double s = 0;
@@ -58,6 +39,8 @@ double coverage(const cellproj::Image& a)
   return s;
 }
 
+using scenes::compare;
+using scenes::Diff;
 using scenes::smoothGrid;
 
 void expectMatchesReference(
