@@ -67,6 +67,7 @@ struct vtkCellProjectionMapper::Internals
   double FullFrameSeconds = 0; // the last frame that rendered every block
   bool BudgetShort = false;    // the last frame could not keep to the memory budget
   std::string WarnedBlend;     // the blend settings' last warning, said once
+  bool WarnedShade = false;    // shading was on last frame (and said so)
   int WarnedClipPlanes = 0;    // the number of planes last warned about (over the limit)
 };
 
@@ -272,6 +273,14 @@ bool vtkCellProjectionMapper::PrepareInputs(vtkVolume* vol)
     return false;
   if (!vtkCellProjection::UpdateColorMap(this, vol->GetProperty(), I.Colors))
     return false;
+  // Said once each time shading is turned on: the frame is drawn unshaded.
+  const bool shade = vol->GetProperty()->GetShade(0) != 0;
+  if (shade && !I.WarnedShade)
+  {
+    vtkWarningMacro("Shading (vtkVolumeProperty::ShadeOn) is not supported yet; the volume is "
+                    "drawn unshaded.");
+  }
+  I.WarnedShade = shade;
   this->NumberOfTetrahedra = static_cast<vtkIdType>(I.Mesh.tetrahedra.size());
   return true;
 }

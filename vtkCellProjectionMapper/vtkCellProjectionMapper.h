@@ -41,6 +41,8 @@
  * taken per ScalarOpacityUnitDistance; isosurfaces are composited front to
  * back in the transfer functions' colour and opacity at each isovalue.
  * Slice blending is not supported: a warning, and the frame is composited.
+ * Shading (vtkVolumeProperty::ShadeOn) is not supported yet: a warning, and
+ * the volume is drawn unshaded.
  *
  * Backends: Serial (the reference), OpenMP, CUDA; Auto picks CUDA when a device
  * is present, else OpenMP. A backend that fails falls back to OpenMP for that

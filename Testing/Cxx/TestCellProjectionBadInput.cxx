@@ -75,8 +75,8 @@ struct Result
 };
 
 // isovalues, when given, replace the property's (one at 0 by default).
-Result Render(
-  vtkDataSet* grid, vtkCellProjectionMapper* mapper, const std::vector<double>* isovalues = nullptr)
+Result Render(vtkDataSet* grid, vtkCellProjectionMapper* mapper,
+  const std::vector<double>* isovalues = nullptr, bool shade = false)
 {
   vtkNew<vtkTest::ErrorObserver> observer;
   mapper->AddObserver(vtkCommand::ErrorEvent, observer);
@@ -84,6 +84,7 @@ Result Render(
   mapper->SetInputData(grid);
   CellProjectionTest::VolumeScene scene(
     mapper, 120, {{0, 0.2, 0.4, 1.0, 0.2}, {10, 1.0, 0.8, 0.2, 0.6}});
+  scene.prop->SetShade(shade ? 1 : 0);
   if (isovalues)
   {
     scene.prop->GetIsoSurfaceValues()->SetNumberOfContours(static_cast<int>(isovalues->size()));
@@ -323,7 +324,13 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     mapper->SetBlendModeToAverageIntensity();
     mapper->SetAverageIPScalarRange(5.0, 1.0);
     const Result average = Render(TetBox(), mapper);
-    ok = slice.warnings && Says(slice, "Blend mode 6 is not supported") &&
+    // Shading: said, and the frame drawn unshaded.
+    vtkNew<vtkCellProjectionMapper> shaded;
+    CellProjectionScenes::ApplyTestBackend(shaded);
+    const Result shade = Render(TetBox(), shaded, nullptr, true);
+    ok = shade.warnings && Says(shade, "drawn unshaded") &&
+      shade.nonBackground == composite.nonBackground && slice.warnings &&
+      Says(slice, "Blend mode 6 is not supported") &&
       slice.nonBackground == composite.nonBackground && none.warnings &&
       Says(none, "no isovalues") && none.nonBackground == 0 && most.warnings &&
       Says(most, "2 of 18 isovalues left out") && most.nonBackground > 300 && average.warnings &&
