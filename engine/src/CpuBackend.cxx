@@ -618,7 +618,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   fd.mesh = &mesh;
   fd.cm = indexedColorMapView(colorMap, fd.cmIndex);
   fd.blend = makeBlendParams(options, colorMap);
-  if (!blendSkipsTransparent(fd.blend.mode))
+  if (!blendComposites(fd.blend.mode))
     fd.cm.visibleBefore = nullptr;
   fd.frame = makeFrame(view, mesh);
   fd.view = &view;

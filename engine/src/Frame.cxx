@@ -318,9 +318,7 @@ BlendParams makeBlendParams(const RenderOptions& options, const ColorMap& colorM
   bp.exact = options.integration == Integration::Exact ? 1 : 0;
   bp.samples = std::max(1, options.samplesPerCell);
   // The extremes, averages and sums need every record of a ray.
-  const bool terminates =
-    options.blend == BlendMode::Composite || options.blend == BlendMode::Isosurface;
-  bp.opaque = terminates ? options.terminationAlpha : 2.0f;
+  bp.opaque = blendComposites(bp.mode) ? options.terminationAlpha : 2.0f;
   bp.unitDistance = colorMap.unitDistance > 0 ? colorMap.unitDistance : 1.0;
   const double span = options.scalarRange[1] - options.scalarRange[0];
   bp.scalarLo = options.scalarRange[0];

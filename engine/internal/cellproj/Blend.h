@@ -33,20 +33,33 @@ struct BlendParams
   double iso[MaxIsoValues] = {}; // ascending
 };
 
-// Whether tetrahedra whose scalars all have zero opacity may be skipped:
-// they add nothing in these modes, while the others read the scalar there.
-CP_INLINE bool blendSkipsTransparent(int mode)
+// Whether the mode composites colours front to back (composite,
+// isosurface). Only these may stop a ray once it is opaque, and skip the
+// tetrahedra whose scalars all have zero opacity; the others read every
+// record's scalar.
+CP_INLINE bool blendComposites(int mode)
 {
   return mode == static_cast<int>(BlendMode::Composite) ||
     mode == static_cast<int>(BlendMode::Isosurface);
 }
 
-// Colour and opacity (tau x unit distance, at most 1) at scalar s.
+// x limited to [0, 1] (NaN: 0).
+CP_INLINE double clamp01(double x)
+{
+  return fmin(1.0, fmax(0.0, x));
+}
+
+// Opacity from extinction: tau x unit distance, in [0, 1].
+CP_INLINE double opacityOf(const BlendParams& bp, double tau)
+{
+  return clamp01(tau * bp.unitDistance);
+}
+
+// Colour and opacity at scalar s.
 CP_INLINE void colorAndOpacity(const BlendParams& bp, const ColorMapView& cm, double s, float v[4])
 {
   colorMapValue(cm, colorMapInterval(cm, s), s, v);
-  const double o = v[3] * bp.unitDistance;
-  v[3] = static_cast<float>(o < 1.0 ? (o > 0.0 ? o : 0.0) : 1.0);
+  v[3] = static_cast<float>(opacityOf(bp, v[3]));
 }
 
 // Integral over u in [0, 1] of opacity(s(u)) s'(s(u)), s linear from sa to
@@ -56,8 +69,7 @@ CP_INLINE double weightedPiece(
 {
   float f[4], b[4];
   pieceValues(cm, k, sa, sb, f, b);
-  const double u = bp.unitDistance;
-  const double oa = fmin(1.0, fmax(0.0, f[3] * u)), ob = fmin(1.0, fmax(0.0, b[3] * u));
+  const double oa = opacityOf(bp, f[3]), ob = opacityOf(bp, b[3]);
   const double na = (sa - bp.scalarLo) * bp.scalarScale, nb = (sb - bp.scalarLo) * bp.scalarScale;
   return oa * na + 0.5 * (oa * (nb - na) + na * (ob - oa)) + (ob - oa) * (nb - na) / 3.0;
 }
@@ -106,25 +118,18 @@ CP_INLINE double weightedIntegral(const BlendParams& bp, const ColorMapView& cm,
 CP_INLINE void compositeIsoCrossings(
   const BlendParams& bp, const ColorMapView& cm, double s0, double s1, Rgba& acc)
 {
-  if (s1 > s0)
+  if (s1 == s0) // constant (cell scalars): no crossing
+    return;
+  const bool up = s1 > s0;
+  for (int k = 0; k < bp.numIso && acc.a < bp.opaque; ++k)
   {
-    for (int i = 0; i < bp.numIso && acc.a < bp.opaque; ++i)
-      if (bp.iso[i] > s0 && bp.iso[i] <= s1)
-      {
-        float v[4];
-        colorAndOpacity(bp, cm, bp.iso[i], v);
-        compositeUnder(acc, v[0] * v[3], v[1] * v[3], v[2] * v[3], v[3]);
-      }
-  }
-  else if (s1 < s0)
-  {
-    for (int i = bp.numIso; i-- > 0 && acc.a < bp.opaque;)
-      if (bp.iso[i] >= s1 && bp.iso[i] < s0)
-      {
-        float v[4];
-        colorAndOpacity(bp, cm, bp.iso[i], v);
-        compositeUnder(acc, v[0] * v[3], v[1] * v[3], v[2] * v[3], v[3]);
-      }
+    const double v = bp.iso[up ? k : bp.numIso - 1 - k]; // ascending upwards
+    if (up ? (v > s0 && v <= s1) : (v >= s1 && v < s0))
+    {
+      float c[4];
+      colorAndOpacity(bp, cm, v, c);
+      compositeUnder(acc, c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]);
+    }
   }
 }
 
@@ -197,7 +202,7 @@ CP_INLINE Rgba resolvePixel(const BlendParams& bp, const ColorMapView& cm, const
       if (average ? !(acc.g > 0.0f) : acc.a == 0.0f)
         return none;
       const float x = average ? acc.r / acc.g : acc.r;
-      const float g = x < 1.0f ? (x > 0.0f ? x : 0.0f) : 1.0f;
+      const float g = static_cast<float>(clamp01(x));
       return Rgba{g, g, g, 1.0f};
     }
     default:
