@@ -20,6 +20,7 @@ import argparse
 import sys
 
 import vtk
+from cellprojection import scene
 from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper
 
 NODES = [(37, 0.2, 0.3, 1.0, 0.0), (150, 0.9, 0.9, 0.3, 0.4), (277, 1.0, 0.2, 0.1, 0.9)]
@@ -28,9 +29,9 @@ ISOVALUES = (120.0, 200.0)
 # mode: (name, GPU sample distance, unit distance, largest mean difference
 # in levels, largest fraction of pixels more than 10 levels apart).
 # Measured on Debian 12's Mesa (llvmpipe), mean and fraction: maximum
-# 0.13 and 0.005, minimum 0.20 and 0.004, average 0.06 and 0.001, additive
-# 0.50 and 0, isosurface 0.27 and 0.007. The extremes and the average differ
-# at the silhouette and by a level or two of sampling; additive is the GPU's
+# 0.04 and 0, minimum 0.11 and 0, average 0.03 and 0, additive 0.50 and 0,
+# isosurface 0.27 and 0.007. The extremes and the average differ at the
+# silhouette and by a level or two of sampling; additive is the GPU's
 # sum of samples 0.5 apart against the exact integral; isosurfaces differ on
 # a few grazing rays that cross a surface in one and not in the other. The
 # limits leave room for other Mesa versions' rasterization.
@@ -66,27 +67,15 @@ def render(mapper, data, mode, unit, size=200):
     scale = 0.1 if mode == vtk.vtkVolumeMapper.ADDITIVE_BLEND else 1.0
     mapper.SetInputData(data)
     mapper.SetBlendMode(mode)
-    vol = vtk.vtkVolume()
-    vol.SetMapper(mapper)
-    vol.SetProperty(volume_property(unit, scale))
-    ren = vtk.vtkRenderer()
-    ren.AddVolume(vol)
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.SetSize(size, size)
-    win.AddRenderer(ren)
+    win, ren = scene.make_render_window((size, size))
+    ren.AddVolume(scene.make_volume(mapper, volume_property(unit, scale)))
     cam = ren.GetActiveCamera()
     cam.SetFocalPoint(0, 0, 0)
     cam.SetPosition(20, 30, 45)
     cam.SetViewUp(0, 0, 1)
     ren.ResetCamera(-10, 10, -10, 10, -10, 10)
     win.Render()
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(win)
-    grab.Update()
-    img = vtk.vtkImageData()
-    img.DeepCopy(grab.GetOutput())
-    return img
+    return scene.grab(win)
 
 
 def difference(a, b, far=10):

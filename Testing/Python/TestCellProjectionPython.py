@@ -10,6 +10,7 @@ import argparse
 import sys
 
 import vtk
+from cellprojection import scene
 from cellprojection.vtkCellProjectionMapper import vtkCellProjectionMapper
 
 # Opacity nodes only at colour nodes: the ray-cast mapper's integrator ignores
@@ -35,26 +36,14 @@ def render(mapper, size=200):
     prop = vtk.vtkVolumeProperty()
     prop.SetColor(ctf)
     prop.SetScalarOpacity(otf)
-    vol = vtk.vtkVolume()
-    vol.SetMapper(mapper)
-    vol.SetProperty(prop)
-    ren = vtk.vtkRenderer()
-    ren.AddVolume(vol)
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.SetSize(size, size)
-    win.AddRenderer(ren)
+    win, ren = scene.make_render_window((size, size))
+    ren.AddVolume(scene.make_volume(mapper, prop))
     ren.ResetCamera()
     ren.GetActiveCamera().Azimuth(30)
     ren.GetActiveCamera().Elevation(20)
     ren.ResetCameraClippingRange()
     win.Render()
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(win)
-    grab.Update()
-    img = vtk.vtkImageData()
-    img.DeepCopy(grab.GetOutput())
-    return img
+    return scene.grab(win)
 
 
 def main():
