@@ -52,6 +52,7 @@ inline uint64_t effectKey(float dIn, uint32_t index)
 struct Item
 {
   uint32_t pixel;
+  uint32_t tet; // the tetrahedron (or piece) id: its normal when shading
   Segment seg;
 };
 
@@ -59,6 +60,7 @@ struct Item
 struct Scratch
 {
   std::vector<TetSetup> setups;
+  std::vector<uint32_t> ids; // of the set-ups
   std::vector<uint32_t> order;
   std::vector<float> nearest;     // nearest vertex depth per set-up
   std::vector<Item> items, carry; // effects of the current chunk, and left for the next
@@ -71,7 +73,9 @@ struct Scratch
   size_t bytes() const
   {
     return setups.capacity() * sizeof(TetSetup) +
-      (order.capacity() + nearest.capacity() + counts.capacity() + lists.capacity()) * 4 +
+      (ids.capacity() + order.capacity() + nearest.capacity() + counts.capacity() +
+        lists.capacity()) *
+      4 +
       (items.capacity() + carry.capacity()) * sizeof(Item) + keys.capacity() * 8 +
       acc.capacity() * sizeof(Rgba) + done.capacity();
   }
@@ -119,6 +123,7 @@ private:
   bool transparent(const FrameData& fd, const ProjectedVertex v[4], float cell) const;
   void projectVertices(FrameData& fd, int threads);
   void clipNearTetrahedra(FrameData& fd);
+  void computeNormals(FrameData& fd, int threads);
   void binTetrahedra(FrameData& fd, int threads);
   void setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
   void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
@@ -147,6 +152,8 @@ struct CpuBackend::FrameData
   std::vector<uint8_t> inFront;       // vertex beyond the near plane (perspective)
   std::vector<ProjectedVertex> extra; // near-clipped pieces, 4 vertices each
   std::vector<float> extraScalar;
+  std::vector<uint32_t> extraParent;
+  std::vector<float> normals; // 3 per id (tetrahedra, then pieces); shading only
   std::vector<uint32_t> tileStart, tileTets;
   ColorMapIndex cmIndex;
   double bboxPixels = 0;   // sum of the tetrahedra's bounding-box areas
@@ -222,6 +229,7 @@ void CpuBackend::clipNearTetrahedra(FrameData& fd)
 {
   fd.extra.clear();
   fd.extraScalar.clear();
+  fd.extraParent.clear();
   const Mesh& m = *fd.mesh;
   if (!fd.frame.perspective)
     return;
@@ -249,7 +257,41 @@ void CpuBackend::clipNearTetrahedra(FrameData& fd)
     {
       fd.extra.insert(fd.extra.end(), out[k], out[k] + 4);
       fd.extraScalar.push_back(m.cellScalars ? m.cellScalars[t] : 0.0f);
+      fd.extraParent.push_back(static_cast<uint32_t>(t));
     }
+  }
+}
+
+// Each tetrahedron's eye-space normal (a piece has its parent's).
+void CpuBackend::computeNormals(FrameData& fd, int threads)
+{
+  const Mesh& m = *fd.mesh;
+  const int64_t nt = m.numTetrahedra;
+  const int64_t total = nt + static_cast<int64_t>(fd.extraParent.size());
+  fd.normals.resize(3 * static_cast<size_t>(total));
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int64_t id = 0; id < total; ++id)
+  {
+    const int64_t t = id < nt ? id : fd.extraParent[id - nt];
+    const Tetrahedron& tet = m.tetrahedra[t];
+    float* n = &fd.normals[3 * id];
+    n[0] = n[1] = n[2] = 0.0f;
+    if (m.cellScalars)
+      continue; // constant in the tetrahedron: no gradient
+    double e[4][3];
+    float sc[4];
+    bool ok = true;
+    for (int i = 0; i < 4 && ok; ++i)
+    {
+      ok = tet.v[i] >= 0 && tet.v[i] < m.numVertices;
+      if (ok)
+      {
+        toEye(fd.frame, m.vertices[tet.v[i]], e[i]);
+        sc[i] = m.vertices[tet.v[i]].s;
+      }
+    }
+    if (ok)
+      tetNormal(e, sc, n);
   }
 }
 
@@ -329,6 +371,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
 void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
 {
   s.setups.clear();
+  s.ids.clear();
   s.nearest.clear();
   const bool constant = fd.mesh->cellScalars != nullptr;
   for (uint32_t k = fd.tileStart[tile]; k < fd.tileStart[tile + 1]; ++k)
@@ -346,6 +389,7 @@ void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, 
       continue;
     }
     s.setups.push_back(t);
+    s.ids.push_back(id);
     s.nearest.push_back(static_cast<float>(nearestRelativeDepth(t, fd.frame.dm)));
   }
   // Sorted as 64-bit keys (depth bits above the set-up's index, which
@@ -382,12 +426,14 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
   for (size_t k = begin; k < end; ++k)
   {
     const TetSetup& t = s.setups[s.order[k]];
+    const uint32_t id = s.ids[s.order[k]];
     auto emit = [&](int x, int y, uint32_t) {
       const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
       if (s.done[p])
         return;
       Item item;
       item.pixel = p;
+      item.tet = id;
       item.seg = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
       double nearDepth = f.nearDepth;
       double farDepth = fd.view->maxDepth ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
@@ -438,10 +484,15 @@ int CpuBackend::compositeChunk(
     size_t k = 0;
     for (; k < s.keys.size(); ++k)
     {
-      const Segment& e = s.items[static_cast<uint32_t>(s.keys[k])].seg;
+      const Item& it = s.items[static_cast<uint32_t>(s.keys[k])];
+      const Segment& e = it.seg;
       if (e.dIn >= boundary)
         break;
-      accumulateRecord(fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, acc);
+      ShadeTerms terms;
+      const ShadeTerms* shade = recordShade(fd.blend, f, px, py,
+        fd.normals.empty() ? nullptr : &fd.normals[3 * static_cast<size_t>(it.tet)], e.dIn,
+        e.length, terms);
+      accumulateRecord(fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, shade, acc);
       ++s.composited;
       if (acc.a >= opaque)
       {
@@ -516,7 +567,8 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   const double depth = std::max(1.0, 0.5 * fd.bboxPixels / pixels);
   // The frame's own arrays; the tile lists grow as tiles shrink (a
   // tetrahedron lands in more of them).
-  const double fixedBase = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0;
+  const double fixedBase =
+    fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0 + fd.normals.size() * 4.0;
   // One tile's working set: effects in flight (and their carry, list entry
   // and key), the set-ups of the tetrahedra overlapping it (a tetrahedron of
   // bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2 tiles of side t),
@@ -629,6 +681,10 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
 
   projectVertices(fd, threads);
   clipNearTetrahedra(fd);
+  if (fd.blend.shade.on)
+    computeNormals(fd, threads);
+  else
+    fd.normals = std::vector<float>();
   stats.projectSeconds = since(t0);
   const auto t1 = Clock::now();
   binTetrahedra(fd, threads);
@@ -696,7 +752,8 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   stats.blocksRendered = done;
 
   size_t work = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
-    fd.tileTets.capacity() * 4 + fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
+    fd.normals.capacity() * 4 + fd.tileTets.capacity() * 4 + fd.tileStart.capacity() * 4 +
+    image.rgba.capacity() * 4;
   for (const auto& sc : Scratches)
   {
     stats.records += sc.records;

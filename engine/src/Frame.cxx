@@ -97,15 +97,15 @@ void rayDirection(const double inv[16], const View& v, double px, double py, dou
 // (px, py), point(z) = A + z B with A = 0, B = d0 + px dx + py dy
 // (perspective) or A = origin(px, py), B = d0 (parallel); a plane (n, w)
 // there is n.A + w + z n.B, linear in px and py.
-void setClipPlanes(const double inv[16], const View& view, Frame& f)
+void setClipPlanes(const View& view, Frame& f)
 {
   f.numClipPlanes = std::max(0, std::min(view.numClipPlanes, MaxClipPlanes));
-  double a00[3] = {0, 0, 0}, a10[3] = {0, 0, 0}, a01[3] = {0, 0, 0};
-  if (!f.perspective)
+  double a00[3], a10[3], a01[3];
+  for (int i = 0; i < 3; ++i)
   {
-    rayOrigin(inv, view, f.d0, 0.0, 0.0, a00);
-    rayOrigin(inv, view, f.d0, 1.0, 0.0, a10);
-    rayOrigin(inv, view, f.d0, 0.0, 1.0, a01);
+    a00[i] = f.o0[i];
+    a10[i] = f.o0[i] + f.ox[i];
+    a01[i] = f.o0[i] + f.oy[i];
   }
   auto dot = [](const double* n, const double* v) {
     return n[0] * v[0] + n[1] * v[1] + n[2] * v[2];
@@ -213,6 +213,8 @@ Frame makeFrame(const View& view, const double origin[3], const MeshBounds& boun
   f.nearDepth = view.nearDepth;
   f.dm = makeDepthMap(f, bounds);
   f.numClipPlanes = 0;
+  for (int i = 0; i < 3; ++i)
+    f.o0[i] = f.ox[i] = f.oy[i] = 0.0;
   double inv[16];
   if (!invert4(view.eyeToClip, inv))
   {
@@ -232,7 +234,19 @@ Frame makeFrame(const View& view, const double origin[3], const MeshBounds& boun
     f.dx[i] = f.perspective ? x[i] - o[i] : 0.0;
     f.dy[i] = f.perspective ? y[i] - o[i] : 0.0;
   }
-  setClipPlanes(inv, view, f);
+  if (!f.perspective)
+  {
+    double a10[3], a01[3];
+    rayOrigin(inv, view, f.d0, 0.0, 0.0, f.o0);
+    rayOrigin(inv, view, f.d0, 1.0, 0.0, a10);
+    rayOrigin(inv, view, f.d0, 0.0, 1.0, a01);
+    for (int i = 0; i < 3; ++i)
+    {
+      f.ox[i] = a10[i] - f.o0[i];
+      f.oy[i] = a01[i] - f.o0[i];
+    }
+  }
+  setClipPlanes(view, f);
   return f;
 }
 
@@ -301,6 +315,22 @@ std::string blendProblem(const RenderOptions& options)
       if (!std::isfinite(v))
         return "an isovalue is not finite";
   }
+  const Shading& sh = options.shading;
+  if (sh.enabled)
+  {
+    if (sh.lights.size() > static_cast<size_t>(MaxLights))
+      return std::to_string(sh.lights.size()) + " lights; at most " + std::to_string(MaxLights) +
+        " are taken";
+    bool finite = std::isfinite(sh.ambient) && std::isfinite(sh.diffuse) &&
+      std::isfinite(sh.specular) && std::isfinite(sh.specularPower);
+    for (const Light& l : sh.lights)
+      for (int i = 0; i < 3; ++i)
+        finite = finite && std::isfinite(l.direction[i]) && std::isfinite(l.position[i]) &&
+          std::isfinite(l.attenuation[i]) && std::isfinite(l.diffuse[i]) &&
+          std::isfinite(l.specular[i]);
+    if (!finite)
+      return "a shading coefficient or light is not finite";
+  }
   const bool averaged =
     options.blend == BlendMode::AverageIntensity || options.blend == BlendMode::Additive;
   if (averaged && !(std::isfinite(options.scalarRange[0]) && std::isfinite(options.scalarRange[1])))
@@ -309,6 +339,37 @@ std::string blendProblem(const RenderOptions& options)
     !(options.averageRange[0] <= options.averageRange[1]))
     return "the average intensity range is empty or not a number";
   return std::string();
+}
+
+ShadeParams makeShadeParams(const Shading& shading)
+{
+  ShadeParams sp;
+  sp.on = shading.enabled ? 1 : 0;
+  sp.twoSided = shading.twoSided ? 1 : 0;
+  sp.ambient = shading.ambient;
+  sp.specularPower = shading.specularPower;
+  sp.numLights = static_cast<int>(std::min<size_t>(shading.lights.size(), MaxLights));
+  for (int k = 0; k < sp.numLights; ++k)
+  {
+    const Light& l = shading.lights[k];
+    ShadeParams::LightTerms& t = sp.light[k];
+    const double len = std::sqrt(l.direction[0] * l.direction[0] + l.direction[1] * l.direction[1] +
+      l.direction[2] * l.direction[2]);
+    for (int i = 0; i < 3; ++i)
+    {
+      t.direction[i] = static_cast<float>(len > 0 ? l.direction[i] / len : 0.0);
+      t.position[i] = static_cast<float>(l.position[i]);
+      t.attenuation[i] = static_cast<float>(l.attenuation[i]);
+      t.diffuse[i] = l.diffuse[i] * shading.diffuse;
+      t.specular[i] = l.specular[i] * shading.specular;
+    }
+    t.positional = l.positional ? 1 : 0;
+    sp.positional = sp.positional || t.positional;
+    const double pi = 3.14159265358979323846;
+    t.cosCone = l.coneAngle < 90.0 ? static_cast<float>(std::cos(l.coneAngle * pi / 180.0)) : -2.0f;
+    t.exponent = static_cast<float>(l.exponent);
+  }
+  return sp;
 }
 
 BlendParams makeBlendParams(const RenderOptions& options, const ColorMap& colorMap)
@@ -329,6 +390,8 @@ BlendParams makeBlendParams(const RenderOptions& options, const ColorMap& colorM
   std::sort(iso.begin(), iso.end());
   bp.numIso = static_cast<int>(std::min<size_t>(iso.size(), MaxIsoValues));
   std::copy(iso.begin(), iso.begin() + bp.numIso, bp.iso);
+  if (blendComposites(bp.mode))
+    bp.shade = makeShadeParams(options.shading);
   return bp;
 }
 

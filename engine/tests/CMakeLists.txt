@@ -8,6 +8,7 @@ add_executable(CellProjectionEngineTests
   TestRender.cxx
   TestInvariance.cxx
   TestBlendModes.cxx
+  TestShading.cxx
   TestPlan.cxx)
 target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngine GTest::gtest_main)
 # The unit tests check the per-record math itself.

@@ -151,8 +151,8 @@ public:
           const int lx = run.lx0 + static_cast<int>(i);
           const uint32_t slot = Warp->cursor[owner]++;
           if (slot < Warp->end[owner])
-            emitRecord(Warp->tet[owner].t, e.f, e.maxDepth, e.r.x(lx), e.r.y(ly), e.r.index(lx, ly),
-              slot, e.keys, e.values, e.segments);
+            emitRecord(Warp->tet[owner].t, Warp->tet[owner].id, e.f, e.maxDepth, e.r.x(lx),
+              e.r.y(ly), e.r.index(lx, ly), slot, e.keys, e.values, e.segments, e.recordTets);
         }
       });
       for (int lane = 0; lane < 32; ++lane)

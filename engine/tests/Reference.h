@@ -110,8 +110,11 @@ struct Accum
 // Front-to-back transport over a segment of the given length whose scalar
 // goes linearly from s0 to s1: dC/dt = T c tau, dT/dt = -tau T. The segment
 // is split at the transfer function's nodes (where the integrand has kinks)
-// and each piece is integrated with RK4 in `steps` steps.
-inline void integrate(const cellproj::ColorMap& cm, R s0, R s1, R length, Accum& a, int steps = 400)
+// and each piece is integrated with RK4 in `steps` steps. shade(u, c)
+// changes the colour c at u in [0, 1] along the segment (the lighting).
+template <class Shade>
+void integrateShaded(
+  const cellproj::ColorMap& cm, R s0, R s1, R length, Accum& a, int steps, Shade shade)
 {
   if (!(length > 0))
     return;
@@ -133,6 +136,7 @@ inline void integrate(const cellproj::ColorMap& cm, R s0, R s1, R length, Accum&
       R v[4];
       const R uu = std::min(ub - eps, std::max(ua + eps, u));
       transfer(cm, s0 + (s1 - s0) * uu, v);
+      shade(u, v);
       const R T = y[3];
       for (int i = 0; i < 3; ++i)
         dy[i] = T * v[i] * v[3] * length;
@@ -161,6 +165,11 @@ inline void integrate(const cellproj::ColorMap& cm, R s0, R s1, R length, Accum&
       a.c[i] = y[i];
     a.T = y[3];
   }
+}
+
+inline void integrate(const cellproj::ColorMap& cm, R s0, R s1, R length, Accum& a, int steps = 400)
+{
+  integrateShaded(cm, s0, s1, length, a, steps, [](R, R*) {});
 }
 
 // Where the ray o + t d is inside tetrahedron (a, b, c, e): barycentric
@@ -235,6 +244,8 @@ inline Vec3 position(const cellproj::Mesh& mesh, int id)
 struct Hit
 {
   R t0, t1, s0, s1;
+  int64_t tet;
+  Vec3 p0, p1; // entry and exit, mesh coordinates
 };
 
 // Calls pixel(i, j, hits) for every pixel, with the ray's hits sorted by
@@ -363,7 +374,9 @@ void forEachRay(const cellproj::Mesh& mesh, const cellproj::View& view, PixelFn 
           s0 += (l0[k] + l1[k] * a0) * s[k];
           s1 += (l0[k] + l1[k] * a1) * s[k];
         }
-        hits.push_back({a0, a1, s0, s1});
+        const Vec3 p0 = {o[0] + a0 * d[0], o[1] + a0 * d[1], o[2] + a0 * d[2]};
+        const Vec3 p1 = {o[0] + a1 * d[0], o[1] + a1 * d[1], o[2] + a1 * d[2]};
+        hits.push_back({a0, a1, s0, s1, t, p0, p1});
       }
       std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.t0 < y.t0; });
       pixel(i, j, hits);
@@ -480,6 +493,246 @@ inline cellproj::Image renderBlend(const cellproj::Mesh& mesh, const cellproj::C
             c[3] += w * t[3];
           }
       }
+    }
+    for (int k = 0; k < 4; ++k)
+      out[k] = static_cast<float>(c[k]);
+  });
+  return img;
+}
+
+// cellproj::Shading's model, evaluated at every point of a ray (positional
+// lights exactly, not at a segment's midpoint) in long double.
+class Shader
+{
+public:
+  Shader(const cellproj::Mesh& mesh, const cellproj::View& view, const cellproj::Shading& shading)
+    : Mesh(mesh)
+    , Sh(shading)
+  {
+    for (int i = 0; i < 16; ++i)
+      Eye[i] = view.dataToEye[i];
+    // Normals are covectors: they go to eye space by the inverse transpose.
+    const Mat4 inv = inverse(Eye);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        NormalToEye[3 * r + c] = inv[4 * c + r];
+  }
+
+  Vec3 toEye(const Vec3& p) const { return apply(Eye, p[0], p[1], p[2]); }
+
+  // Minus the scalar's gradient in tetrahedron t, in eye space, unit (zero
+  // where the scalar is constant).
+  Vec3 normal(int64_t t) const
+  {
+    Vec3 n = {0, 0, 0};
+    if (Mesh.cellScalars)
+      return n;
+    const auto& tet = Mesh.tetrahedra[t];
+    // Gaussian elimination on [p_i - p_0] g = s_i - s_0.
+    R m[3][4];
+    const Vec3 p0 = position(Mesh, tet.v[0]);
+    for (int r = 0; r < 3; ++r)
+    {
+      const Vec3 p = position(Mesh, tet.v[r + 1]);
+      for (int c = 0; c < 3; ++c)
+        m[r][c] = p[c] - p0[c];
+      m[r][3] = static_cast<R>(Mesh.vertices[tet.v[r + 1]].s) - Mesh.vertices[tet.v[0]].s;
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      int piv = c;
+      for (int r = c + 1; r < 3; ++r)
+        if (std::fabs(m[r][c]) > std::fabs(m[piv][c]))
+          piv = r;
+      for (int k = 0; k < 4; ++k)
+        std::swap(m[c][k], m[piv][k]);
+      if (m[c][c] == 0)
+        return n;
+      for (int r = 0; r < 3; ++r)
+        if (r != c)
+        {
+          const R f = m[r][c] / m[c][c];
+          for (int k = 0; k < 4; ++k)
+            m[r][k] -= f * m[c][k];
+        }
+    }
+    const R g[3] = {m[0][3] / m[0][0], m[1][3] / m[1][1], m[2][3] / m[2][2]};
+    R len = 0;
+    for (int r = 0; r < 3; ++r)
+    {
+      n[r] = -(
+        NormalToEye[3 * r] * g[0] + NormalToEye[3 * r + 1] * g[1] + NormalToEye[3 * r + 2] * g[2]);
+      len += n[r] * n[r];
+    }
+    len = std::sqrt(len);
+    for (auto& x : n)
+      x = len > 0 ? x / len : 0;
+    return n;
+  }
+
+  // The terms at eye point p, normal n, v towards the eye: c becomes
+  // c A + S.
+  void terms(const Vec3& n, const Vec3& v, const Vec3& p, R A[3], R S[3]) const
+  {
+    for (int i = 0; i < 3; ++i)
+      A[i] = Sh.ambient, S[i] = 0;
+    if (n[0] != 0 || n[1] != 0 || n[2] != 0)
+      for (const cellproj::Light& L : Sh.lights)
+      {
+        Vec3 l;
+        R att = 1;
+        if (L.positional)
+        {
+          R d2 = 0;
+          for (int i = 0; i < 3; ++i)
+            l[i] = L.position[i] - p[i], d2 += l[i] * l[i];
+          const R d = std::sqrt(d2);
+          for (auto& x : l)
+            x /= d;
+          att = 1 / (L.attenuation[0] + L.attenuation[1] * d + L.attenuation[2] * d2);
+          if (L.coneAngle < 90)
+          {
+            const R al = std::sqrt(L.direction[0] * L.direction[0] +
+              L.direction[1] * L.direction[1] + L.direction[2] * L.direction[2]);
+            const R cd =
+              -(l[0] * L.direction[0] + l[1] * L.direction[1] + l[2] * L.direction[2]) / al;
+            att = cd >= std::cos(L.coneAngle * 3.14159265358979323846264L / 180)
+              ? att * std::pow(cd, static_cast<R>(L.exponent))
+              : 0;
+          }
+        }
+        else
+        {
+          const R al = std::sqrt(L.direction[0] * L.direction[0] + L.direction[1] * L.direction[1] +
+            L.direction[2] * L.direction[2]);
+          for (int i = 0; i < 3; ++i)
+            l[i] = L.direction[i] / al;
+        }
+        Vec3 h = {l[0] + v[0], l[1] + v[1], l[2] + v[2]};
+        const R hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+        R nl = n[0] * l[0] + n[1] * l[1] + n[2] * l[2];
+        R nh = (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]) / hl;
+        if (Sh.twoSided)
+          nl = std::fabs(nl), nh = std::fabs(nh);
+        for (int i = 0; i < 3; ++i)
+        {
+          if (nl > 0)
+            A[i] += Sh.diffuse * L.diffuse[i] * att * nl;
+          if (nh > 0)
+            S[i] +=
+              Sh.specular * L.specular[i] * att * std::pow(nh, static_cast<R>(Sh.specularPower));
+        }
+      }
+  }
+  void shade(const Vec3& n, const Vec3& v, const Vec3& p, R c[3]) const
+  {
+    R A[3], S[3];
+    terms(n, v, p, A, S);
+    for (int i = 0; i < 3; ++i)
+      c[i] = c[i] * A[i] + S[i];
+  }
+  // Whether the terms change along a ray (positional lights).
+  bool varies() const
+  {
+    for (const cellproj::Light& L : Sh.lights)
+      if (L.positional)
+        return true;
+    return false;
+  }
+
+  // What a hit needs: its normal, the direction towards the eye and its
+  // eye-space ends.
+  struct HitFrame
+  {
+    Vec3 n, v, e0, e1;
+  };
+  HitFrame frame(const Hit& h) const
+  {
+    HitFrame f;
+    f.n = normal(h.tet);
+    f.e0 = toEye(h.p0);
+    f.e1 = toEye(h.p1);
+    R len = 0;
+    for (int i = 0; i < 3; ++i)
+      f.v[i] = f.e0[i] - f.e1[i], len += f.v[i] * f.v[i];
+    len = std::sqrt(len);
+    for (auto& x : f.v)
+      x = len > 0 ? x / len : 0;
+    return f;
+  }
+  static Vec3 at(const HitFrame& f, R u)
+  {
+    return {f.e0[0] + u * (f.e1[0] - f.e0[0]), f.e0[1] + u * (f.e1[1] - f.e0[1]),
+      f.e0[2] + u * (f.e1[2] - f.e0[2])};
+  }
+
+private:
+  const cellproj::Mesh& Mesh;
+  const cellproj::Shading& Sh;
+  Mat4 Eye{};
+  R NormalToEye[9];
+};
+
+// Composite and isosurface with o.shading: the shaded colour at every
+// point of the integral (composite), at each crossing (isosurface, found as
+// a sign change between `steps` samples of a hit).
+inline cellproj::Image renderShaded(const cellproj::Mesh& mesh, const cellproj::ColorMap& cm,
+  const cellproj::View& view, const cellproj::RenderOptions& o, int steps = 100)
+{
+  cellproj::Image img = blankImage(view);
+  const Shader shader(mesh, view, o.shading);
+  const bool varies = shader.varies();
+  std::vector<R> iso(o.isoValues.begin(), o.isoValues.end());
+  forEachRay(mesh, view, [&](int i, int j, const std::vector<Hit>& hits) {
+    float* out = &img.rgba[4 * (static_cast<size_t>(j) * view.width + i)];
+    R c[4] = {0, 0, 0, 0};
+    if (o.blend == cellproj::BlendMode::Isosurface)
+    {
+      for (const Hit& h : hits)
+      {
+        if (h.s1 == h.s0 || !(h.t1 > h.t0))
+          continue;
+        const Shader::HitFrame f = shader.frame(h);
+        std::vector<R> order = iso;
+        std::sort(
+          order.begin(), order.end(), [&](R x, R y) { return h.s1 > h.s0 ? x < y : x > y; });
+        for (R v : order)
+        {
+          const R u = (v - h.s0) / (h.s1 - h.s0);
+          if (!(u > 0 && u <= 1))
+            continue;
+          R t[4];
+          transfer(cm, v, t);
+          t[3] = std::min<R>(1, std::max<R>(0, t[3] * cm.unitDistance));
+          shader.shade(f.n, f.v, Shader::at(f, u), t);
+          const R w = 1 - c[3];
+          for (int q = 0; q < 3; ++q)
+            c[q] += w * t[q] * t[3];
+          c[3] += w * t[3];
+        }
+      }
+    }
+    else
+    {
+      Accum acc;
+      for (const Hit& h : hits)
+      {
+        const Shader::HitFrame f = shader.frame(h);
+        // Directional lights only: the terms are the same at every point of
+        // the hit, so they are found once (which keeps the test quick).
+        R A[3], S[3];
+        shader.terms(f.n, f.v, Shader::at(f, 0.5L), A, S);
+        integrateShaded(cm, h.s0, h.s1, h.t1 - h.t0, acc, steps, [&](R u, R v[4]) {
+          if (varies)
+            shader.shade(f.n, f.v, Shader::at(f, u), v);
+          else
+            for (int q = 0; q < 3; ++q)
+              v[q] = v[q] * A[q] + S[q];
+        });
+      }
+      for (int k = 0; k < 3; ++k)
+        c[k] = acc.c[k];
+      c[3] = 1 - acc.T;
     }
     for (int k = 0; k < 4; ++k)
       out[k] = static_cast<float>(c[k]);

@@ -526,7 +526,8 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     Pixel4 px;
     cellproj::BlendParams bp;
     bp.opaque = opaque;
-    CompositeItem c{f, r, cm, bp, keys.data(), order.data(), segs.data(), &first, &last, &px};
+    CompositeItem c{
+      f, r, cm, bp, keys.data(), order.data(), segs.data(), nullptr, nullptr, &first, &last, &px};
     c(0, t);
     return px;
   };

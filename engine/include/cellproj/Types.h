@@ -171,6 +171,46 @@ enum class BlendMode
 // Isovalues a frame takes (more are left out, and the frame says so).
 constexpr int MaxIsoValues = 16;
 
+// Lights a frame takes (more are an error).
+constexpr int MaxLights = 8;
+
+// A light in eye coordinates (the mapper turns VTK's lights into these).
+// The colours are the light's colour times its intensity.
+struct Light
+{
+  // Directional: the unit direction from the volume towards the light.
+  // Positional: the direction the light points along (a spot's axis).
+  double direction[3] = {0.0, 0.0, 1.0};
+  bool positional = false;
+  double position[3] = {0.0, 0.0, 0.0};
+  // Positional only: 1 / (a0 + a1 d + a2 d^2) at distance d, and a spot's
+  // cone (half angle in degrees; 90 or more: no cone) and exponent.
+  double attenuation[3] = {1.0, 0.0, 0.0};
+  double coneAngle = 180.0, exponent = 1.0;
+  float diffuse[3] = {1.0f, 1.0f, 1.0f};
+  float specular[3] = {1.0f, 1.0f, 1.0f};
+};
+
+// Gradient shading of BlendMode::Composite and Isosurface (the modes that
+// vtkGPUVolumeRayCastMapper shades). The normal is the scalar's gradient in
+// each tetrahedron: the linear interpolant's, constant there, so a
+// segment's shaded colour is colour x A + S with A and S constant along it
+// and the integral keeps its closed form. For light i, n the unit normal
+// (pointing to lower scalars), v the unit vector towards the eye and l_i
+// towards the light, h_i = normalize(l_i + v):
+//   A = ambient + diffuse sum_i a_i diffuse_i max(n.l_i, 0)
+//   S = specular sum_i a_i specular_i max(n.h_i, 0)^specularPower
+// (twoSided: |n.l_i| and |n.h_i|), a_i the attenuation. A tetrahedron
+// whose scalar is constant has no normal: ambient only. Positional lights
+// are evaluated at each segment's midpoint.
+struct Shading
+{
+  bool enabled = false;
+  float ambient = 0.1f, diffuse = 0.7f, specular = 0.2f, specularPower = 10.0f;
+  bool twoSided = true;
+  std::vector<Light> lights;
+};
+
 struct RenderOptions
 {
   Integration integration = Integration::Exact;
@@ -182,6 +222,7 @@ struct RenderOptions
   // BlendMode::Isosurface: the isovalues, in any order (non-finite ones
   // and those past MaxIsoValues are an error).
   std::vector<double> isoValues;
+  Shading shading;
   int samplesPerCell = 8;          // Integration::Sampled only
   int numThreads = 0;              // 0: all cores (OpenMP backend)
   float terminationAlpha = 0.999f; // early ray termination (paper: 0.9999)

@@ -14,6 +14,7 @@
 #pragma once
 
 #include "Integration.h"
+#include "Shading.h"
 
 namespace cellproj
 {
@@ -31,6 +32,7 @@ struct BlendParams
   double averageLo = -1e300, averageHi = 1e300;
   int numIso = 0;
   double iso[MaxIsoValues] = {}; // ascending
+  ShadeParams shade;             // composite and isosurface only
 };
 
 // Whether the mode composites colours front to back (composite,
@@ -115,8 +117,8 @@ CP_INLINE double weightedIntegral(const BlendParams& bp, const ColorMapView& cm,
 // Composites each isovalue the scalar crosses from s0 to s1, in ray order.
 // A crossing belongs to the segment it ends (s0 < v <= s1 upwards, s1 <= v
 // < s0 downwards), so a value at a face shared by two segments counts once.
-CP_INLINE void compositeIsoCrossings(
-  const BlendParams& bp, const ColorMapView& cm, double s0, double s1, Rgba& acc)
+CP_INLINE void compositeIsoCrossings(const BlendParams& bp, const ColorMapView& cm, double s0,
+  double s1, const ShadeTerms* shade, Rgba& acc)
 {
   if (s1 == s0) // constant (cell scalars): no crossing
     return;
@@ -128,20 +130,40 @@ CP_INLINE void compositeIsoCrossings(
     {
       float c[4];
       colorAndOpacity(bp, cm, v, c);
-      compositeUnder(acc, c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]);
+      Rgba p = {c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]};
+      if (shade)
+        p = shadeContribution(*shade, p);
+      compositeUnder(acc, p.r, p.g, p.b, p.a);
     }
   }
 }
 
+// A segment's own composite (from a clear accumulator: compositing is
+// associative, so it then goes under acc as one piece), shaded.
+CP_INLINE void compositeShaded(const BlendParams& bp, const ColorMapView& cm, double s0, double s1,
+  double length, const ShadeTerms& shade, Rgba& acc)
+{
+  Rgba own = {0.0f, 0.0f, 0.0f, 0.0f};
+  if (bp.exact)
+    integrateExact(cm, s0, s1, length, 2.0f, own);
+  else
+    integrateSampled(cm, s0, s1, length, bp.samples, 2.0f, own);
+  const Rgba c = shadeContribution(shade, own);
+  compositeUnder(acc, c.r, c.g, c.b, c.a);
+}
+
 // One record: a segment of the given length whose scalar runs linearly from
-// s0 to s1, in the pixel's depth order.
-CP_INLINE void accumulateRecord(
-  const BlendParams& bp, const ColorMapView& cm, double s0, double s1, double length, Rgba& acc)
+// s0 to s1, in the pixel's depth order; shade: its shading terms (nullptr:
+// unshaded).
+CP_INLINE void accumulateRecord(const BlendParams& bp, const ColorMapView& cm, double s0, double s1,
+  double length, const ShadeTerms* shade, Rgba& acc)
 {
   switch (static_cast<BlendMode>(bp.mode))
   {
     case BlendMode::Composite:
-      if (bp.exact)
+      if (shade)
+        compositeShaded(bp, cm, s0, s1, length, *shade, acc);
+      else if (bp.exact)
         integrateExact(cm, s0, s1, length, bp.opaque, acc);
       else
         integrateSampled(cm, s0, s1, length, bp.samples, bp.opaque, acc);
@@ -175,9 +197,21 @@ CP_INLINE void accumulateRecord(
       return;
     }
     case BlendMode::Isosurface:
-      compositeIsoCrossings(bp, cm, s0, s1, acc);
+      compositeIsoCrossings(bp, cm, s0, s1, shade, acc);
       return;
   }
+}
+
+// The shading terms of a record at pixel centre (px, py) (segment from
+// relative depth dIn, of the given depth length) of a tetrahedron with
+// normal n; nullptr when the frame is not shaded.
+CP_INLINE const ShadeTerms* recordShade(const BlendParams& bp, const Frame& f, double px, double py,
+  const float* n, double dIn, double length, ShadeTerms& terms)
+{
+  if (!bp.shade.on)
+    return nullptr;
+  terms = shadeTerms(bp.shade, shadeRay(f, px, py), n, f.dm.ref + dIn + 0.5 * length);
+  return &terms;
 }
 
 // The pixel's premultiplied colour from its accumulator.

@@ -38,7 +38,11 @@ ColorMapView indexedColorMapView(const ColorMap& colorMap, ColorMapIndex& index)
 // What is wrong with the options' blend settings (empty: nothing).
 std::string blendProblem(const RenderOptions& options);
 
+// The shading's per-frame numbers (ShadeParams::on is the switch).
+ShadeParams makeShadeParams(const Shading& shading);
+
 // The blend mode's per-frame numbers, from options that blendProblem
-// accepts: the termination policy, the scalar mapping, sorted isovalues.
+// accepts: the termination policy, the scalar mapping, sorted isovalues,
+// the shading (composite and isosurface).
 BlendParams makeBlendParams(const RenderOptions& options, const ColorMap& colorMap);
 }

@@ -68,6 +68,9 @@ struct Frame
   // Eye-space ray direction per unit depth at pixel centre (px, py):
   // d0 + px * dx + py * dy (perspective); d0 alone (parallel).
   double d0[3], dx[3], dy[3];
+  // The ray's eye-space point at depth 0: o0 + px ox + py oy (parallel);
+  // the eye, zero, for perspective.
+  double o0[3], ox[3], oy[3];
   // The clipping planes along the ray through pixel centre (px, py): plane
   // k's value at eye depth z is (c[0] + px c[1] + py c[2]) + z (c[3] + px
   // c[4] + py c[5]), c = clip[k]; the ray is kept where every one is >= 0.
@@ -112,6 +115,16 @@ CP_INLINE void toEye(const Frame& f, const Vertex& v, double ep[3])
 {
   for (int r = 0; r < 3; ++r)
     ep[r] = f.e[4 * r] * v.x + f.e[4 * r + 1] * v.y + f.e[4 * r + 2] * v.z + f.e[4 * r + 3];
+}
+
+// The ray through pixel centre (px, py): eye-space point o + depth d.
+CP_INLINE void eyeRay(const Frame& f, double px, double py, double o[3], double d[3])
+{
+  for (int i = 0; i < 3; ++i)
+  {
+    o[i] = f.o0[i] + px * f.ox[i] + py * f.oy[i];
+    d[i] = f.d0[i] + px * f.dx[i] + py * f.dy[i];
+  }
 }
 
 // Length of the ray per unit depth at a pixel centre.

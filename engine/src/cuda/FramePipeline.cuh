@@ -113,6 +113,9 @@ private:
     Ex.release(PieceCounts);
     Ex.release(Pieces);
     Ex.release(PieceScalar);
+    Ex.release(PieceParent);
+    Ex.release(Normals);
+    Ex.release(RecordTets);
     for (int i = 0; i < 2; ++i)
     {
       Ex.release(Keys[i]);
@@ -140,13 +143,13 @@ private:
   const uint32_t* depthOrder(const Frame& f, const MeshView& mv, uint32_t ids);
   void renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm, const Region& r,
     int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity, bool maxDepth,
-    const BlendParams& blend);
+    const BlendParams& blend, const float* normals);
 
   // render()'s steps, over one frame's state.
   struct FrameState;
   void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
     const FramePlan& layout, FrameState& st, RenderStats& stats);
-  uint64_t passCapacity(uint64_t budget, size_t pixels, uint64_t records);
+  uint64_t passCapacity(uint64_t budget, size_t pixels, uint64_t records, bool shading);
   void runPasses(FrameState& st, const View& view, const RenderOptions& options,
     std::deque<Region> queue, bool merge, Image& image);
   void finishImage(const FrameState& st, const RenderOptions& options, bool merge, bool bytesOnly,
@@ -174,6 +177,9 @@ private:
   Array<uint32_t> Counts, Candidates, PieceCounts;
   Array<ProjectedVertex> Pieces;
   Array<float> PieceScalar;
+  Array<uint32_t> PieceParent;
+  Array<float> Normals;       // shading: 3 an id
+  Array<uint32_t> RecordTets; // shading: each record's id
   Array<uint32_t> Keys[2];
   Array<uint32_t> Values[2];
   Array<uint32_t> OrderKeys[2], Order[2];
@@ -261,7 +267,8 @@ uint32_t FramePipeline<Exec>::clipNear(const Frame& f, MeshView& mv)
   Ex.forEach(CompactItem{Counts.data(), Candidates.data()}, nt, nullptr);
   Ex.reserve(PieceCounts, size_t(candidates) + 1);
   Ex.zero(PieceCounts.data() + candidates, sizeof(uint32_t));
-  ClipPiecesItem item{f, mv, Candidates.data(), PieceCounts.data(), nullptr, nullptr, nullptr, 0};
+  ClipPiecesItem item{
+    f, mv, Candidates.data(), PieceCounts.data(), nullptr, nullptr, nullptr, nullptr, 0};
   Ex.forEach(item, candidates, nullptr);
   Ex.exclusiveScan(PieceCounts.data(), size_t(candidates) + 1);
   uint32_t pieces = 0;
@@ -270,14 +277,17 @@ uint32_t FramePipeline<Exec>::clipNear(const Frame& f, MeshView& mv)
     return 0;
   Ex.reserve(Pieces, size_t(pieces) * 4);
   Ex.reserve(PieceScalar, pieces);
+  Ex.reserve(PieceParent, pieces);
   item.offsets = PieceCounts.data();
   item.counts = nullptr;
   item.pieces = Pieces.data();
   item.pieceScalar = PieceScalar.data();
+  item.pieceParent = PieceParent.data();
   item.write = 1;
   Ex.forEach(item, candidates, nullptr);
   mv.pieces = Pieces.data();
   mv.pieceScalar = PieceScalar.data();
+  mv.pieceParent = PieceParent.data();
   return pieces;
 }
 
@@ -302,7 +312,7 @@ const uint32_t* FramePipeline<Exec>::depthOrder(const Frame& f, const MeshView& 
 template <class Exec>
 void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm,
   const Region& r, int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity,
-  bool maxDepth, const BlendParams& blend)
+  bool maxDepth, const BlendParams& blend, const float* normals)
 {
   Ex.begin(Stage::Extract);
   Ex.zero(Counts.data() + ids, sizeof(uint32_t));
@@ -315,11 +325,14 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
     Ex.reserve(Values[i], n, 1.25, capacity);
   }
   Ex.reserve(Segments, n, 1.25, capacity);
+  if (normals)
+    Ex.reserve(RecordTets, n, 1.25, capacity);
+  uint32_t* recordTets = normals ? RecordTets.data() : nullptr;
 
   Ex.begin(Stage::Effect);
   Ex.forEach(
     EmitItem{f, mv, r, constant, order, Counts.data(), maxDepth ? MaxDepth.data() : nullptr,
-      Keys[0].data(), Values[0].data(), Segments.data()},
+      Keys[0].data(), Values[0].data(), Segments.data(), recordTets},
     ids, nullptr);
   Ex.end(Stage::Effect);
 
@@ -341,7 +354,7 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data()}, n, nullptr);
   Ex.forEach(CompositeItem{f, r, cm, blend, keys[current], values[current], Segments.data(),
-               First.data(), Last.data(), ImageBuf.data()},
+               recordTets, normals, First.data(), Last.data(), ImageBuf.data()},
     CompositeItem::items(r), Tallies.data() + TallyComposite);
   Ex.end(Stage::Composite);
 }
@@ -408,7 +421,7 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
   Ex.forEach(
     ProjectItem{st.f, Vertices.data(), Projected.data()}, nv, Tallies.data() + TallyProject);
   st.mv = {Vertices.data(), Tets.data(), mesh.cellScalars ? CellScalars.data() : nullptr,
-    mesh.numVertices, mesh.numTetrahedra, Projected.data(), nullptr, nullptr, 0};
+    mesh.numVertices, mesh.numTetrahedra, Projected.data(), nullptr, nullptr, 0, nullptr};
   const Tally projected = readTally(TallyProject);
   if (st.f.perspective && projected.a > 0)
     st.mv.numPieces = clipNear(st.f, st.mv);
@@ -434,16 +447,19 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
 }
 
 // Records a pass may hold: the budget less the frame's fixed arrays, at 32
-// bytes a record (keys and values double-buffered, segment), plus the pass's
-// pixel bounds (8 bytes a pixel; a pass's share of the pixels is about its
-// share of the records) and the sort's scratch.
+// bytes a record (keys and values double-buffered, segment; 36 shaded, with
+// its tetrahedron), plus the pass's pixel bounds (8 bytes a pixel; a pass's
+// share of the pixels is about its share of the records) and the sort's
+// scratch.
 template <class Exec>
-uint64_t FramePipeline<Exec>::passCapacity(uint64_t budget, size_t pixels, uint64_t records)
+uint64_t FramePipeline<Exec>::passCapacity(
+  uint64_t budget, size_t pixels, uint64_t records, bool shading)
 {
   const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - Ex.scratchBytes() -
     (Ex.bytes(Keys[0]) + Ex.bytes(Keys[1]) + Ex.bytes(Values[0]) + Ex.bytes(Values[1]) +
-      Ex.bytes(Segments) + Ex.bytes(First) + Ex.bytes(Last));
+      Ex.bytes(Segments) + Ex.bytes(RecordTets) + Ex.bytes(First) + Ex.bytes(Last));
   const double perRecord = 2 * sizeof(uint32_t) + 2 * sizeof(uint32_t) + sizeof(Seg4) +
+    (shading ? sizeof(uint32_t) : 0) +
     2 * sizeof(uint32_t) *
       std::min(1.0, static_cast<double>(pixels) / std::max<uint64_t>(1, records));
   const uint64_t avail = budget > fixedBytes ? budget - fixedBytes : 0;
@@ -494,7 +510,8 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     st.records += total;
     if (total > 0)
       renderPass(st.f, st.mv, st.cm, r, st.constant, st.order, st.ids, static_cast<uint32_t>(total),
-        st.capacity, view.maxDepth != nullptr, st.blend);
+        st.capacity, view.maxDepth != nullptr, st.blend,
+        st.blend.shade.on ? Normals.data() : nullptr);
 
     // A block is done when the next pass belongs to another one.
     const bool blockDone = queue.empty() || queue.front().bx != r.bx || queue.front().by != r.by;
@@ -570,13 +587,20 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   FrameState st;
   prepareFrame(mesh, colorMap, view, layout, st, stats);
   st.blend = makeBlendParams(options, colorMap);
+  if (st.blend.shade.on)
+  {
+    Ex.begin(Stage::Project);
+    Ex.reserve(Normals, size_t(st.ids) * 3);
+    Ex.forEach(NormalItem{st.f, st.mv, Normals.data()}, st.ids, nullptr);
+    Ex.end(Stage::Project);
+  }
   // Hash blocks as planned; where the budget is short, the passes are cut
   // into screen strips (see PassPlan.cuh), not into more blocks.
   st.side = layout.hashSide;
   st.blocks = st.side * st.side;
   const int rendered = layout.blocksToRender;
   st.planned = rendered;
-  st.capacity = passCapacity(layout.budget, npix, st.plan.a);
+  st.capacity = passCapacity(layout.budget, npix, st.plan.a, st.blend.shade.on != 0);
 
   // All blocks at once when nobody watches them one by one: then strips
   // (side 1) touch fewer tetrahedra per pass than hash blocks would.

@@ -87,6 +87,7 @@ struct MeshView
   const ProjectedVertex* pieces; // near-clipped pieces, 4 vertices each
   const float* pieceScalar;
   uint32_t numPieces;
+  const uint32_t* pieceParent; // each piece's tetrahedron
 };
 
 // The four projected vertices of tetrahedron (or clipped piece) id; false
@@ -209,6 +210,7 @@ struct ClipPiecesItem
   const uint32_t* offsets; // write = true: input
   ProjectedVertex* pieces;
   float* pieceScalar;
+  uint32_t* pieceParent;
   int write;
   CP_HD void operator()(uint32_t c, Tally&) const
   {
@@ -229,7 +231,35 @@ struct ClipPiecesItem
       for (int i = 0; i < 4; ++i)
         pieces[4 * (o + k) + i] = out[k][i];
       pieceScalar[o + k] = m.cellScalars ? m.cellScalars[t] : 0.0f;
+      pieceParent[o + k] = t;
     }
+  }
+};
+
+// ---------------------------------------------------------------------------
+// Shading: each tetrahedron's (or piece's parent's) eye-space normal, 3
+// floats an id. Mirrors CpuBackend::computeNormals.
+struct NormalItem
+{
+  Frame f;
+  MeshView m;
+  float* normals;
+  CP_HD void operator()(uint32_t id, Tally&) const
+  {
+    const uint32_t nt = static_cast<uint32_t>(m.numTetrahedra);
+    const uint32_t t = id < nt ? id : m.pieceParent[id - nt];
+    float* n = normals + 3 * static_cast<size_t>(id);
+    n[0] = n[1] = n[2] = 0.0f;
+    if (m.cellScalars)
+      return; // constant in the tetrahedron: no gradient
+    const Tetrahedron tet = m.tetrahedra[t];
+    for (int i = 0; i < 4; ++i)
+      if (tet.v[i] < 0 || tet.v[i] >= m.numVertices)
+        return;
+    double eye[4][3];
+    float s[4];
+    eyeTet(f, m, t, eye, s);
+    tetNormal(eye, s, n);
   }
 };
 
@@ -324,9 +354,11 @@ constexpr uint32_t NoPixel = ~0u;
 
 // One record of tetrahedron t at pixel (x, y), written to `slot`: key (pixel
 // in pass), value (the slot itself, which the composite breaks depth ties
-// with) and the clipped segment.
-CP_INLINE void emitRecord(const TetSetup& t, const Frame& f, const float* maxDepth, int x, int y,
-  uint32_t pixel, uint32_t slot, uint32_t* keys, uint32_t* values, Seg4* segments)
+// with), the clipped segment and, when shading (recordTets set), the
+// tetrahedron's id.
+CP_INLINE void emitRecord(const TetSetup& t, uint32_t id, const Frame& f, const float* maxDepth,
+  int x, int y, uint32_t pixel, uint32_t slot, uint32_t* keys, uint32_t* values, Seg4* segments,
+  uint32_t* recordTets)
 {
   Segment s = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
   double nearDepth = f.nearDepth;
@@ -338,6 +370,8 @@ CP_INLINE void emitRecord(const TetSetup& t, const Frame& f, const float* maxDep
   {
     key = pixel;
     segments[slot] = Seg4{s.dIn, s.length, s.sIn, s.sOut};
+    if (recordTets)
+      recordTets[slot] = id;
   }
   keys[slot] = key;
   values[slot] = slot;
@@ -355,17 +389,19 @@ CP_INLINE void padRecord(uint32_t slot, uint32_t* keys, uint32_t* values)
 struct EmitPixel
 {
   const TetSetup* t;
+  uint32_t id;
   const Frame* f;
   const float* maxDepth;
   uint32_t next, end;
   uint32_t* keys;
   uint32_t* values;
   Seg4* segments;
+  uint32_t* recordTets;
   CP_HD void operator()(int x, int y, uint32_t pixel)
   {
     if (next >= end)
       return;
-    emitRecord(*t, *f, maxDepth, x, y, pixel, next, keys, values, segments);
+    emitRecord(*t, id, *f, maxDepth, x, y, pixel, next, keys, values, segments, recordTets);
     ++next;
   }
 };
@@ -383,6 +419,7 @@ struct EmitItem
   uint32_t* keys;
   uint32_t* values;
   Seg4* segments;
+  uint32_t* recordTets; // nullptr: not shading
   CP_HD void operator()(uint32_t i, Tally&) const
   {
     const uint32_t begin = offsets[i], end = offsets[i + 1];
@@ -391,9 +428,9 @@ struct EmitItem
     ProjectedVertex v[4];
     float cell;
     TetSetup t;
-    EmitPixel e = {&t, &f, maxDepth, begin, end, keys, values, segments};
-    if (gatherTet(m, tetAt(order, i), v, cell) &&
-      setupTetrahedron(v, f.dm, constant, cell, t) == SetupOk)
+    const uint32_t id = tetAt(order, i);
+    EmitPixel e = {&t, id, &f, maxDepth, begin, end, keys, values, segments, recordTets};
+    if (gatherTet(m, id, v, cell) && setupTetrahedron(v, f.dm, constant, cell, t) == SetupOk)
       coverPixels(t, f.width, f.height, r, e);
     for (; e.next < end; ++e.next)
       padRecord(e.next, keys, values);
@@ -517,19 +554,32 @@ struct CompositeItem
   uint32_t* keys;
   uint32_t* values;
   const Seg4* segments;
+  const uint32_t* recordTets; // shading: each slot's tetrahedron
+  const float* normals;       // shading: 3 an id
   const uint32_t* first;
   const uint32_t* last;
   Pixel4* image;
 
-  CP_HD bool integrate(const Seg4& s, double scale, Rgba& acc, Tally& tally) const
+  // The pixel centre's ray.
+  struct Ray
   {
-    accumulateRecord(bp, cm, s.sIn, s.sOut, s.length * scale, acc);
+    double scale, px, py;
+  };
+
+  CP_HD bool integrate(uint32_t slot, const Ray& ray, Rgba& acc, Tally& tally) const
+  {
+    const Seg4 s = segments[slot];
+    ShadeTerms terms;
+    const ShadeTerms* shade = recordShade(bp, f, ray.px, ray.py,
+      recordTets ? normals + 3 * static_cast<size_t>(recordTets[slot]) : nullptr, s.dIn, s.length,
+      terms);
+    accumulateRecord(bp, cm, s.sIn, s.sOut, s.length * ray.scale, shade, acc);
     tally.a += 1;
     return acc.a >= bp.opaque;
   }
 
   // The window walk; false when the records were too far out of order.
-  CP_HD bool walkWindow(uint32_t b, uint32_t e, double scale, Rgba& acc, Tally& tally) const
+  CP_HD bool walkWindow(uint32_t b, uint32_t e, const Ray& ray, Rgba& acc, Tally& tally) const
   {
     Pending w[WindowSize];
     int held = 0;
@@ -571,12 +621,12 @@ struct CompositeItem
       for (int i = 0; i + 1 < WindowSize; ++i)
         w[i] = w[i + 1];
       --held;
-      if (integrate(segments[released.slot], scale, acc, tally))
+      if (integrate(released.slot, ray, acc, tally))
         return true;
     }
 #pragma unroll
     for (int i = 0; i < WindowSize; ++i)
-      if (i < held && integrate(segments[w[i].slot], scale, acc, tally))
+      if (i < held && integrate(w[i].slot, ray, acc, tally))
         return true;
     return true;
   }
@@ -627,9 +677,9 @@ struct CompositeItem
     const uint32_t b = first[p], e = last[p];
     if (e > b)
     {
-      const double scale = rayScale(f, x + 0.5, y + 0.5);
+      const Ray ray = {rayScale(f, x + 0.5, y + 0.5), x + 0.5, y + 0.5};
       Tally walked;
-      if (walkWindow(b, e, scale, acc, walked))
+      if (walkWindow(b, e, ray, acc, walked))
         tally.a += walked.a;
       else
       {
@@ -639,7 +689,7 @@ struct CompositeItem
           keys[k] = orderedBits(segments[values[k]].dIn);
         sortRange(keys + b, values + b, e - b);
         for (uint32_t k = b; k < e; ++k)
-          if (integrate(segments[values[k]], scale, acc, tally))
+          if (integrate(values[k], ray, acc, tally))
             break;
       }
     }

@@ -47,6 +47,7 @@ struct EmitTarget
   uint32_t* keys;
   uint32_t* values;
   Seg4* segments;
+  uint32_t* recordTets;
 };
 
 // An exclusive scan of v over the warp's lanes; total: the sum.
@@ -113,8 +114,8 @@ __device__ inline void walkWork(
             sh.cursor[o] = c + static_cast<uint32_t>(__popc(peers));
           const uint32_t slot = c + static_cast<uint32_t>(__popc(peers & ((1u << lane) - 1u)));
           if (slot < sh.end[o])
-            emitRecord(
-              sh.tet[o].t, f, out.maxDepth, x, y, pixel, slot, out.keys, out.values, out.segments);
+            emitRecord(sh.tet[o].t, sh.tet[o].id, f, out.maxDepth, x, y, pixel, slot, out.keys,
+              out.values, out.segments, out.recordTets);
         }
         __syncwarp();
       }
@@ -183,7 +184,8 @@ __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e,
   sh.cursor[lane] = begin;
   sh.end[lane] = end;
   __syncwarp();
-  walkWork<true>(e.f, e.r, total, sh, EmitTarget{e.maxDepth, e.keys, e.values, e.segments});
+  walkWork<true>(
+    e.f, e.r, total, sh, EmitTarget{e.maxDepth, e.keys, e.values, e.segments, e.recordTets});
   for (uint32_t s = sh.cursor[lane]; s < end; ++s)
     padRecord(s, e.keys, e.values);
 }

@@ -15,6 +15,7 @@ namespace gpu
 struct LaneTet
 {
   TetSetup t;
+  uint32_t id;           // its tetrahedron (or piece)
   FaceBox box[3];        // a tetrahedron has at most three coverage faces
   uint32_t faceStart[3]; // work items (rows) before face k
   uint8_t face[3];
@@ -45,6 +46,7 @@ CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& 
 {
   ProjectedVertex v[4];
   float cell;
+  lt.id = id;
   if (!gatherTet(m, id, v, cell))
     return 0;
   pbox = pixelBox(v, f.width, f.height);
