@@ -8,6 +8,7 @@ set(private_sources
   vtkCellProjectionDevice.cxx
   vtkCellProjectionDisplay.cxx
   vtkCellProjectionMesh.cxx
+  vtkCellProjectionShading.cxx
   vtkCellProjectionView.cxx)
 set(private_headers
   vtkCellProjectionBlend.h
@@ -15,6 +16,7 @@ set(private_headers
   vtkCellProjectionDevice.h
   vtkCellProjectionDisplay.h
   vtkCellProjectionMesh.h
+  vtkCellProjectionShading.h
   vtkCellProjectionView.h)
 
 vtk_module_add_module(CellProjection::vtkCellProjectionMapper

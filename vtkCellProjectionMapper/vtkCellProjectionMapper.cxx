@@ -6,6 +6,7 @@
 #include "vtkCellProjectionDevice.h"
 #include "vtkCellProjectionDisplay.h"
 #include "vtkCellProjectionMesh.h"
+#include "vtkCellProjectionShading.h"
 #include "vtkCellProjectionView.h"
 
 #include "cellproj/Backend.h"
@@ -67,7 +68,7 @@ struct vtkCellProjectionMapper::Internals
   double FullFrameSeconds = 0; // the last frame that rendered every block
   bool BudgetShort = false;    // the last frame could not keep to the memory budget
   std::string WarnedBlend;     // the blend settings' last warning, said once
-  bool WarnedShade = false;    // shading was on last frame (and said so)
+  std::string WarnedShade;     // the last shading warning
   int WarnedClipPlanes = 0;    // the number of planes last warned about (over the limit)
 };
 
@@ -273,14 +274,6 @@ bool vtkCellProjectionMapper::PrepareInputs(vtkVolume* vol)
     return false;
   if (!vtkCellProjection::UpdateColorMap(this, vol->GetProperty(), I.Colors))
     return false;
-  // Said once each time shading is turned on: the frame is drawn unshaded.
-  const bool shade = vol->GetProperty()->GetShade(0) != 0;
-  if (shade && !I.WarnedShade)
-  {
-    vtkWarningMacro("Shading (vtkVolumeProperty::ShadeOn) is not supported yet; the volume is "
-                    "drawn unshaded.");
-  }
-  I.WarnedShade = shade;
   this->NumberOfTetrahedra = static_cast<vtkIdType>(I.Mesh.tetrahedra.size());
   return true;
 }
@@ -338,6 +331,7 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
   options.samplesPerCell = this->NumberOfSamples;
   vtkCellProjection::SetBlendOptions(this, this->BlendMode, this->AverageIPScalarRange,
     vol->GetProperty(), I.Mesh.scalarRange, options, I.WarnedBlend);
+  vtkCellProjection::SetShadingOptions(this, ren, vol->GetProperty(), options, I.WarnedShade);
   options.numThreads = this->NumberOfThreads;
   options.terminationAlpha = this->TerminationOpacity;
   options.memoryBudget = static_cast<uint64_t>(this->MemoryBudget);

@@ -41,8 +41,16 @@
  * taken per ScalarOpacityUnitDistance; isosurfaces are composited front to
  * back in the transfer functions' colour and opacity at each isovalue.
  * Slice blending is not supported: a warning, and the frame is composited.
- * Shading (vtkVolumeProperty::ShadeOn) is not supported yet: a warning, and
- * the volume is drawn unshaded.
+ * Shading (vtkVolumeProperty::ShadeOn, with its Ambient, Diffuse, Specular
+ * and SpecularPower of component 0) lights composite and isosurface
+ * blending, as in vtkGPUVolumeRayCastMapper, with the renderer's lights
+ * that are switched on (headlight, scene and camera lights, a vtkLightKit;
+ * up to eight) and its TwoSidedLighting. The normal is the scalar's
+ * gradient in each tetrahedron, constant there, which keeps the integral
+ * exact: colour c becomes c (ambient + diffuse sum of the lights' n.l) +
+ * specular sum of (n.h)^power. A tetrahedron with a constant scalar (cell
+ * data) has no normal and gets ambient light only; positional lights are
+ * taken at each segment's midpoint.
  *
  * Backends: Serial (the reference), OpenMP, CUDA; Auto picks CUDA when a device
  * is present, else OpenMP. A backend that fails falls back to OpenMP for that

@@ -18,6 +18,7 @@
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
+#include "vtkLight.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkStringArray.h"
@@ -76,7 +77,7 @@ struct Result
 
 // isovalues, when given, replace the property's (one at 0 by default).
 Result Render(vtkDataSet* grid, vtkCellProjectionMapper* mapper,
-  const std::vector<double>* isovalues = nullptr, bool shade = false)
+  const std::vector<double>* isovalues = nullptr, int shadeLights = -1)
 {
   vtkNew<vtkTest::ErrorObserver> observer;
   mapper->AddObserver(vtkCommand::ErrorEvent, observer);
@@ -84,7 +85,17 @@ Result Render(vtkDataSet* grid, vtkCellProjectionMapper* mapper,
   mapper->SetInputData(grid);
   CellProjectionTest::VolumeScene scene(
     mapper, 120, {{0, 0.2, 0.4, 1.0, 0.2}, {10, 1.0, 0.8, 0.2, 0.6}});
-  scene.prop->SetShade(shade ? 1 : 0);
+  // shadeLights >= 0: shaded, with that many scene lights (and no light
+  // the renderer would make).
+  scene.prop->SetShade(shadeLights >= 0 ? 1 : 0);
+  if (shadeLights >= 0)
+    scene.ren->AutomaticLightCreationOff();
+  for (int i = 0; i < shadeLights; ++i)
+  {
+    vtkNew<vtkLight> light;
+    light->SetPosition(i, 1, 10);
+    scene.ren->AddLight(light);
+  }
   if (isovalues)
   {
     scene.prop->GetIsoSurfaceValues()->SetNumberOfContours(static_cast<int>(isovalues->size()));
@@ -324,12 +335,22 @@ int TestCellProjectionBadInput(int argc, char* argv[])
     mapper->SetBlendModeToAverageIntensity();
     mapper->SetAverageIPScalarRange(5.0, 1.0);
     const Result average = Render(TetBox(), mapper);
-    // Shading: said, and the frame drawn unshaded.
-    vtkNew<vtkCellProjectionMapper> shaded;
-    CellProjectionScenes::ApplyTestBackend(shaded);
-    const Result shade = Render(TetBox(), shaded, nullptr, true);
-    ok = shade.warnings && Says(shade, "drawn unshaded") &&
-      shade.nonBackground == composite.nonBackground && slice.warnings &&
+    // Shading with no light (ambient only), with more lights than the
+    // engine takes (the first ones), and as it should be (no warning).
+    Result shade[3];
+    const int lights[3] = {0, 10, 2};
+    for (int k = 0; k < 3; ++k)
+    {
+      vtkNew<vtkCellProjectionMapper> shaded;
+      CellProjectionScenes::ApplyTestBackend(shaded);
+      shade[k] = Render(TetBox(), shaded, nullptr, lights[k]);
+    }
+    // (Ambient only is dark: some of its faint pixels round to black.)
+    ok = Says(shade[0], "no light switched on: ambient only") &&
+      shade[0].nonBackground > composite.nonBackground / 2 &&
+      Says(shade[1], "10 lights are on; the first 8 are used") &&
+      shade[1].nonBackground == composite.nonBackground && !shade[2].warnings &&
+      shade[2].nonBackground == composite.nonBackground && slice.warnings &&
       Says(slice, "Blend mode 6 is not supported") &&
       slice.nonBackground == composite.nonBackground && none.warnings &&
       Says(none, "no isovalues") && none.nonBackground == 0 && most.warnings &&
