@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The blend modes against VTK's vtkGPUVolumeRayCastMapper.
+"""The blend modes and shading against VTK's vtkGPUVolumeRayCastMapper.
 
 A tetrahedralized wavelet is rendered by vtkCellProjectionMapper in each
 blend mode, and the same field resampled to image data (vtkResampleToImage,
@@ -11,9 +11,21 @@ silhouette (the image data fills its bounding box; the mesh's edge pixels are
 covered exactly). Each image must also differ from the composite one, so a
 mode that is ignored fails.
 
+Shading (ShadeOn) is compared the same way, with the renderer's own light
+(a headlight) and with a vtkLightKit's five lights. There the two differ
+more: the GPU mapper's normals are central differences on the image data,
+smooth across the tetrahedra, ours the gradient of each tetrahedron,
+constant in it. With more than a headlight the GPU mapper's lighting is
+not the headlight's: it adds the lights' ambient colours (black by
+default) instead of the volume's colour x ambient, and keeps the specular
+of its last light only, with a view vector of its own; so the light kit is
+compared diffuse only (Ambient and Specular 0), where the two models are
+the same.
+
 Run: PYTHONPATH=<build>/lib/python3/dist-packages xvfb-run -a /usr/bin/python3 \
      TestCellProjectionBlendModes.py [--save DIR] [--montage PNG]
-(--montage writes the README's picture: the GPU mapper's images above, ours
+     [--shading-montage PNG]
+(the montages are the README's pictures: the GPU mapper's images above, ours
 below, one column a mode.)
 """
 import argparse
@@ -42,6 +54,16 @@ MODES = {
     vtk.vtkVolumeMapper.ADDITIVE_BLEND: ("additive", 0.5, 0.5, 1.0, 0.02),
     vtk.vtkVolumeMapper.ISOSURFACE_BLEND: ("isosurface", 0.05, 3.0, 0.5, 0.02),
 }
+# Shaded: (name, blend mode, light kit, mean levels, fraction > 10 levels).
+# Measured on Debian 12's Mesa (llvmpipe), mean and fraction: composite
+# 2.36 and 0.093, isosurface 2.32 and 0.089, the light kit 2.34 and 0.064;
+# all of it the normals (see above). The limits leave room for other Mesa
+# versions.
+SHADED = [
+    ("shaded composite", vtk.vtkVolumeMapper.COMPOSITE_BLEND, False, 4.0, 0.15),
+    ("shaded isosurface", vtk.vtkVolumeMapper.ISOSURFACE_BLEND, False, 4.0, 0.15),
+    ("light kit diffuse", vtk.vtkVolumeMapper.COMPOSITE_BLEND, True, 4.0, 0.15),
+]
 # A mode's image against the composite one: at least this mean difference.
 MIN_CHANGE = 5.0
 
@@ -62,13 +84,23 @@ def volume_property(unit, scale):
     return prop
 
 
-def render(mapper, data, mode, unit, size=200):
+def render(mapper, data, mode, unit, size=200, shade=False, light_kit=False):
     # Additive sums over the ray: lower opacities keep it below white.
     scale = 0.1 if mode == vtk.vtkVolumeMapper.ADDITIVE_BLEND else 1.0
     mapper.SetInputData(data)
     mapper.SetBlendMode(mode)
     win, ren = scene.make_render_window((size, size))
-    ren.AddVolume(scene.make_volume(mapper, volume_property(unit, scale)))
+    prop = volume_property(unit, scale)
+    if shade:
+        prop.ShadeOn()
+        prop.SetAmbient(0.0 if light_kit else 0.2)
+        prop.SetDiffuse(0.7)
+        prop.SetSpecular(0.0 if light_kit else 0.3)
+        prop.SetSpecularPower(15.0)
+    if light_kit:
+        kit = vtk.vtkLightKit()
+        kit.AddLightsToRenderer(ren)
+    ren.AddVolume(scene.make_volume(mapper, prop))
     cam = ren.GetActiveCamera()
     cam.SetFocalPoint(0, 0, 0)
     cam.SetPosition(20, 30, 45)
@@ -92,6 +124,20 @@ def difference(a, b, far=10):
     return total / (3 * n), off / n
 
 
+def write_montage(path, rows):
+    montage = vtk.vtkImageAppend()
+    montage.SetAppendAxis(1)
+    for row in rows:
+        row.SetAppendAxis(0)
+        row.Update()
+        montage.AddInputData(row.GetOutput())
+    montage.Update()
+    w = vtk.vtkPNGWriter()
+    w.SetFileName(path)
+    w.SetInputData(montage.GetOutput())
+    w.Write()
+
+
 def save(directory, name, img):
     w = vtk.vtkPNGWriter()
     w.SetFileName("%s/blend-%s.png" % (directory, name.replace(" ", "-")))
@@ -102,7 +148,8 @@ def save(directory, name, img):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--save", help="directory for the images")
-    parser.add_argument("--montage", help="PNG of all images, the GPU mapper's on top")
+    parser.add_argument("--montage", help="PNG of the blend modes, the GPU mapper's on top")
+    parser.add_argument("--shading-montage", help="PNG of the shaded images, the same way")
     args = parser.parse_args()
 
     src = vtk.vtkRTAnalyticSource()
@@ -144,17 +191,32 @@ def main():
             save(args.save, name + "-cellprojection", a)
             save(args.save, name + "-gpuraycast", b)
     if args.montage:
-        montage = vtk.vtkImageAppend()
-        montage.SetAppendAxis(1)
-        for row in rows:
-            row.SetAppendAxis(0)
-            row.Update()
-            montage.AddInputData(row.GetOutput())
-        montage.Update()
-        w = vtk.vtkPNGWriter()
-        w.SetFileName(args.montage)
-        w.SetInputData(montage.GetOutput())
-        w.Write()
+        write_montage(args.montage, rows)
+    shaded_rows = [vtk.vtkImageAppend(), vtk.vtkImageAppend()]
+    for name, mode, kit, allowed, far_allowed in SHADED:
+        ours = vtkCellProjectionMapper()
+        a = render(ours, tets.GetOutput(), mode, 3.0, shade=True, light_kit=kit)
+        gpu = vtk.vtkGPUVolumeRayCastMapper()
+        gpu.AutoAdjustSampleDistancesOff()
+        gpu.SetSampleDistance(0.05)
+        b = render(gpu, image, mode, 3.0, shade=True, light_kit=kit)
+        unshaded = render(vtkCellProjectionMapper(), tets.GetOutput(), mode, 3.0, light_kit=kit)
+        err, far = difference(a, b)
+        change = difference(a, unshaded)[0]
+        good = err <= allowed and far <= far_allowed and change >= MIN_CHANGE
+        print("%-18s vs vtkGPUVolumeRayCastMapper: mean %.3f levels (allowed %.1f), "
+              "%.4f of the pixels > 10 levels apart (allowed %.2f); vs unshaded %.1f "
+              "(at least %.1f); backend %s %s" %
+              (name, err, allowed, far, far_allowed, change, MIN_CHANGE,
+               ours.GetLastBackendUsed(), "ok" if good else "FAILED"))
+        ok = ok and good
+        shaded_rows[0].AddInputData(a)
+        shaded_rows[1].AddInputData(b)
+        if args.save:
+            save(args.save, name + "-cellprojection", a)
+            save(args.save, name + "-gpuraycast", b)
+    if args.shading_montage:
+        write_montage(args.shading_montage, shaded_rows)
     print("PASSED" if ok else "FAILED")
     return 0 if ok else 1
 
