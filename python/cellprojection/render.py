@@ -24,6 +24,8 @@ import math
 import sys
 from pathlib import Path
 
+import vtk
+
 from cellprojection import scene
 
 
@@ -139,6 +141,10 @@ def build_parser():
                    help="blend mode (cellprojection; default composite): maximum or "
                         "minimum intensity, average, additive, or isosurfaces at the "
                         "values V")
+    g.add_argument("--shade", nargs="?", const="headlight", choices=("headlight", "kit"),
+                   help="light composite and isosurface blending (cellprojection): with "
+                        "the renderer's headlight (default) or a vtkLightKit, and VTK's "
+                        "default ambient 0.1, diffuse 0.7, specular 0.2, power 10")
     g.add_argument("--integration", choices=scene.INTEGRATIONS, default="exact",
                    help="cellprojection ray integration (default exact)")
     g.add_argument("--samples", type=int, help="samples per cell for --integration sampled")
@@ -179,6 +185,14 @@ def build_scene(args):
             raise scene.SceneError(f"--blend {blend} needs --mapper cellprojection "
                                    f"({args.mapper} composites only)")
         mapper.SetBlendMode(BLENDS[blend])
+    if args.shade:
+        if args.mapper != "cellprojection":
+            raise scene.SceneError(f"--shade needs --mapper cellprojection "
+                                   f"({args.mapper} does not shade)")
+        if blend not in ("composite", "iso"):
+            print(f"warning: --blend {blend} is not shaded (VTK shades composite and "
+                  f"isosurface blending only)", file=sys.stderr)
+        prop.ShadeOn()
     for i, v in enumerate(isovalues):
         prop.GetIsoSurfaceValues().SetValue(i, v)
         if not scalars.range[0] <= v <= scalars.range[1]:
@@ -188,13 +202,16 @@ def build_scene(args):
     for plane in args.clip:
         mapper.AddClippingPlane(scene.make_plane(*plane))
     window, renderer = scene.make_render_window(args.size, args.background)
+    if args.shade == "kit":
+        vtk.vtkLightKit().AddLightsToRenderer(renderer)
     renderer.AddVolume(scene.make_volume(mapper, prop))
     scene.setup_camera(renderer, args.azimuth, args.elevation, args.roll, args.zoom,
                        args.parallel)
     print(f"{args.input}: {grid.GetNumberOfPoints()} points, {grid.GetNumberOfCells()} "
           f"tetrahedra; {scalars.association} array '{scalars.name}' range "
           f"[{scalars.range[0]:g}, {scalars.range[1]:g}]; unit distance {unit:g}; "
-          f"mapper {args.mapper}, blend {blend}, scene {args.scene}")
+          f"mapper {args.mapper}, blend {blend}"
+          f"{', shaded (' + args.shade + ')' if args.shade else ''}, scene {args.scene}")
     return window
 
 
