@@ -124,6 +124,7 @@ private:
   void projectVertices(FrameData& fd, int threads);
   void clipNearTetrahedra(FrameData& fd);
   void computeNormals(FrameData& fd, int threads);
+  void prepareNormals(FrameData& fd, Gradient gradient, int threads);
   void binTetrahedra(FrameData& fd, int threads);
   void setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
   void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
@@ -153,7 +154,18 @@ struct CpuBackend::FrameData
   std::vector<ProjectedVertex> extra; // near-clipped pieces, 4 vertices each
   std::vector<float> extraScalar;
   std::vector<uint32_t> extraParent;
-  std::vector<float> normals; // 3 per id (tetrahedra, then pieces); shading only
+  std::vector<float> normals; // Cell shading: 3 per id (tetrahedra, then pieces)
+  // Smooth shading: the vertices' gradients, kept while the mesh is the
+  // same (gradientsOf says which).
+  std::vector<float> vertexGrads;
+  struct
+  {
+    const Vertex* vertices = nullptr;
+    const Tetrahedron* tetrahedra = nullptr;
+    int64_t nv = -1, nt = -1;
+    uint64_t version = 0;
+  } gradientsOf;
+  NormalSource normalSource;
   std::vector<uint32_t> tileStart, tileTets;
   ColorMapIndex cmIndex;
   double bboxPixels = 0;   // sum of the tetrahedra's bounding-box areas
@@ -293,6 +305,39 @@ void CpuBackend::computeNormals(FrameData& fd, int threads)
     if (ok)
       tetNormal(e, sc, n);
   }
+}
+
+// The normals a shaded frame reads (NormalSource), for its gradient mode.
+void CpuBackend::prepareNormals(FrameData& fd, Gradient gradient, int threads)
+{
+  const Mesh& m = *fd.mesh;
+  fd.normalSource = NormalSource();
+  const bool cell = fd.blend.shade.on && gradient == Gradient::Cell;
+  const bool smooth = fd.blend.shade.on && gradient == Gradient::Smooth;
+  if (cell)
+  {
+    computeNormals(fd, threads);
+    fd.normalSource.cellNormals = fd.normals.data();
+  }
+  else
+    fd.normals = std::vector<float>();
+  if (!smooth)
+    return;
+  auto& of = fd.gradientsOf;
+  if (of.vertices != m.vertices || of.tetrahedra != m.tetrahedra || of.nv != m.numVertices ||
+    of.nt != m.numTetrahedra || of.version != m.version || fd.vertexGrads.empty())
+  {
+    vertexGradients(m, fd.vertexGrads);
+    of.vertices = m.vertices, of.tetrahedra = m.tetrahedra;
+    of.nv = m.numVertices, of.nt = m.numTetrahedra, of.version = m.version;
+  }
+  NormalSource& ns = fd.normalSource;
+  ns.vertexGradients = fd.vertexGrads.data();
+  ns.vertices = m.vertices;
+  ns.tetrahedra = m.tetrahedra;
+  ns.numTetrahedra = m.numTetrahedra;
+  ns.pieceParent = fd.extraParent.data();
+  gradientToEye(fd.frame, ns.toEye);
 }
 
 // Bin every tetrahedron to the tiles its bounding box touches.
@@ -488,11 +533,9 @@ int CpuBackend::compositeChunk(
       const Segment& e = it.seg;
       if (e.dIn >= boundary)
         break;
-      ShadeTerms terms;
-      const ShadeTerms* shade = recordShade(fd.blend, f, px, py,
-        fd.normals.empty() ? nullptr : &fd.normals[3 * static_cast<size_t>(it.tet)], e.dIn,
-        e.length, terms);
-      accumulateRecord(fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, shade, acc);
+      const RecordShading rs = {&f, &fd.normalSource, px, py, it.tet, e.dIn, e.length};
+      accumulateRecord(
+        fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, fd.blend.shade.on ? &rs : nullptr, acc);
       ++s.composited;
       if (acc.a >= opaque)
       {
@@ -567,8 +610,8 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   const double depth = std::max(1.0, 0.5 * fd.bboxPixels / pixels);
   // The frame's own arrays; the tile lists grow as tiles shrink (a
   // tetrahedron lands in more of them).
-  const double fixedBase =
-    fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0 + fd.normals.size() * 4.0;
+  const double fixedBase = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0 +
+    (fd.normals.size() + fd.vertexGrads.size()) * 4.0;
   // One tile's working set: effects in flight (and their carry, list entry
   // and key), the set-ups of the tetrahedra overlapping it (a tetrahedron of
   // bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2 tiles of side t),
@@ -681,10 +724,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
 
   projectVertices(fd, threads);
   clipNearTetrahedra(fd);
-  if (fd.blend.shade.on)
-    computeNormals(fd, threads);
-  else
-    fd.normals = std::vector<float>();
+  prepareNormals(fd, options.shading.gradient, threads);
   stats.projectSeconds = since(t0);
   const auto t1 = Clock::now();
   binTetrahedra(fd, threads);
@@ -752,8 +792,8 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   stats.blocksRendered = done;
 
   size_t work = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
-    fd.normals.capacity() * 4 + fd.tileTets.capacity() * 4 + fd.tileStart.capacity() * 4 +
-    image.rgba.capacity() * 4;
+    (fd.normals.capacity() + fd.vertexGrads.capacity()) * 4 + fd.tileTets.capacity() * 4 +
+    fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
   for (const auto& sc : Scratches)
   {
     stats.records += sc.records;

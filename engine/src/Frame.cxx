@@ -372,6 +372,68 @@ ShadeParams makeShadeParams(const Shading& shading)
   return sp;
 }
 
+void vertexGradients(const Mesh& mesh, std::vector<float>& out)
+{
+  const size_t nv = static_cast<size_t>(mesh.numVertices);
+  out.assign(3 * nv, 0.0f);
+  if (mesh.cellScalars)
+    return; // constant in each tetrahedron: no gradient anywhere
+  // Sums of gradient x |det| (six volumes) and of |det| per vertex; serial,
+  // so that the sums, and so the pictures, are the same on every run.
+  std::vector<double> sum(3 * nv, 0.0), weight(nv, 0.0);
+  for (int64_t t = 0; t < mesh.numTetrahedra; ++t)
+  {
+    const Tetrahedron& tet = mesh.tetrahedra[t];
+    double e[4][3];
+    float s[4];
+    bool ok = true;
+    for (int k = 0; k < 4 && ok; ++k)
+    {
+      ok = tet.v[k] >= 0 && tet.v[k] < mesh.numVertices;
+      if (!ok)
+        break;
+      const Vertex& v = mesh.vertices[tet.v[k]];
+      e[k][0] = v.x, e[k][1] = v.y, e[k][2] = v.z;
+      s[k] = v.s;
+    }
+    double g[3], det;
+    if (!ok)
+      continue;
+    tetGradientTimesDet(e, s, g, det);
+    if (!(std::fabs(det) > 0.0) || !std::isfinite(det) || !std::isfinite(g[0] + g[1] + g[2]))
+      continue;
+    const double sign = det < 0.0 ? -1.0 : 1.0;
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int i = 0; i < 3; ++i)
+        sum[3 * static_cast<size_t>(tet.v[k]) + i] += g[i] * sign;
+      weight[tet.v[k]] += std::fabs(det);
+    }
+  }
+  for (size_t v = 0; v < nv; ++v)
+    if (weight[v] > 0.0)
+      for (int i = 0; i < 3; ++i)
+        out[3 * v + i] = static_cast<float>(sum[3 * v + i] / weight[v]);
+}
+
+void gradientToEye(const Frame& f, double m[9])
+{
+  // Inverse transpose of A = dataToEye's 3 x 3 part: the cofactor matrix
+  // over the determinant.
+  const double* e = f.e;
+  auto a = [e](int r, int c) { return e[4 * r + c]; };
+  double cof[9];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+    {
+      const int r1 = (r + 1) % 3, r2 = (r + 2) % 3, c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+      cof[3 * r + c] = a(r1, c1) * a(r2, c2) - a(r1, c2) * a(r2, c1);
+    }
+  const double det = a(0, 0) * cof[0] + a(0, 1) * cof[1] + a(0, 2) * cof[2];
+  for (int i = 0; i < 9; ++i)
+    m[i] = det != 0.0 ? cof[i] / det : (i % 4 == 0 ? 1.0 : 0.0);
+}
+
 BlendParams makeBlendParams(const RenderOptions& options, const ColorMap& colorMap)
 {
   BlendParams bp;

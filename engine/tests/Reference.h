@@ -500,6 +500,33 @@ inline cellproj::Image renderBlend(const cellproj::Mesh& mesh, const cellproj::C
   return img;
 }
 
+// The barycentric coordinates of q in tetrahedron p (Cramer's rule on
+// [p1 - p0, p2 - p0, p3 - p0] x = q - p0).
+inline void barycentric(const Vec3 p[4], const Vec3& q, R lam[4])
+{
+  R m[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int r = 0; r < 3; ++r)
+      m[r][i] = p[i + 1][r] - p[0][r];
+  auto det3 = [](const R a[3][3]) {
+    return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+      a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+      a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  };
+  const R det = det3(m);
+  R sum = 0;
+  for (int col = 0; col < 3; ++col)
+  {
+    R mm[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k)
+        mm[r][k] = k == col ? q[r] - p[0][r] : m[r][k];
+    lam[col + 1] = det3(mm) / det;
+    sum += lam[col + 1];
+  }
+  lam[0] = 1 - sum;
+}
+
 // cellproj::Shading's model, evaluated at every point of a ray (positional
 // lights exactly, not at a segment's midpoint) in long double.
 class Shader
@@ -516,15 +543,65 @@ public:
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
         NormalToEye[3 * r + c] = inv[4 * c + r];
+    if (shading.gradient == cellproj::Gradient::Smooth)
+    {
+      // Each vertex's gradient: its tetrahedra's, weighted by their volumes.
+      VertexGradient.assign(static_cast<size_t>(mesh.numVertices), Vec3{0, 0, 0});
+      std::vector<R> weight(static_cast<size_t>(mesh.numVertices), 0);
+      for (int64_t t = 0; t < mesh.numTetrahedra; ++t)
+      {
+        R volume;
+        const Vec3 g = gradient(t, volume);
+        for (int k = 0; k < 4; ++k)
+        {
+          const int v = mesh.tetrahedra[t].v[k];
+          for (int i = 0; i < 3; ++i)
+            VertexGradient[v][i] += g[i] * volume;
+          weight[v] += volume;
+        }
+      }
+      for (size_t v = 0; v < weight.size(); ++v)
+        for (int i = 0; i < 3; ++i)
+          VertexGradient[v][i] = weight[v] > 0 ? VertexGradient[v][i] / weight[v] : 0;
+    }
   }
 
   Vec3 toEye(const Vec3& p) const { return apply(Eye, p[0], p[1], p[2]); }
 
-  // Minus the scalar's gradient in tetrahedron t, in eye space, unit (zero
-  // where the scalar is constant).
+  // Minus a mesh-coordinate gradient in eye space, unit (zero for zero).
+  Vec3 eyeNormal(const R g[3]) const
+  {
+    Vec3 n;
+    R len = 0;
+    for (int r = 0; r < 3; ++r)
+    {
+      n[r] = -(
+        NormalToEye[3 * r] * g[0] + NormalToEye[3 * r + 1] * g[1] + NormalToEye[3 * r + 2] * g[2]);
+      len += n[r] * n[r];
+    }
+    len = std::sqrt(len);
+    for (auto& x : n)
+      x = len > 0 ? x / len : 0;
+    return n;
+  }
+
+  // Minus the scalar's gradient in tetrahedron t (Cell), in eye space, unit
+  // (zero where the scalar is constant).
   Vec3 normal(int64_t t) const
   {
+    R volume;
+    const Vec3 g = gradient(t, volume);
+    const R gg[3] = {g[0], g[1], g[2]};
+    return eyeNormal(gg);
+  }
+
+  bool smooth() const { return !VertexGradient.empty(); }
+
+  // The scalar's gradient in tetrahedron t (mesh coordinates) and its volume.
+  Vec3 gradient(int64_t t, R& volume) const
+  {
     Vec3 n = {0, 0, 0};
+    volume = 0;
     if (Mesh.cellScalars)
       return n;
     const auto& tet = Mesh.tetrahedra[t];
@@ -538,6 +615,10 @@ public:
         m[r][c] = p[c] - p0[c];
       m[r][3] = static_cast<R>(Mesh.vertices[tet.v[r + 1]].s) - Mesh.vertices[tet.v[0]].s;
     }
+    volume = std::fabs(m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+               m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+               m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])) /
+      6;
     for (int c = 0; c < 3; ++c)
     {
       int piv = c;
@@ -556,18 +637,7 @@ public:
             m[r][k] -= f * m[c][k];
         }
     }
-    const R g[3] = {m[0][3] / m[0][0], m[1][3] / m[1][1], m[2][3] / m[2][2]};
-    R len = 0;
-    for (int r = 0; r < 3; ++r)
-    {
-      n[r] = -(
-        NormalToEye[3 * r] * g[0] + NormalToEye[3 * r + 1] * g[1] + NormalToEye[3 * r + 2] * g[2]);
-      len += n[r] * n[r];
-    }
-    len = std::sqrt(len);
-    for (auto& x : n)
-      x = len > 0 ? x / len : 0;
-    return n;
+    return {m[0][3] / m[0][0], m[1][3] / m[1][1], m[2][3] / m[2][2]};
   }
 
   // The terms at eye point p, normal n, v towards the eye: c becomes
@@ -645,11 +715,22 @@ public:
   struct HitFrame
   {
     Vec3 n, v, e0, e1;
+    int64_t tet;
+    R lam0[4], lam1[4]; // Smooth: barycentric coordinates of the ends
   };
   HitFrame frame(const Hit& h) const
   {
     HitFrame f;
     f.n = normal(h.tet);
+    f.tet = h.tet;
+    if (smooth())
+    {
+      Vec3 p[4];
+      for (int k = 0; k < 4; ++k)
+        p[k] = position(Mesh, Mesh.tetrahedra[h.tet].v[k]);
+      barycentric(p, h.p0, f.lam0);
+      barycentric(p, h.p1, f.lam1);
+    }
     f.e0 = toEye(h.p0);
     f.e1 = toEye(h.p1);
     R len = 0;
@@ -659,6 +740,21 @@ public:
     for (auto& x : f.v)
       x = len > 0 ? x / len : 0;
     return f;
+  }
+  // The normal at u along the hit.
+  Vec3 normalAt(const HitFrame& f, R u) const
+  {
+    if (!smooth())
+      return f.n;
+    // The barycentric coordinates are linear along the hit.
+    R g[3] = {0, 0, 0};
+    for (int k = 0; k < 4; ++k)
+    {
+      const R lam = f.lam0[k] + u * (f.lam1[k] - f.lam0[k]);
+      for (int i = 0; i < 3; ++i)
+        g[i] += lam * VertexGradient[Mesh.tetrahedra[f.tet].v[k]][i];
+    }
+    return eyeNormal(g);
   }
   static Vec3 at(const HitFrame& f, R u)
   {
@@ -671,6 +767,7 @@ private:
   const cellproj::Shading& Sh;
   Mat4 Eye{};
   R NormalToEye[9];
+  std::vector<Vec3> VertexGradient; // Smooth only
 };
 
 // Composite and isosurface with o.shading: the shaded colour at every
@@ -681,7 +778,7 @@ inline cellproj::Image renderShaded(const cellproj::Mesh& mesh, const cellproj::
 {
   cellproj::Image img = blankImage(view);
   const Shader shader(mesh, view, o.shading);
-  const bool varies = shader.varies();
+  const bool varies = shader.varies() || shader.smooth();
   std::vector<R> iso(o.isoValues.begin(), o.isoValues.end());
   forEachRay(mesh, view, [&](int i, int j, const std::vector<Hit>& hits) {
     float* out = &img.rgba[4 * (static_cast<size_t>(j) * view.width + i)];
@@ -704,7 +801,7 @@ inline cellproj::Image renderShaded(const cellproj::Mesh& mesh, const cellproj::
           R t[4];
           transfer(cm, v, t);
           t[3] = std::min<R>(1, std::max<R>(0, t[3] * cm.unitDistance));
-          shader.shade(f.n, f.v, Shader::at(f, u), t);
+          shader.shade(shader.normalAt(f, u), f.v, Shader::at(f, u), t);
           const R w = 1 - c[3];
           for (int q = 0; q < 3; ++q)
             c[q] += w * t[q] * t[3];
@@ -718,13 +815,13 @@ inline cellproj::Image renderShaded(const cellproj::Mesh& mesh, const cellproj::
       for (const Hit& h : hits)
       {
         const Shader::HitFrame f = shader.frame(h);
-        // Directional lights only: the terms are the same at every point of
-        // the hit, so they are found once (which keeps the test quick).
+        // Directional lights and cell gradients: the terms are the same at
+        // every point of the hit, so they are found once (for speed).
         R A[3], S[3];
         shader.terms(f.n, f.v, Shader::at(f, 0.5L), A, S);
         integrateShaded(cm, h.s0, h.s1, h.t1 - h.t0, acc, steps, [&](R u, R v[4]) {
           if (varies)
-            shader.shade(f.n, f.v, Shader::at(f, u), v);
+            shader.shade(shader.normalAt(f, u), f.v, Shader::at(f, u), v);
           else
             for (int q = 0; q < 3; ++q)
               v[q] = v[q] * A[q] + S[q];

@@ -527,7 +527,7 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     cellproj::BlendParams bp;
     bp.opaque = opaque;
     CompositeItem c{
-      f, r, cm, bp, keys.data(), order.data(), segs.data(), nullptr, nullptr, &first, &last, &px};
+      f, r, cm, bp, keys.data(), order.data(), segs.data(), nullptr, {}, &first, &last, &px};
     c(0, t);
     return px;
   };

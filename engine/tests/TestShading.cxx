@@ -103,24 +103,34 @@ void expectMatchesReference(const Image& img, const cellproj::RenderOptions& o,
 TEST_P(ShadingTest, CompositeAndIsosurfaceMatchTheReference)
 {
   for (const bool perspective : {true, false})
-  {
-    const cellproj::View v = view(perspective);
-    cellproj::RenderOptions o;
-    o.shading = lightKit();
-    const Image shaded = render(o, v);
-    // Shading changes the picture (a model that did nothing would agree
-    // with an unshaded reference only).
-    EXPECT_GT(compare(shaded, render(cellproj::RenderOptions(), v)).max, 0.05);
-    // Directional lights: A and S are constant on a segment, so the
-    // closed form is exact; the float error budget of the records (issue
-    // 16: 1e-4). Measured: 2.4e-6 at most (composite), 6e-8 (isosurface).
-    expectMatchesReference(shaded, o, v, 1e-4,
-      "[" + GetParam() + "] " + (perspective ? "perspective" : "parallel") + " composite");
-    o.blend = BlendMode::Isosurface;
-    o.isoValues = {1.05, 0.62, 0.3};
-    expectMatchesReference(render(o, v), o, v, 1e-4,
-      "[" + GetParam() + "] " + (perspective ? "perspective" : "parallel") + " isosurface");
-  }
+    for (const cellproj::Gradient gradient : {cellproj::Gradient::Cell, cellproj::Gradient::Smooth})
+    {
+      const bool cell = gradient == cellproj::Gradient::Cell;
+      const cellproj::View v = view(perspective);
+      cellproj::RenderOptions o;
+      o.shading = lightKit();
+      o.shading.gradient = gradient;
+      const Image shaded = render(o, v);
+      // Shading changes the picture (a model that did nothing would agree
+      // with an unshaded reference only).
+      EXPECT_GT(compare(shaded, render(cellproj::RenderOptions(), v)).max, 0.05);
+      // Cell: A and S are constant on a segment, so the closed form is
+      // exact; the float error budget of the records (issue 16: 1e-4).
+      // Measured: 2.4e-6 at most (composite), 6e-8 (isosurface). Smooth:
+      // the engine lights a segment with its midpoint's normal, the
+      // reference each point with its own, which differ by the second
+      // order of the segment's length against the gradient's turning.
+      // Measured: max 2.5e-3, mean 7e-5. An isosurface is lit at its
+      // crossing, exactly: as Cell. The smooth reference takes 24 RK4
+      // steps a piece (the integrand is smooth; time).
+      const double limit = cell ? 1e-4 : 1e-2;
+      const std::string what = "[" + GetParam() + "] " +
+        (perspective ? "perspective " : "parallel ") + (cell ? "cell " : "smooth ");
+      expectMatchesReference(shaded, o, v, limit, what + "composite", cell ? 100 : 24);
+      o.blend = BlendMode::Isosurface;
+      o.isoValues = {1.05, 0.62, 0.3};
+      expectMatchesReference(render(o, v), o, v, 1e-4, what + "isosurface");
+    }
 }
 
 // A positional spot light: the engine takes its direction and attenuation
@@ -129,6 +139,7 @@ TEST_P(ShadingTest, PositionalLightsAtTheSegmentMidpoint)
 {
   cellproj::RenderOptions o;
   o.shading = lightKit();
+  o.shading.gradient = cellproj::Gradient::Cell; // the light's share of the error alone
   Light spot = directional(0.2, -0.1, -1, 1.0f, 0.9f, 0.7f);
   spot.positional = true;
   spot.position[0] = -0.5, spot.position[1] = 0.3, spot.position[2] = -1.0; // eye coordinates

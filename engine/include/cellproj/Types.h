@@ -192,20 +192,35 @@ struct Light
 };
 
 // Gradient shading of BlendMode::Composite and Isosurface (the modes that
-// vtkGPUVolumeRayCastMapper shades). The normal is the scalar's gradient in
-// each tetrahedron: the linear interpolant's, constant there, so a
-// segment's shaded colour is colour x A + S with A and S constant along it
-// and the integral keeps its closed form. For light i, n the unit normal
-// (pointing to lower scalars), v the unit vector towards the eye and l_i
-// towards the light, h_i = normalize(l_i + v):
+// vtkGPUVolumeRayCastMapper shades). The normal comes from the scalar's
+// gradient (see Gradient); it is constant along a segment, so a segment's
+// shaded colour is colour x A + S with A and S constant along it and the
+// integral keeps its closed form. For light i, n the unit normal (pointing
+// to lower scalars), v the unit vector towards the eye and l_i towards the
+// light, h_i = normalize(l_i + v):
 //   A = ambient + diffuse sum_i a_i diffuse_i max(n.l_i, 0)
 //   S = specular sum_i a_i specular_i max(n.h_i, 0)^specularPower
-// (twoSided: |n.l_i| and |n.h_i|), a_i the attenuation. A tetrahedron
-// whose scalar is constant has no normal: ambient only. Positional lights
-// are evaluated at each segment's midpoint.
+// (twoSided: |n.l_i| and |n.h_i|), a_i the attenuation. Where the gradient
+// is zero (a constant scalar, cell scalars) there is no normal: ambient
+// only. Positional lights are evaluated at each segment's midpoint.
+// Where shading takes its normal from (Shading::gradient).
+enum class Gradient
+{
+  // The linear interpolant's gradient, constant in each tetrahedron: the
+  // lighting is constant along a segment and the integral exact; the faces
+  // of the tetrahedra show where the gradient turns between them.
+  Cell,
+  // Each vertex's gradient, the volume-weighted mean of its tetrahedra's,
+  // interpolated linearly inside a tetrahedron and taken at each segment's
+  // midpoint: smooth across faces, as central differences on image data
+  // are, at the price of evaluating the lighting once a segment.
+  Smooth
+};
+
 struct Shading
 {
   bool enabled = false;
+  Gradient gradient = Gradient::Smooth;
   float ambient = 0.1f, diffuse = 0.7f, specular = 0.2f, specularPower = 10.0f;
   bool twoSided = true;
   std::vector<Light> lights;

@@ -114,11 +114,38 @@ CP_INLINE double weightedIntegral(const BlendParams& bp, const ColorMapView& cm,
   return sum;
 }
 
+// What the shading of a record needs: its pixel centre, its tetrahedron
+// (or piece) id and its segment (from relative depth dIn, of the given depth
+// length).
+struct RecordShading
+{
+  const Frame* f;
+  const NormalSource* normals;
+  double px, py;
+  uint32_t id;
+  double dIn, length;
+};
+
+// The shading terms at u in [0, 1] along the record's segment.
+CP_INLINE ShadeTerms termsAt(const BlendParams& bp, const RecordShading& rs, double u)
+{
+  const Frame& f = *rs.f;
+  const ShadeRay ray = shadeRay(f, rs.px, rs.py);
+  const double depth = f.dm.ref + rs.dIn + u * rs.length;
+  double p[3];
+  for (int i = 0; i < 3; ++i)
+    p[i] = ray.o[i] + depth * ray.d[i];
+  float n[3];
+  recordNormal(*rs.normals, f, rs.id, p, n);
+  return shadeTerms(bp.shade, ray, n, p);
+}
+
 // Composites each isovalue the scalar crosses from s0 to s1, in ray order.
 // A crossing belongs to the segment it ends (s0 < v <= s1 upwards, s1 <= v
 // < s0 downwards), so a value at a face shared by two segments counts once.
+// Shaded (rs set) with the normal at the crossing.
 CP_INLINE void compositeIsoCrossings(const BlendParams& bp, const ColorMapView& cm, double s0,
-  double s1, const ShadeTerms* shade, Rgba& acc)
+  double s1, const RecordShading* rs, Rgba& acc)
 {
   if (s1 == s0) // constant (cell scalars): no crossing
     return;
@@ -131,8 +158,8 @@ CP_INLINE void compositeIsoCrossings(const BlendParams& bp, const ColorMapView& 
       float c[4];
       colorAndOpacity(bp, cm, v, c);
       Rgba p = {c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]};
-      if (shade)
-        p = shadeContribution(*shade, p);
+      if (rs)
+        p = shadeContribution(termsAt(bp, *rs, (v - s0) / (s1 - s0)), p);
       compositeUnder(acc, p.r, p.g, p.b, p.a);
     }
   }
@@ -153,16 +180,16 @@ CP_INLINE void compositeShaded(const BlendParams& bp, const ColorMapView& cm, do
 }
 
 // One record: a segment of the given length whose scalar runs linearly from
-// s0 to s1, in the pixel's depth order; shade: its shading terms (nullptr:
-// unshaded).
+// s0 to s1, in the pixel's depth order; rs: what its shading needs (nullptr:
+// unshaded). A composited segment is lit at its midpoint.
 CP_INLINE void accumulateRecord(const BlendParams& bp, const ColorMapView& cm, double s0, double s1,
-  double length, const ShadeTerms* shade, Rgba& acc)
+  double length, const RecordShading* rs, Rgba& acc)
 {
   switch (static_cast<BlendMode>(bp.mode))
   {
     case BlendMode::Composite:
-      if (shade)
-        compositeShaded(bp, cm, s0, s1, length, *shade, acc);
+      if (rs)
+        compositeShaded(bp, cm, s0, s1, length, termsAt(bp, *rs, 0.5), acc);
       else if (bp.exact)
         integrateExact(cm, s0, s1, length, bp.opaque, acc);
       else
@@ -197,21 +224,9 @@ CP_INLINE void accumulateRecord(const BlendParams& bp, const ColorMapView& cm, d
       return;
     }
     case BlendMode::Isosurface:
-      compositeIsoCrossings(bp, cm, s0, s1, shade, acc);
+      compositeIsoCrossings(bp, cm, s0, s1, rs, acc);
       return;
   }
-}
-
-// The shading terms of a record at pixel centre (px, py) (segment from
-// relative depth dIn, of the given depth length) of a tetrahedron with
-// normal n; nullptr when the frame is not shaded.
-CP_INLINE const ShadeTerms* recordShade(const BlendParams& bp, const Frame& f, double px, double py,
-  const float* n, double dIn, double length, ShadeTerms& terms)
-{
-  if (!bp.shade.on)
-    return nullptr;
-  terms = shadeTerms(bp.shade, shadeRay(f, px, py), n, f.dm.ref + dIn + 0.5 * length);
-  return &terms;
 }
 
 // The pixel's premultiplied colour from its accumulator.

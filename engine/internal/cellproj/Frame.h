@@ -41,6 +41,15 @@ std::string blendProblem(const RenderOptions& options);
 // The shading's per-frame numbers (ShadeParams::on is the switch).
 ShadeParams makeShadeParams(const Shading& shading);
 
+// Each vertex's scalar gradient (Gradient::Smooth), 3 floats a vertex in
+// mesh coordinates: the mean of its tetrahedra's gradients weighted by
+// their volumes; zero where no tetrahedron has a volume, and everywhere
+// for cell scalars.
+void vertexGradients(const Mesh& mesh, std::vector<float>& out);
+
+// What takes mesh-coordinate gradients to eye space (NormalSource::toEye).
+void gradientToEye(const Frame& f, double m[9]);
+
 // The blend mode's per-frame numbers, from options that blendProblem
 // accepts: the termination policy, the scalar mapping, sorted isovalues,
 // the shading (composite and isosurface).

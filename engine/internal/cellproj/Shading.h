@@ -37,10 +37,11 @@ struct ShadeTerms
   float a[3], s[3];
 };
 
-// The unit normal of a tetrahedron with eye-space vertices e and scalars s:
-// minus the gradient of the linear interpolant, normalized; zero where the
-// scalar is constant or the tetrahedron flat.
-CP_INLINE void tetNormal(const double e[4][3], const float s[4], float n[3])
+// The gradient of the linear interpolant of scalars s over a tetrahedron
+// with vertices e, times its determinant det (six times its signed
+// volume): g det = ds1 (b x c) + ds2 (c x a) + ds3 (a x b), Cramer's rule
+// for [a; b; c] g = (s1 - s0, s2 - s0, s3 - s0).
+CP_INLINE void tetGradientTimesDet(const double e[4][3], const float s[4], double g[3], double& det)
 {
   double a[3], b[3], c[3];
   for (int i = 0; i < 3; ++i)
@@ -49,24 +50,100 @@ CP_INLINE void tetNormal(const double e[4][3], const float s[4], float n[3])
     b[i] = e[2][i] - e[0][i];
     c[i] = e[3][i] - e[0][i];
   }
-  // g solves [a; b; c] g = (s1 - s0, s2 - s0, s3 - s0): by Cramer's rule,
-  // g det = ds1 (b x c) + ds2 (c x a) + ds3 (a x b).
   const double bc[3] = {
     b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
   const double ca[3] = {
     c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2], c[0] * a[1] - c[1] * a[0]};
   const double ab[3] = {
     a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-  const double det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
+  det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
   const double d1 = static_cast<double>(s[1]) - s[0], d2 = static_cast<double>(s[2]) - s[0],
                d3 = static_cast<double>(s[3]) - s[0];
-  double g[3];
   for (int i = 0; i < 3; ++i)
-    g[i] = (d1 * bc[i] + d2 * ca[i] + d3 * ab[i]) * (det < 0.0 ? -1.0 : 1.0);
+    g[i] = d1 * bc[i] + d2 * ca[i] + d3 * ab[i];
+}
+
+// The unit normal of a tetrahedron with eye-space vertices e and scalars s:
+// minus the gradient of the linear interpolant, normalized; zero where the
+// scalar is constant or the tetrahedron flat.
+CP_INLINE void tetNormal(const double e[4][3], const float s[4], float n[3])
+{
+  double g[3], det;
+  tetGradientTimesDet(e, s, g, det);
+  for (int i = 0; i < 3; ++i)
+    g[i] *= det < 0.0 ? -1.0 : 1.0; // the direction of g det / det
   const double len = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
   const bool ok = det != 0.0 && len > 0.0 && len < INFINITY;
   for (int i = 0; i < 3; ++i)
     n[i] = ok ? static_cast<float>(-g[i] / len) : 0.0f;
+}
+
+// Where a record's normal comes from (Gradient): per id, or from the
+// vertices' gradients at a point. Device-copyable; the arrays are the
+// backend's.
+struct NormalSource
+{
+  const float* cellNormals = nullptr; // Cell: 3 an id, eye space, unit
+  // Smooth: 3 a vertex, mesh coordinates; with the mesh to find the point's
+  // tetrahedron coordinates, and the pieces' parents.
+  const float* vertexGradients = nullptr;
+  const Vertex* vertices = nullptr;
+  const Tetrahedron* tetrahedra = nullptr;
+  int64_t numTetrahedra = 0;
+  const uint32_t* pieceParent = nullptr;
+  // Mesh-coordinate gradients to eye space: the inverse transpose of
+  // dataToEye's 3 x 3 part, row-major.
+  double toEye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+};
+
+// The unit normal of record id's tetrahedron (or piece) at eye point p
+// (Smooth; Cell ignores p): minus the gradient, normalized, or zero.
+CP_INLINE void recordNormal(
+  const NormalSource& ns, const Frame& f, uint32_t id, const double p[3], float n[3])
+{
+  n[0] = n[1] = n[2] = 0.0f;
+  if (ns.cellNormals)
+  {
+    for (int i = 0; i < 3; ++i)
+      n[i] = ns.cellNormals[3 * static_cast<size_t>(id) + i];
+    return;
+  }
+  if (!ns.vertexGradients)
+    return;
+  const uint32_t t =
+    id < ns.numTetrahedra ? id : ns.pieceParent[id - static_cast<uint32_t>(ns.numTetrahedra)];
+  const Tetrahedron tet = ns.tetrahedra[t];
+  double e[4][3];
+  for (int k = 0; k < 4; ++k)
+    toEye(f, ns.vertices[tet.v[k]], e[k]);
+  // p's coordinates in the tetrahedron: for each vertex, the linear
+  // interpolant of 1 there and 0 at the others, by the gradient's rule.
+  double w[4] = {0.0, 0.0, 0.0, 0.0};
+  double det = 0.0;
+  for (int k = 1; k < 4; ++k)
+  {
+    const float unit[4] = {0.0f, k == 1 ? 1.0f : 0.0f, k == 2 ? 1.0f : 0.0f, k == 3 ? 1.0f : 0.0f};
+    double g[3];
+    tetGradientTimesDet(e, unit, g, det);
+    if (!(det != 0.0))
+      return;
+    w[k] = ((p[0] - e[0][0]) * g[0] + (p[1] - e[0][1]) * g[1] + (p[2] - e[0][2]) * g[2]) / det;
+  }
+  w[0] = 1.0 - w[1] - w[2] - w[3];
+  double gm[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < 3; ++i)
+      gm[i] += w[k] * ns.vertexGradients[3 * static_cast<size_t>(tet.v[k]) + i];
+  double g[3], len = 0.0;
+  for (int i = 0; i < 3; ++i)
+  {
+    g[i] = ns.toEye[3 * i] * gm[0] + ns.toEye[3 * i + 1] * gm[1] + ns.toEye[3 * i + 2] * gm[2];
+    len += g[i] * g[i];
+  }
+  len = sqrt(len);
+  if (len > 0.0 && len < INFINITY)
+    for (int i = 0; i < 3; ++i)
+      n[i] = static_cast<float>(-g[i] / len);
 }
 
 // The ray through a pixel centre, for the shading: v the unit vector
@@ -86,20 +163,15 @@ CP_INLINE ShadeRay shadeRay(const Frame& f, double px, double py)
   return r;
 }
 
-// The shading terms of a record of a tetrahedron with normal n whose
-// segment's midpoint lies at eye depth `depth` on the ray.
+// The shading terms at eye point p on the ray, where the normal is n.
 CP_INLINE ShadeTerms shadeTerms(
-  const ShadeParams& sp, const ShadeRay& ray, const float n[3], double depth)
+  const ShadeParams& sp, const ShadeRay& ray, const float n[3], const double p[3])
 {
   ShadeTerms t;
   for (int i = 0; i < 3; ++i)
     t.a[i] = sp.ambient, t.s[i] = 0.0f;
   if (n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f)
     return t;
-  double p[3] = {0.0, 0.0, 0.0};
-  if (sp.positional)
-    for (int i = 0; i < 3; ++i)
-      p[i] = ray.o[i] + depth * ray.d[i];
   for (int k = 0; k < sp.numLights; ++k)
   {
     const ShadeParams::LightTerms& L = sp.light[k];

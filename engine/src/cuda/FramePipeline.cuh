@@ -82,6 +82,8 @@ public:
     Ex.release(Tets);
     Ex.release(CellScalars);
     Ex.release(Nodes);
+    Ex.release(VertexGrads);
+    GradsOf = MeshKey();
     releaseWork();
     Resident = MeshKey();
     NodesHost.clear();
@@ -135,7 +137,8 @@ private:
   }
   size_t residentBytes() const
   {
-    return Ex.bytes(Vertices) + Ex.bytes(Tets) + Ex.bytes(CellScalars) + Ex.bytes(Nodes);
+    return Ex.bytes(Vertices) + Ex.bytes(Tets) + Ex.bytes(CellScalars) + Ex.bytes(Nodes) +
+      Ex.bytes(VertexGrads);
   }
   void uploadMesh(const Mesh& mesh, RenderStats& stats);
   void uploadColorMap(const ColorMap& colorMap);
@@ -143,13 +146,14 @@ private:
   const uint32_t* depthOrder(const Frame& f, const MeshView& mv, uint32_t ids);
   void renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm, const Region& r,
     int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity, bool maxDepth,
-    const BlendParams& blend, const float* normals);
+    const BlendParams& blend, const NormalSource* normals);
 
   // render()'s steps, over one frame's state.
   struct FrameState;
   void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
     const FramePlan& layout, FrameState& st, RenderStats& stats);
   uint64_t passCapacity(uint64_t budget, size_t pixels, uint64_t records, bool shading);
+  void prepareNormals(const Mesh& mesh, Gradient gradient, FrameState& st);
   void runPasses(FrameState& st, const View& view, const RenderOptions& options,
     std::deque<Region> queue, bool merge, Image& image);
   void finishImage(const FrameState& st, const RenderOptions& options, bool merge, bool bytesOnly,
@@ -178,7 +182,9 @@ private:
   Array<ProjectedVertex> Pieces;
   Array<float> PieceScalar;
   Array<uint32_t> PieceParent;
-  Array<float> Normals;       // shading: 3 an id
+  Array<float> Normals;     // Cell shading: 3 an id
+  Array<float> VertexGrads; // Smooth shading: 3 a vertex, of GradsOf
+  MeshKey GradsOf;
   Array<uint32_t> RecordTets; // shading: each record's id
   Array<uint32_t> Keys[2];
   Array<uint32_t> Values[2];
@@ -312,7 +318,7 @@ const uint32_t* FramePipeline<Exec>::depthOrder(const Frame& f, const MeshView& 
 template <class Exec>
 void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm,
   const Region& r, int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity,
-  bool maxDepth, const BlendParams& blend, const float* normals)
+  bool maxDepth, const BlendParams& blend, const NormalSource* normals)
 {
   Ex.begin(Stage::Extract);
   Ex.zero(Counts.data() + ids, sizeof(uint32_t));
@@ -353,8 +359,9 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.zero(First.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data()}, n, nullptr);
-  Ex.forEach(CompositeItem{f, r, cm, blend, keys[current], values[current], Segments.data(),
-               recordTets, normals, First.data(), Last.data(), ImageBuf.data()},
+  Ex.forEach(
+    CompositeItem{f, r, cm, blend, keys[current], values[current], Segments.data(), recordTets,
+      normals ? *normals : NormalSource(), First.data(), Last.data(), ImageBuf.data()},
     CompositeItem::items(r), Tallies.data() + TallyComposite);
   Ex.end(Stage::Composite);
 }
@@ -371,6 +378,7 @@ struct FramePipeline<Exec>::FrameState
   const uint32_t* order = nullptr;
   uint32_t ids = 0;
   int constant = 0;
+  NormalSource normals;     // shading
   Tally plan;               // a: records of the whole image; b: degenerate tetrahedra
   int side = 1, blocks = 1; // the hash window
   int planned = 1;          // blocks to render, in progressive order
@@ -446,6 +454,41 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
   stats.skippedTetrahedra = static_cast<int64_t>(st.plan.b);
 }
 
+// The normals of a shaded frame (NormalSource): per id for Cell, from the
+// vertices' gradients for Smooth (found on the host, the serial sum the CPU
+// backends use, and kept on the device with the mesh).
+template <class Exec>
+void FramePipeline<Exec>::prepareNormals(const Mesh& mesh, Gradient gradient, FrameState& st)
+{
+  Ex.begin(Stage::Project);
+  NormalSource& ns = st.normals;
+  ns = NormalSource();
+  if (gradient == Gradient::Cell)
+  {
+    Ex.reserve(Normals, size_t(st.ids) * 3);
+    Ex.forEach(NormalItem{st.f, st.mv, Normals.data()}, st.ids, nullptr);
+    ns.cellNormals = Normals.data();
+  }
+  else
+  {
+    if (!(GradsOf == Resident))
+    {
+      std::vector<float> grads;
+      vertexGradients(mesh, grads);
+      Ex.reserveExact(VertexGrads, grads.size());
+      Ex.upload(VertexGrads.data(), grads.data(), grads.size() * sizeof(float));
+      GradsOf = Resident;
+    }
+    ns.vertexGradients = VertexGrads.data();
+    ns.vertices = Vertices.data();
+    ns.tetrahedra = Tets.data();
+    ns.numTetrahedra = mesh.numTetrahedra;
+    ns.pieceParent = st.mv.numPieces ? PieceParent.data() : nullptr;
+    gradientToEye(st.f, ns.toEye);
+  }
+  Ex.end(Stage::Project);
+}
+
 // Records a pass may hold: the budget less the frame's fixed arrays, at 32
 // bytes a record (keys and values double-buffered, segment; 36 shaded, with
 // its tetrahedron), plus the pass's pixel bounds (8 bytes a pixel; a pass's
@@ -510,8 +553,7 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     st.records += total;
     if (total > 0)
       renderPass(st.f, st.mv, st.cm, r, st.constant, st.order, st.ids, static_cast<uint32_t>(total),
-        st.capacity, view.maxDepth != nullptr, st.blend,
-        st.blend.shade.on ? Normals.data() : nullptr);
+        st.capacity, view.maxDepth != nullptr, st.blend, st.blend.shade.on ? &st.normals : nullptr);
 
     // A block is done when the next pass belongs to another one.
     const bool blockDone = queue.empty() || queue.front().bx != r.bx || queue.front().by != r.by;
@@ -588,12 +630,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   prepareFrame(mesh, colorMap, view, layout, st, stats);
   st.blend = makeBlendParams(options, colorMap);
   if (st.blend.shade.on)
-  {
-    Ex.begin(Stage::Project);
-    Ex.reserve(Normals, size_t(st.ids) * 3);
-    Ex.forEach(NormalItem{st.f, st.mv, Normals.data()}, st.ids, nullptr);
-    Ex.end(Stage::Project);
-  }
+    prepareNormals(mesh, options.shading.gradient, st);
   // Hash blocks as planned; where the budget is short, the passes are cut
   // into screen strips (see PassPlan.cuh), not into more blocks.
   st.side = layout.hashSide;

@@ -555,7 +555,7 @@ struct CompositeItem
   uint32_t* values;
   const Seg4* segments;
   const uint32_t* recordTets; // shading: each slot's tetrahedron
-  const float* normals;       // shading: 3 an id
+  NormalSource normals;       // shading
   const uint32_t* first;
   const uint32_t* last;
   Pixel4* image;
@@ -569,11 +569,9 @@ struct CompositeItem
   CP_HD bool integrate(uint32_t slot, const Ray& ray, Rgba& acc, Tally& tally) const
   {
     const Seg4 s = segments[slot];
-    ShadeTerms terms;
-    const ShadeTerms* shade = recordShade(bp, f, ray.px, ray.py,
-      recordTets ? normals + 3 * static_cast<size_t>(recordTets[slot]) : nullptr, s.dIn, s.length,
-      terms);
-    accumulateRecord(bp, cm, s.sIn, s.sOut, s.length * ray.scale, shade, acc);
+    const RecordShading rs = {
+      &f, &normals, ray.px, ray.py, recordTets ? recordTets[slot] : 0u, s.dIn, s.length};
+    accumulateRecord(bp, cm, s.sIn, s.sOut, s.length * ray.scale, bp.shade.on ? &rs : nullptr, acc);
     tally.a += 1;
     return acc.a >= bp.opaque;
   }
