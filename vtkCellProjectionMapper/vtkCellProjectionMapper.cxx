@@ -332,6 +332,8 @@ void vtkCellProjectionMapper::SetUpFrame(vtkRenderer* ren, vtkVolume* vol, Frame
   vtkCellProjection::SetBlendOptions(this, this->BlendMode, this->AverageIPScalarRange,
     vol->GetProperty(), I.Mesh.scalarRange, options, I.WarnedBlend);
   vtkCellProjection::SetShadingOptions(this, ren, vol->GetProperty(), options, I.WarnedShade);
+  options.shading.gradient =
+    this->ShadingGradient == GRADIENT_CELL ? cellproj::Gradient::Cell : cellproj::Gradient::Smooth;
   options.numThreads = this->NumberOfThreads;
   options.terminationAlpha = this->TerminationOpacity;
   options.memoryBudget = static_cast<uint64_t>(this->MemoryBudget);
@@ -545,6 +547,8 @@ void vtkCellProjectionMapper::PrintSelf(ostream& os, vtkIndent indent)
      << this->AverageIPScalarRange[1] << "\n";
   os << indent << "Integration: " << (this->Integration == INTEGRATION_EXACT ? "Exact" : "Sampled")
      << "\n";
+  os << indent
+     << "ShadingGradient: " << (this->ShadingGradient == GRADIENT_CELL ? "Cell" : "Smooth") << "\n";
   os << indent << "NumberOfSamples: " << this->NumberOfSamples << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "TerminationOpacity: " << this->TerminationOpacity << "\n";

@@ -45,11 +45,11 @@
  * and SpecularPower of component 0) lights composite and isosurface
  * blending, as in vtkGPUVolumeRayCastMapper, with the renderer's lights
  * that are switched on (headlight, scene and camera lights, a vtkLightKit;
- * up to eight) and its TwoSidedLighting. The normal is the scalar's
- * gradient in each tetrahedron, constant there, which keeps the integral
- * exact: colour c becomes c (ambient + diffuse sum of the lights' n.l) +
- * specular sum of (n.h)^power. A tetrahedron with a constant scalar (cell
- * data) has no normal and gets ambient light only; positional lights are
+ * up to eight) and its TwoSidedLighting: colour c becomes c (ambient +
+ * diffuse sum of the lights' n.l) + specular sum of (n.h)^power, the normal
+ * n from the scalar's gradient (ShadingGradient: smooth vertex gradients by
+ * default, or each tetrahedron's own). Where the gradient is zero (cell
+ * data) there is no normal: ambient light only. Positional lights are
  * taken at each segment's midpoint.
  *
  * Backends: Serial (the reference), OpenMP, CUDA; Auto picks CUDA when a device
@@ -126,6 +126,32 @@ public:
     INTEGRATION_EXACT = 0,
     INTEGRATION_SAMPLED = 1
   };
+
+  enum ShadingGradientType
+  {
+    GRADIENT_SMOOTH = 0,
+    GRADIENT_CELL = 1
+  };
+
+  ///@{
+  /**
+   * Where shading (ShadeOn) takes its normal from. GRADIENT_SMOOTH
+   * (default): each vertex's gradient, the volume-weighted mean of its
+   * tetrahedra's, interpolated inside each tetrahedron; a composited segment
+   * is lit with the normal at its midpoint, an isosurface at its crossing.
+   * It is the default because a field sampled on a grid and cut into
+   * tetrahedra has a gradient that jumps from tetrahedron to tetrahedron,
+   * and lit by those gradients every tetrahedron's facet shows.
+   * GRADIENT_CELL: the linear interpolant's own gradient, constant in each
+   * tetrahedron, so the lighting is constant along each segment and the
+   * shaded integral exact; what vtkGPUVolumeRayCastMapper shows of the same
+   * field resampled finely to image data.
+   */
+  vtkSetClampMacro(ShadingGradient, int, GRADIENT_SMOOTH, GRADIENT_CELL);
+  vtkGetMacro(ShadingGradient, int);
+  void SetShadingGradientToSmooth() { this->SetShadingGradient(GRADIENT_SMOOTH); }
+  void SetShadingGradientToCell() { this->SetShadingGradient(GRADIENT_CELL); }
+  ///@}
 
   ///@{
   /**
@@ -298,6 +324,7 @@ protected:
   int Backend = BACKEND_AUTO;
   double AverageIPScalarRange[2] = {VTK_DOUBLE_MIN, VTK_DOUBLE_MAX};
   int Integration = INTEGRATION_EXACT;
+  int ShadingGradient = GRADIENT_SMOOTH;
   int NumberOfSamples = 8;
   int NumberOfThreads = 0;
   float TerminationOpacity = 0.999f;

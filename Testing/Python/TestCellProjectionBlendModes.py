@@ -12,10 +12,11 @@ covered exactly). Each image must also differ from the composite one, so a
 mode that is ignored fails.
 
 Shading (ShadeOn) is compared the same way, with the renderer's own light
-(a headlight) and with a vtkLightKit's five lights. There the two differ
-more: the GPU mapper's normals are central differences on the image data,
-smooth across the tetrahedra, ours the gradient of each tetrahedron,
-constant in it. With more than a headlight the GPU mapper's lighting is
+(a headlight) and with a vtkLightKit's five lights. The GPU mapper's normals
+are central differences on the image data, which (the image being much finer
+than the tetrahedra) are each tetrahedron's own gradient: our
+ShadingGradient Cell. Our default, Smooth, interpolates vertex gradients
+instead and differs more. With more than a headlight the GPU mapper's lighting is
 not the headlight's: it adds the lights' ambient colours (black by
 default) instead of the volume's colour x ambient, and keeps the specular
 of its last light only, with a view vector of its own; so the light kit is
@@ -54,15 +55,18 @@ MODES = {
     vtk.vtkVolumeMapper.ADDITIVE_BLEND: ("additive", 0.5, 0.5, 1.0, 0.02),
     vtk.vtkVolumeMapper.ISOSURFACE_BLEND: ("isosurface", 0.05, 3.0, 0.5, 0.02),
 }
-# Shaded: (name, blend mode, light kit, mean levels, fraction > 10 levels).
-# Measured on Debian 12's Mesa (llvmpipe), mean and fraction: composite
-# 2.36 and 0.093, isosurface 2.32 and 0.089, the light kit 2.34 and 0.064;
-# all of it the normals (see above). The limits leave room for other Mesa
-# versions.
+# Shaded: (name, blend mode, light kit, cell gradients, mean levels,
+# fraction > 10 levels). Measured on Debian 12's Mesa (llvmpipe), mean and
+# fraction: composite with cell gradients 2.36 and 0.093 (sampling and
+# silhouette, as for the blend modes, and where the GPU's differences
+# straddle a face); smooth 4.59 and 0.216, its isosurfaces 4.83 and 0.205
+# (the smooth normals are not the field's own); the light kit, smooth, 1.52
+# and 0.041. The limits leave room for other Mesa versions.
 SHADED = [
-    ("shaded composite", vtk.vtkVolumeMapper.COMPOSITE_BLEND, False, 4.0, 0.15),
-    ("shaded isosurface", vtk.vtkVolumeMapper.ISOSURFACE_BLEND, False, 4.0, 0.15),
-    ("light kit diffuse", vtk.vtkVolumeMapper.COMPOSITE_BLEND, True, 4.0, 0.15),
+    ("shaded composite, cell", vtk.vtkVolumeMapper.COMPOSITE_BLEND, False, True, 4.0, 0.15),
+    ("shaded composite", vtk.vtkVolumeMapper.COMPOSITE_BLEND, False, False, 7.0, 0.3),
+    ("shaded isosurface", vtk.vtkVolumeMapper.ISOSURFACE_BLEND, False, False, 7.0, 0.3),
+    ("light kit diffuse", vtk.vtkVolumeMapper.COMPOSITE_BLEND, True, False, 4.0, 0.15),
 ]
 # A mode's image against the composite one: at least this mean difference.
 MIN_CHANGE = 5.0
@@ -193,8 +197,10 @@ def main():
     if args.montage:
         write_montage(args.montage, rows)
     shaded_rows = [vtk.vtkImageAppend(), vtk.vtkImageAppend()]
-    for name, mode, kit, allowed, far_allowed in SHADED:
+    for name, mode, kit, cell, allowed, far_allowed in SHADED:
         ours = vtkCellProjectionMapper()
+        if cell:
+            ours.SetShadingGradientToCell()
         a = render(ours, tets.GetOutput(), mode, 3.0, shade=True, light_kit=kit)
         gpu = vtk.vtkGPUVolumeRayCastMapper()
         gpu.AutoAdjustSampleDistancesOff()
@@ -204,7 +210,7 @@ def main():
         err, far = difference(a, b)
         change = difference(a, unshaded)[0]
         good = err <= allowed and far <= far_allowed and change >= MIN_CHANGE
-        print("%-18s vs vtkGPUVolumeRayCastMapper: mean %.3f levels (allowed %.1f), "
+        print("%-22s vs vtkGPUVolumeRayCastMapper: mean %.3f levels (allowed %.1f), "
               "%.4f of the pixels > 10 levels apart (allowed %.2f); vs unshaded %.1f "
               "(at least %.1f); backend %s %s" %
               (name, err, allowed, far, far_allowed, change, MIN_CHANGE,

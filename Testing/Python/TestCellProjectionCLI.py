@@ -45,6 +45,7 @@ def main():
         (["--blend", "mip", "--mapper", "raycast"], 1, "needs --mapper cellprojection"),
         (["--shade", "--mapper", "raycast"], 1, "needs --mapper cellprojection"),
         (["--shade", "sun"], 2, "invalid choice"),
+        (["--shade", "--gradient", "bumpy"], 2, "invalid choice"),
         # Isovalues past the data: said, an empty image, and no error.
         (["--blend", "iso:1e9", "-o", str(out / "iso.png")], 0, "draws nothing"),
     ]
@@ -56,7 +57,7 @@ def main():
         print(f"{'ok ' if ok else 'BAD'} rc {got} (want {rc}) {args}: {line[0]}")
         failed += not ok
     for extra in ([], ["--blend", "mip"], ["--blend", "iso:60,110"], ["--shade"],
-                  ["--shade", "kit", "--blend", "iso:60,110"]):
+                  ["--shade", "kit", "--blend", "iso:60,110"], ["--shade", "--gradient", "cell"]):
         got, stdout, err = run(extra + ["-o", str(out / "good.png")])
         ok = got == 0 and (out / "good.png").stat().st_size > 100 and "wrote" in stdout \
             and not err.strip()

@@ -145,6 +145,9 @@ def build_parser():
                    help="light composite and isosurface blending (cellprojection): with "
                         "the renderer's headlight (default) or a vtkLightKit, and VTK's "
                         "default ambient 0.1, diffuse 0.7, specular 0.2, power 10")
+    g.add_argument("--gradient", choices=("smooth", "cell"), default="smooth",
+                   help="--shade's normals: smooth vertex gradients (default) or each "
+                        "tetrahedron's own, exact but faceted")
     g.add_argument("--integration", choices=scene.INTEGRATIONS, default="exact",
                    help="cellprojection ray integration (default exact)")
     g.add_argument("--samples", type=int, help="samples per cell for --integration sampled")
@@ -193,6 +196,9 @@ def build_scene(args):
             print(f"warning: --blend {blend} is not shaded (VTK shades composite and "
                   f"isosurface blending only)", file=sys.stderr)
         prop.ShadeOn()
+        if args.gradient == "cell":
+            mapper.SetShadingGradientToCell()
+
     for i, v in enumerate(isovalues):
         prop.GetIsoSurfaceValues().SetValue(i, v)
         if not scalars.range[0] <= v <= scalars.range[1]:
