@@ -12,7 +12,8 @@
         Renders an unstructured grid (tetrahedralized on the fly) by
         projecting and integrating its cells with vtkCellProjectionMapper.
         Colour, opacity, unit distance and the scalar array are shared with
-        the Volume representation.
+        the Volume representation; Shade with Ambient, Diffuse, Specular and
+        SpecularPower light it as on ParaView's image Volume representation.
       </Documentation>
 
       <IntVectorProperty name="Backend"
@@ -144,6 +145,66 @@
                                    value="5" />
         </Hints>
       </DoubleVectorProperty>
+      <!-- Shading, named, ranged and defaulted as on ParaView's image volume
+           representation (UniformGridVolumeRepresentation); the unstructured
+           grid one we derive from has none of these. The Extension below
+           makes Ambient, Diffuse, Specular and SpecularPower follow the
+           surface representation's (as ParaView's image data
+           representation does), so rep.Ambient sets both. -->
+      <IntVectorProperty name="Shade"
+                         command="SetShade"
+                         number_of_elements="1"
+                         default_values="0">
+        <BooleanDomain name="bool" />
+        <Documentation>Light Composite and Isosurface blending with the
+        view's lights (Ambient, Diffuse, Specular, SpecularPower). The normal
+        is the scalar's gradient (ShadingGradient).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ShadingGradient"
+                         command="SetShadingGradient"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Smooth" />
+          <Entry value="1" text="Cell" />
+        </EnumerationDomain>
+        <Documentation>Where Shade's normals come from. Smooth: vertex
+        gradients interpolated in each tetrahedron (a grid cut into
+        tetrahedra does not show its facets). Cell: each tetrahedron's own
+        gradient, constant in it: the lighting is exact, and what the Volume
+        representation shows of the field resampled to image
+        data.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Shade"
+                                   value="1" />
+        </Hints>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Ambient"
+                            command="SetAmbient"
+                            number_of_elements="1"
+                            default_values="0.0">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Diffuse"
+                            command="SetDiffuse"
+                            number_of_elements="1"
+                            default_values="1.0">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Specular"
+                            command="SetSpecular"
+                            number_of_elements="1"
+                            default_values="0.0">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SpecularPower"
+                            command="SetSpecularPower"
+                            number_of_elements="1"
+                            default_values="100.0">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+      </DoubleVectorProperty>
       <!-- Values read back from the mapper (tests, GUI "information"). -->
       <IntVectorProperty name="BackendInfo" command="GetBackend" information_only="1" />
       <IntVectorProperty name="IntegrationInfo" command="GetIntegration" information_only="1" />
@@ -153,6 +214,13 @@
       <IntVectorProperty name="MemoryBudgetInfo" command="GetMemoryBudgetMiB" information_only="1" />
       <IntVectorProperty name="ProgressiveRenderingInfo" command="GetProgressiveRendering" information_only="1" />
       <IntVectorProperty name="BlendModeInfo" command="GetBlendMode" information_only="1" />
+      <IntVectorProperty name="ShadingGradientInfo" command="GetShadingGradient" information_only="1" />
+      <!-- From the volume property the mapper renders with. -->
+      <IntVectorProperty name="ShadeInfo" command="GetShade" information_only="1" />
+      <DoubleVectorProperty name="AmbientInfo" command="GetAmbient" information_only="1" />
+      <DoubleVectorProperty name="DiffuseInfo" command="GetDiffuse" information_only="1" />
+      <DoubleVectorProperty name="SpecularInfo" command="GetSpecular" information_only="1" />
+      <DoubleVectorProperty name="SpecularPowerInfo" command="GetSpecularPower" information_only="1" />
       <!-- end of CellProjectionVolumeRepresentation -->
     </RepresentationProxy>
 
@@ -170,6 +238,17 @@
           <Exception name="Visibility" />
           <Exception name="SelectMapper" />
         </ShareProperties>
+        <!-- The composite already exposes Ambient, Diffuse, Specular and
+             SpecularPower from its surface representation (its "Lighting"
+             group, which hides itself only for "Volume", so it shows for
+             this representation): exposing ours too would clash, so they
+             follow the surface's, as the image Volume's do. The other names
+             the two have in common reach us through VolumeRepresentation
+             already (it follows the surface too): the same values twice. -->
+        <ShareProperties subproxy="SurfaceRepresentation">
+          <Exception name="Input" />
+          <Exception name="Visibility" />
+        </ShareProperties>
         <ExposedProperties>
           <PropertyGroup label="Cell Projection">
             <Property name="Backend" />
@@ -181,6 +260,8 @@
             <Property name="ProgressiveRendering" />
             <Property name="BlendMode" />
             <Property name="IsosurfaceValues" />
+            <Property name="Shade" />
+            <Property name="ShadingGradient" />
             <Property name="ScalarOpacityUnitDistance"
                       exposed_name="CellProjectionUnitDistance"
                       panel_visibility="advanced" />
@@ -199,6 +280,12 @@
           <Property name="MemoryBudgetInfo" />
           <Property name="ProgressiveRenderingInfo" />
           <Property name="BlendModeInfo" />
+          <Property name="ShadingGradientInfo" />
+          <Property name="ShadeInfo" />
+          <Property name="AmbientInfo" />
+          <Property name="DiffuseInfo" />
+          <Property name="SpecularInfo" />
+          <Property name="SpecularPowerInfo" />
         </ExposedProperties>
       </SubProxy>
     </Extension>

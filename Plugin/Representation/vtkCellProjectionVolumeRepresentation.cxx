@@ -4,6 +4,7 @@
 #include "vtkCellProjectionMapper.h"
 #include "vtkContourValues.h"
 #include "vtkObjectFactory.h"
+#include "vtkPVLODVolume.h"
 #include "vtkVolumeProperty.h"
 
 vtkStandardNewMacro(vtkCellProjectionVolumeRepresentation);
@@ -132,6 +133,78 @@ void vtkCellProjectionVolumeRepresentation::SetIsosurfaceValue(int i, double val
 void vtkCellProjectionVolumeRepresentation::SetNumberOfIsosurfaces(int number)
 {
   this->Property->GetIsoSurfaceValues()->SetNumberOfContours(number);
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetShadingGradient(int gradient)
+{
+  this->CellProjectionMapper->SetShadingGradient(gradient);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetShadingGradient()
+{
+  return this->CellProjectionMapper->GetShadingGradient();
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetShade(bool on)
+{
+  this->Property->SetShade(on ? 1 : 0);
+}
+
+//----------------------------------------------------------------------------
+int vtkCellProjectionVolumeRepresentation::GetShade()
+{
+  return this->Actor->GetProperty()->GetShade(0);
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetAmbient(double value)
+{
+  this->Property->SetAmbient(value);
+}
+
+//----------------------------------------------------------------------------
+double vtkCellProjectionVolumeRepresentation::GetAmbient()
+{
+  return this->Actor->GetProperty()->GetAmbient(0);
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetDiffuse(double value)
+{
+  this->Property->SetDiffuse(value);
+}
+
+//----------------------------------------------------------------------------
+double vtkCellProjectionVolumeRepresentation::GetDiffuse()
+{
+  return this->Actor->GetProperty()->GetDiffuse(0);
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetSpecular(double value)
+{
+  this->Property->SetSpecular(value);
+}
+
+//----------------------------------------------------------------------------
+double vtkCellProjectionVolumeRepresentation::GetSpecular()
+{
+  return this->Actor->GetProperty()->GetSpecular(0);
+}
+
+//----------------------------------------------------------------------------
+void vtkCellProjectionVolumeRepresentation::SetSpecularPower(double value)
+{
+  this->Property->SetSpecularPower(value);
+}
+
+//----------------------------------------------------------------------------
+double vtkCellProjectionVolumeRepresentation::GetSpecularPower()
+{
+  return this->Actor->GetProperty()->GetSpecularPower(0);
 }
 
 //----------------------------------------------------------------------------

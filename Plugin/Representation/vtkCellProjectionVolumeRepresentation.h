@@ -68,6 +68,8 @@ public:
   int GetProgressiveRendering();
   void SetBlendMode(int mode);
   int GetBlendMode();
+  void SetShadingGradient(int gradient);
+  int GetShadingGradient();
   ///@}
 
   ///@{
@@ -77,6 +79,26 @@ public:
    */
   void SetIsosurfaceValue(int i, double value);
   void SetNumberOfIsosurfaces(int number);
+  ///@}
+
+  ///@{
+  /**
+   * Shading, in the volume property (all components; the mapper reads
+   * component 0), as vtkImageVolumeRepresentation sets it: ParaView's
+   * vtkVolumeRepresentation has no such setters and the unstructured grid
+   * representation we derive from has none either. The getters read back
+   * the property of the actor the mapper renders.
+   */
+  void SetShade(bool on);
+  int GetShade();
+  void SetAmbient(double value);
+  double GetAmbient();
+  void SetDiffuse(double value);
+  double GetDiffuse();
+  void SetSpecular(double value);
+  double GetSpecular();
+  void SetSpecularPower(double value);
+  double GetSpecularPower();
   ///@}
 
 protected:

@@ -70,6 +70,11 @@ add_test(NAME paraview.blend_modes
           "${_cp_dir}/test_blend_modes.py" ${_cp_args})
 _cellproj_pv_test(paraview.blend_modes)
 
+add_test(NAME paraview.shading
+  COMMAND "${_cp_x}" "${CELLPROJ_PVBATCH}"
+          "${_cp_dir}/test_shading.py" ${_cp_args})
+_cellproj_pv_test(paraview.shading)
+
 if (CELLPROJ_MPIEXEC)
   add_test(NAME paraview.parallel_2ranks
     COMMAND "${_cp_x}"

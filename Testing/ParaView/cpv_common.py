@@ -11,9 +11,9 @@ import sys
 
 from paraview import servermanager
 from paraview.simple import (Calculator, ColorBy, GetColorTransferFunction,
-                             GetOpacityTransferFunction, Render,
-                             SaveScreenshot, Show, Tetrahedralize, Wavelet,
-                             CreateRenderView, LoadPlugin)
+                             GetOpacityTransferFunction, Hide, Render,
+                             ResampleToImage, SaveScreenshot, Show, Tetrahedralize,
+                             Wavelet, CreateRenderView, LoadPlugin)
 
 REP_TYPE = "Cell Projection Volume"
 SIZE = [320, 320]
@@ -118,6 +118,21 @@ def apply_state(rep, view, name):
     rep.ScalarOpacityFunction = pwf
     rep.ScalarOpacityUnitDistance = UNIT_DISTANCE
     rep.SetScalarBarVisibility(view, False)
+
+
+def show_resampled_volume(rep, view, blend_mode, state="rtdata"):
+    """ParaView's own Volume representation of rep's field resampled to
+    101^3 image data (its GPU ray caster), in place of rep, with the same
+    colour map, opacity and unit distance; returns it."""
+    source = rep.Input
+    image = ResampleToImage(Input=source)
+    image.SamplingDimensions = [101, 101, 101]
+    Hide(source, view)
+    volume = Show(image, view)
+    volume.Representation = "Volume"
+    apply_state(volume, view, state)
+    volume.BlendMode = blend_mode
+    return volume
 
 
 def render_to(view, path):

@@ -9,7 +9,6 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cpv_common as cp  # noqa: E402
-from paraview.simple import Hide, ResampleToImage, Show  # noqa: E402
 
 ISOVALUES = [120.0, 200.0]
 MODES = ["Composite", "Maximum Intensity", "Minimum Intensity", "Average Intensity",
@@ -41,14 +40,7 @@ def main():
 
     # ParaView's own volume representation of the resampled field, with the
     # same colour map, opacity, unit distance and isovalues.
-    source = rep.Input
-    image = ResampleToImage(Input=source)
-    image.SamplingDimensions = [101, 101, 101]
-    Hide(source, view)
-    volume = Show(image, view)
-    volume.Representation = "Volume"
-    cp.apply_state(volume, view, "rtdata")
-    volume.BlendMode = "Isosurface"
+    volume = cp.show_resampled_volume(rep, view, "Isosurface")
     volume.IsosurfaceValues = ISOVALUES
     theirs = cp.render_to(view, os.path.join(args.output, "pv_volume_isosurface.png"))
     # The two differ on rays that graze a surface and at the silhouette

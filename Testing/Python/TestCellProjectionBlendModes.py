@@ -172,28 +172,37 @@ def main():
                        vtk.vtkVolumeMapper.COMPOSITE_BLEND, 3.0)
     ok = True
     rows = [vtk.vtkImageAppend(), vtk.vtkImageAppend()]  # bottom (ours), top (GPU)
-    for mode, (name, step, unit, allowed, far_allowed) in MODES.items():
-        ours = vtkCellProjectionMapper()
-        a = render(ours, tets.GetOutput(), mode, unit)
-        gpu = vtk.vtkGPUVolumeRayCastMapper()
-        gpu.AutoAdjustSampleDistancesOff()
-        gpu.SetSampleDistance(step)
-        b = render(gpu, image, mode, unit)
+    def check(name, a, b, baseline, baseline_name, allowed, far_allowed, backend, top_ok=True):
+        """a against the GPU mapper's b, and against our own baseline (which
+        it must differ from); the rows and files of the pictures."""
         err, far = difference(a, b)
-        change = difference(a, composite)[0]
-        top = a.GetPointData().GetScalars().GetRange(0)[1]
-        good = err <= allowed and far <= far_allowed and change >= MIN_CHANGE and top > 60
-        print("%-18s vs vtkGPUVolumeRayCastMapper: mean %.3f levels (allowed %.1f), "
-              "%.4f of the pixels > 10 levels apart (allowed %.2f); vs composite %.1f "
+        change = difference(a, baseline)[0]
+        good = err <= allowed and far <= far_allowed and change >= MIN_CHANGE and top_ok
+        print("%-22s vs vtkGPUVolumeRayCastMapper: mean %.3f levels (allowed %.1f), "
+              "%.4f of the pixels > 10 levels apart (allowed %.2f); vs %s %.1f "
               "(at least %.1f); backend %s %s" %
-              (name, err, allowed, far, far_allowed, change, MIN_CHANGE,
-               ours.GetLastBackendUsed(), "ok" if good else "FAILED"))
-        ok = ok and good
-        rows[0].AddInputData(a)
-        rows[1].AddInputData(b)
+              (name, err, allowed, far, far_allowed, baseline_name, change, MIN_CHANGE,
+               backend, "ok" if good else "FAILED"))
         if args.save:
             save(args.save, name + "-cellprojection", a)
             save(args.save, name + "-gpuraycast", b)
+        return good
+
+    def gpu_mapper(step):
+        gpu = vtk.vtkGPUVolumeRayCastMapper()
+        gpu.AutoAdjustSampleDistancesOff()
+        gpu.SetSampleDistance(step)
+        return gpu
+
+    for mode, (name, step, unit, allowed, far_allowed) in MODES.items():
+        ours = vtkCellProjectionMapper()
+        a = render(ours, tets.GetOutput(), mode, unit)
+        b = render(gpu_mapper(step), image, mode, unit)
+        top = a.GetPointData().GetScalars().GetRange(0)[1]
+        ok = check(name, a, b, composite, "composite", allowed, far_allowed,
+                   ours.GetLastBackendUsed(), top > 60) and ok
+        rows[0].AddInputData(a)
+        rows[1].AddInputData(b)
     if args.montage:
         write_montage(args.montage, rows)
     shaded_rows = [vtk.vtkImageAppend(), vtk.vtkImageAppend()]
@@ -202,25 +211,12 @@ def main():
         if cell:
             ours.SetShadingGradientToCell()
         a = render(ours, tets.GetOutput(), mode, 3.0, shade=True, light_kit=kit)
-        gpu = vtk.vtkGPUVolumeRayCastMapper()
-        gpu.AutoAdjustSampleDistancesOff()
-        gpu.SetSampleDistance(0.05)
-        b = render(gpu, image, mode, 3.0, shade=True, light_kit=kit)
+        b = render(gpu_mapper(0.05), image, mode, 3.0, shade=True, light_kit=kit)
         unshaded = render(vtkCellProjectionMapper(), tets.GetOutput(), mode, 3.0, light_kit=kit)
-        err, far = difference(a, b)
-        change = difference(a, unshaded)[0]
-        good = err <= allowed and far <= far_allowed and change >= MIN_CHANGE
-        print("%-22s vs vtkGPUVolumeRayCastMapper: mean %.3f levels (allowed %.1f), "
-              "%.4f of the pixels > 10 levels apart (allowed %.2f); vs unshaded %.1f "
-              "(at least %.1f); backend %s %s" %
-              (name, err, allowed, far, far_allowed, change, MIN_CHANGE,
-               ours.GetLastBackendUsed(), "ok" if good else "FAILED"))
-        ok = ok and good
+        ok = check(name, a, b, unshaded, "unshaded", allowed, far_allowed,
+                   ours.GetLastBackendUsed()) and ok
         shaded_rows[0].AddInputData(a)
         shaded_rows[1].AddInputData(b)
-        if args.save:
-            save(args.save, name + "-cellprojection", a)
-            save(args.save, name + "-gpuraycast", b)
     if args.shading_montage:
         write_montage(args.shading_montage, shaded_rows)
     print("PASSED" if ok else "FAILED")
