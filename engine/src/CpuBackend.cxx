@@ -285,25 +285,10 @@ void CpuBackend::computeNormals(FrameData& fd, int threads)
   for (int64_t id = 0; id < total; ++id)
   {
     const int64_t t = id < nt ? id : fd.extraParent[id - nt];
-    const Tetrahedron& tet = m.tetrahedra[t];
     float* n = &fd.normals[3 * id];
     n[0] = n[1] = n[2] = 0.0f;
-    if (m.cellScalars)
-      continue; // constant in the tetrahedron: no gradient
-    double e[4][3];
-    float sc[4];
-    bool ok = true;
-    for (int i = 0; i < 4 && ok; ++i)
-    {
-      ok = tet.v[i] >= 0 && tet.v[i] < m.numVertices;
-      if (ok)
-      {
-        toEye(fd.frame, m.vertices[tet.v[i]], e[i]);
-        sc[i] = m.vertices[tet.v[i]].s;
-      }
-    }
-    if (ok)
-      tetNormal(e, sc, n);
+    if (!m.cellScalars) // cell scalars are constant in a tetrahedron: no gradient
+      meshTetNormal(fd.frame, m.vertices, m.numVertices, m.tetrahedra[t], n);
   }
 }
 

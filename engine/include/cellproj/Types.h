@@ -191,18 +191,6 @@ struct Light
   float specular[3] = {1.0f, 1.0f, 1.0f};
 };
 
-// Gradient shading of BlendMode::Composite and Isosurface (the modes that
-// vtkGPUVolumeRayCastMapper shades). The normal comes from the scalar's
-// gradient (see Gradient); it is constant along a segment, so a segment's
-// shaded colour is colour x A + S with A and S constant along it and the
-// integral keeps its closed form. For light i, n the unit normal (pointing
-// to lower scalars), v the unit vector towards the eye and l_i towards the
-// light, h_i = normalize(l_i + v):
-//   A = ambient + diffuse sum_i a_i diffuse_i max(n.l_i, 0)
-//   S = specular sum_i a_i specular_i max(n.h_i, 0)^specularPower
-// (twoSided: |n.l_i| and |n.h_i|), a_i the attenuation. Where the gradient
-// is zero (a constant scalar, cell scalars) there is no normal: ambient
-// only. Positional lights are evaluated at each segment's midpoint.
 // Where shading takes its normal from (Shading::gradient).
 enum class Gradient
 {
@@ -212,11 +200,24 @@ enum class Gradient
   Cell,
   // Each vertex's gradient, the volume-weighted mean of its tetrahedra's,
   // interpolated linearly inside a tetrahedron and taken at each segment's
-  // midpoint: smooth across faces, as central differences on image data
-  // are, at the price of evaluating the lighting once a segment.
+  // midpoint (an isosurface's at its crossing): smooth across faces, at the
+  // price of lighting a composited segment once, with its midpoint's normal.
   Smooth
 };
 
+// Gradient shading of BlendMode::Composite and Isosurface (the modes that
+// vtkGPUVolumeRayCastMapper shades). The normal comes from the scalar's
+// gradient (see Gradient); a composited segment takes one normal, so its
+// shaded colour is colour x A + S with A and S constant along it and the
+// integral keeps its closed form; an isosurface takes the normal at its
+// crossing. For light i, n the unit normal (pointing
+// to lower scalars), v the unit vector towards the eye and l_i towards the
+// light, h_i = normalize(l_i + v):
+//   A = ambient + diffuse sum_i a_i diffuse_i max(n.l_i, 0)
+//   S = specular sum_i a_i specular_i max(n.h_i, 0)^specularPower
+// (twoSided: |n.l_i| and |n.h_i|), a_i the attenuation. Where the gradient
+// is zero (a constant scalar, cell scalars) there is no normal: ambient
+// only. Positional lights are evaluated at each segment's midpoint.
 struct Shading
 {
   bool enabled = false;

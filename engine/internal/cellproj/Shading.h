@@ -37,11 +37,11 @@ struct ShadeTerms
   float a[3], s[3];
 };
 
-// The gradient of the linear interpolant of scalars s over a tetrahedron
-// with vertices e, times its determinant det (six times its signed
-// volume): g det = ds1 (b x c) + ds2 (c x a) + ds3 (a x b), Cramer's rule
-// for [a; b; c] g = (s1 - s0, s2 - s0, s3 - s0).
-CP_INLINE void tetGradientTimesDet(const double e[4][3], const float s[4], double g[3], double& det)
+// With edges a, b, c from vertex 0 of a tetrahedron with vertices e: the
+// rows k = 1, 2, 3 of its cofactors, cof[0] = b x c, cof[1] = c x a,
+// cof[2] = a x b, and the determinant det = a . (b x c) (six times its
+// signed volume). [a; b; c]^-1 = [cof[0] cof[1] cof[2]] / det.
+CP_INLINE double tetCofactors(const double e[4][3], double cof[3][3])
 {
   double a[3], b[3], c[3];
   for (int i = 0; i < 3; ++i)
@@ -50,17 +50,30 @@ CP_INLINE void tetGradientTimesDet(const double e[4][3], const float s[4], doubl
     b[i] = e[2][i] - e[0][i];
     c[i] = e[3][i] - e[0][i];
   }
-  const double bc[3] = {
-    b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
-  const double ca[3] = {
-    c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2], c[0] * a[1] - c[1] * a[0]};
-  const double ab[3] = {
-    a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-  det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
+  const double* edge[3] = {a, b, c};
+  for (int k = 0; k < 3; ++k)
+  {
+    const double* u = edge[(k + 1) % 3];
+    const double* w = edge[(k + 2) % 3];
+    cof[k][0] = u[1] * w[2] - u[2] * w[1];
+    cof[k][1] = u[2] * w[0] - u[0] * w[2];
+    cof[k][2] = u[0] * w[1] - u[1] * w[0];
+  }
+  return a[0] * cof[0][0] + a[1] * cof[0][1] + a[2] * cof[0][2];
+}
+
+// The gradient of the linear interpolant of scalars s over a tetrahedron
+// with vertices e, times its determinant det: g det = ds1 (b x c) + ds2
+// (c x a) + ds3 (a x b), Cramer's rule for [a; b; c] g = (s1 - s0, s2 - s0,
+// s3 - s0).
+CP_INLINE void tetGradientTimesDet(const double e[4][3], const float s[4], double g[3], double& det)
+{
+  double cof[3][3];
+  det = tetCofactors(e, cof);
   const double d1 = static_cast<double>(s[1]) - s[0], d2 = static_cast<double>(s[2]) - s[0],
                d3 = static_cast<double>(s[3]) - s[0];
   for (int i = 0; i < 3; ++i)
-    g[i] = d1 * bc[i] + d2 * ca[i] + d3 * ab[i];
+    g[i] = d1 * cof[0][i] + d2 * cof[1][i] + d3 * cof[2][i];
 }
 
 // The unit normal of a tetrahedron with eye-space vertices e and scalars s:
@@ -76,6 +89,25 @@ CP_INLINE void tetNormal(const double e[4][3], const float s[4], float n[3])
   const bool ok = det != 0.0 && len > 0.0 && len < INFINITY;
   for (int i = 0; i < 3; ++i)
     n[i] = ok ? static_cast<float>(-g[i] / len) : 0.0f;
+}
+
+// Cell gradients: the normal of tetrahedron tet of a mesh (tetNormal of its
+// eye-space vertices); zero for a bad vertex index.
+CP_INLINE void meshTetNormal(
+  const Frame& f, const Vertex* vertices, int64_t numVertices, const Tetrahedron& tet, float n[3])
+{
+  n[0] = n[1] = n[2] = 0.0f;
+  double e[4][3];
+  float s[4];
+  for (int k = 0; k < 4; ++k)
+  {
+    if (tet.v[k] < 0 || tet.v[k] >= numVertices)
+      return;
+    const Vertex v = vertices[tet.v[k]];
+    toEye(f, v, e[k]);
+    s[k] = v.s;
+  }
+  tetNormal(e, s, n);
 }
 
 // Where a record's normal comes from (Gradient): per id, or from the
@@ -116,19 +148,16 @@ CP_INLINE void recordNormal(
   double e[4][3];
   for (int k = 0; k < 4; ++k)
     toEye(f, ns.vertices[tet.v[k]], e[k]);
-  // p's coordinates in the tetrahedron: for each vertex, the linear
-  // interpolant of 1 there and 0 at the others, by the gradient's rule.
-  double w[4] = {0.0, 0.0, 0.0, 0.0};
-  double det = 0.0;
+  // p's barycentric coordinates: w_k = (p - e0) . cof[k - 1] / det.
+  double cof[3][3];
+  const double det = tetCofactors(e, cof);
+  if (!(det != 0.0))
+    return;
+  double w[4];
   for (int k = 1; k < 4; ++k)
-  {
-    const float unit[4] = {0.0f, k == 1 ? 1.0f : 0.0f, k == 2 ? 1.0f : 0.0f, k == 3 ? 1.0f : 0.0f};
-    double g[3];
-    tetGradientTimesDet(e, unit, g, det);
-    if (!(det != 0.0))
-      return;
-    w[k] = ((p[0] - e[0][0]) * g[0] + (p[1] - e[0][1]) * g[1] + (p[2] - e[0][2]) * g[2]) / det;
-  }
+    w[k] = ((p[0] - e[0][0]) * cof[k - 1][0] + (p[1] - e[0][1]) * cof[k - 1][1] +
+             (p[2] - e[0][2]) * cof[k - 1][2]) /
+      det;
   w[0] = 1.0 - w[1] - w[2] - w[3];
   double gm[3] = {0.0, 0.0, 0.0};
   for (int k = 0; k < 4; ++k)

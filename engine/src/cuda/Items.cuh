@@ -250,16 +250,8 @@ struct NormalItem
     const uint32_t t = id < nt ? id : m.pieceParent[id - nt];
     float* n = normals + 3 * static_cast<size_t>(id);
     n[0] = n[1] = n[2] = 0.0f;
-    if (m.cellScalars)
-      return; // constant in the tetrahedron: no gradient
-    const Tetrahedron tet = m.tetrahedra[t];
-    for (int i = 0; i < 4; ++i)
-      if (tet.v[i] < 0 || tet.v[i] >= m.numVertices)
-        return;
-    double eye[4][3];
-    float s[4];
-    eyeTet(f, m, t, eye, s);
-    tetNormal(eye, s, n);
+    if (!m.cellScalars) // cell scalars are constant in a tetrahedron: no gradient
+      meshTetNormal(f, m.vertices, m.numVertices, m.tetrahedra[t], n);
   }
 };
 
