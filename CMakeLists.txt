@@ -12,8 +12,13 @@ option(CELLPROJ_BUILD_PARAVIEW_PLUGIN
   "Build the ParaView plugin (against ParaView's own VTK instead of VTK)" OFF)
 option(CELLPROJ_WRAP_PYTHON "Wrap the mapper for Python" ON)
 option(CELLPROJ_BUILD_BENCHMARKS
-  "Build the benchmarks (bench/vtk beside VTK's mappers, bench/multigpu's sort-last)" ON)
+  "Build the benchmarks (bench/vtk beside VTK's mappers, bench/gpu, bench/multigpu's sort-last)" ON)
 option(BUILD_SHARED_LIBS "Build the VTK module as a shared library" ON)
+# The GPU machine's build (preset engine-only): the VTK-free engine, its
+# tests and its benchmarks, with no VTK, Python or ParaView to find.
+option(CELLPROJ_ENGINE_ONLY "Build only the engine, its tests and benchmarks (no VTK)" OFF)
+set(CELLPROJ_GTEST_DIR "" CACHE PATH
+  "GoogleTest's sources, built with the project (where GoogleTest is not installed)")
 
 # AddressSanitizer and UndefinedBehaviorSanitizer over the project's own
 # code (scripts/test_sanitizers.sh): every UB report is an error.
@@ -53,10 +58,25 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
 
+if(BUILD_TESTING AND CELLPROJ_GTEST_DIR)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  # Static, so that the test programs run where they are copied to alone
+  # (scripts/device/prepare.sh --prebuilt).
+  set(BUILD_SHARED_LIBS OFF)
+  add_subdirectory("${CELLPROJ_GTEST_DIR}" googletest EXCLUDE_FROM_ALL)
+  unset(BUILD_SHARED_LIBS) # the cache option's value again
+  list(PREPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake/gtest-from-sources")
+endif()
+
 add_subdirectory(engine)
 set(CELLPROJ_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
 if(CELLPROJ_BUILD_BENCHMARKS)
+  add_subdirectory(bench/gpu)
   add_subdirectory(bench/multigpu)
+endif()
+if(CELLPROJ_ENGINE_ONLY)
+  return()
 endif()
 
 if(CELLPROJ_BUILD_PARAVIEW_PLUGIN)

@@ -36,6 +36,15 @@ if(CELLPROJ_ENABLE_CUDA)
   target_compile_definitions(CellProjectionEngine PUBLIC CELLPROJ_HAVE_CUDA=1)
 endif()
 
+# What the tests and benchmarks share (header only): scene builders
+# (Scenes.h) and the independent long-double reference renderer
+# (Reference.h). Not part of the engine's product.
+add_library(CellProjectionEngineTesting INTERFACE)
+add_library(CellProjection::EngineTesting ALIAS CellProjectionEngineTesting)
+target_include_directories(CellProjectionEngineTesting INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/testing>)
+target_link_libraries(CellProjectionEngineTesting INTERFACE CellProjectionEngine)
+
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

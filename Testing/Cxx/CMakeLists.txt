@@ -30,9 +30,9 @@ vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING
   # camera adapter (the reference baseline sees the camera as the mapper does).
   "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionDevice.cxx"
   "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionView.cxx")
-# The independent reference renderer of the engine's tests.
+# The independent reference renderer of the engine's tests (Reference.h).
 target_include_directories(vtkCellProjectionMapperCxxTests PRIVATE
-  "${CMAKE_SOURCE_DIR}/engine/tests" "${CMAKE_SOURCE_DIR}/engine/include"
+  "${CMAKE_SOURCE_DIR}/engine/testing" "${CMAKE_SOURCE_DIR}/engine/include"
   "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper")
 
 foreach(case empty nontetra missing nonnumeric nan degenerate inverted badids nogpu

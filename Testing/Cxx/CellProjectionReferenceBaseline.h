@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Renders a scene's volume with the independent long-double reference
-// renderer (engine/tests/Reference.h) over the renderer's background: the
+// renderer (engine/testing/Reference.h) over the renderer's background: the
 // baseline for scenes no VTK mapper renders correctly.
 #ifndef CellProjectionReferenceBaseline_h
 #define CellProjectionReferenceBaseline_h

@@ -88,7 +88,7 @@ const std::vector<Scene>& All()
     {"PerspectiveInside", 10.0,
       "camera inside the mesh. vtkUnstructuredGridVolumeRayCastMapper enters the mesh "
       "through boundary faces only and renders this view wrongly, so the baseline is the "
-      "independent long-double reference renderer (engine/tests/Reference.h); the "
+      "independent long-double reference renderer (engine/testing/Reference.h); the "
       "threshold covers 8-bit rounding",
       false, true},
     {"OpaqueSphere", 12.0,

@@ -15,6 +15,7 @@
 // Extent E gives (2E)^3 cubes, each split into 5 tetrahedra (the split
 // alternates with the cube's parity so faces match): E = 32 -> 1,310,720
 // tetrahedra, E = 64 -> 10,485,760. Budgets are in MiB (0: the default, a quarter of the card).
+#include "Scenes.h"
 #include "cellproj/Backend.h"
 
 #include <algorithm>
@@ -110,29 +111,9 @@ View orbitView(int width, int height, int e, double azimuthDeg)
   const double az = azimuthDeg * M_PI / 180.0, el = 20.0 * M_PI / 180.0;
   const double eye[3] = {
     d * std::cos(el) * std::sin(az), d * std::sin(el), d * std::cos(el) * std::cos(az)};
-  double f[3] = {-eye[0], -eye[1], -eye[2]};
-  const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  for (double& x : f)
-    x /= fl;
-  const double up[3] = {0, 1, 0};
-  double s[3] = {
-    f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
-  const double sl = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-  for (double& x : s)
-    x /= sl;
-  const double u[3] = {
-    s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
-  const double m[16] = {s[0], s[1], s[2], -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]), u[0],
-    u[1], u[2], -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]), -f[0], -f[1], -f[2],
-    f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2], 0, 0, 0, 1};
-  std::copy(m, m + 16, v.dataToEye);
-  const double n = d - 2 * r > 0.1 ? d - 2 * r : 0.1, fa = d + 2 * r;
-  const double t = 1.0 / std::tan(15.0 * M_PI / 180.0), aspect = double(width) / height;
-  const double p[16] = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, -(fa + n) / (fa - n),
-    -2 * fa * n / (fa - n), 0, 0, -1, 0};
-  std::copy(p, p + 16, v.eyeToClip);
-  v.projection = Projection::Perspective;
-  v.nearDepth = n;
+  const double target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
+  scenes::lookAt(v, eye, target, up);
+  scenes::perspective(v, 30.0, d - 2 * r > 0.1 ? d - 2 * r : 0.1, d + 2 * r);
   return v;
 }
 

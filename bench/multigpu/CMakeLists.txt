@@ -3,9 +3,8 @@
 # path and its scaling benchmark; with CPU backends, a test of the same path.
 add_executable(cellproj_sort_last sort_last.cxx
   "${CELLPROJ_REPO_ROOT}/vtkCellProjectionMapper/vtkCellProjectionDevice.cxx")
-target_include_directories(cellproj_sort_last PRIVATE
-  "${CELLPROJ_REPO_ROOT}/engine/tests" "${CELLPROJ_REPO_ROOT}/vtkCellProjectionMapper")
-target_link_libraries(cellproj_sort_last PRIVATE CellProjectionEngine)
+target_include_directories(cellproj_sort_last PRIVATE "${CELLPROJ_REPO_ROOT}/vtkCellProjectionMapper")
+target_link_libraries(cellproj_sort_last PRIVATE CellProjectionEngineTesting)
 find_package(Threads REQUIRED)
 target_link_libraries(cellproj_sort_last PRIVATE Threads::Threads)
 if(BUILD_TESTING)

@@ -4,7 +4,7 @@
 // the test, and the CUDA cases skip with the reason where there is no device.
 #pragma once
 
-#include "HostExec.h"
+#include "cuda/HostExec.h"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 // the host (HostExec.h): "host" walks the records as the GPU's warp kernels
 // do, "host_per_thread" as the per-thread functors do. The host runs check
 // the GPU orchestration everywhere, CI included.
-#include "HostExec.h"
+#include "cuda/HostExec.h"
 #include "Scenes.h"
 #include "cellproj/Backend.h"
 #include "cellproj/HashBlocks.h"

@@ -6,9 +6,9 @@
 # carry: [".device"] and command: scripts/device/run_gpu_tests.sh
 #
 #   prepare.sh [--prebuilt BUILD_DIR]
-# --prebuilt also copies BUILD_DIR/bin's test and benchmark programs (an
-# engine-only build made here for sm_90) into .device/bin, so the GPU
-# machine can skip its build (PREBUILT=.device/bin run_gpu_tests.sh).
+# --prebuilt also copies BUILD_DIR/bin's test and benchmark programs (a
+# build made here with the preset engine-only, for sm_90) into .device/bin,
+# so the GPU machine can skip its build (PREBUILT=.device/bin run_gpu_tests.sh).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 src=${GTEST_SOURCES:-/usr/src/googletest}

@@ -20,8 +20,7 @@ for spec in "${specs[@]}"; do
   dir="build-variant-$name"
   flags="-DCELLPROJ_COMPOSITE_WINDOW=$window -DCELLPROJ_COMPOSITE_MIN_BLOCKS=$blocks"
   flags="$flags -DCELLPROJ_COMPOSITE_THREADS=${threads:-256} -DCELLPROJ_COMPOSITE_TILE=${tile:-8}"
-  cmake -S scripts/device/engine-only -B "$dir" -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_CUDA_ARCHITECTURES=90 -DCELLPROJ_GTEST_DIR="${GTEST_SOURCES:-/usr/src/googletest}" \
+  cmake --preset engine-only -B "$dir" -DCELLPROJ_GTEST_DIR="${GTEST_SOURCES:-/usr/src/googletest}" \
     "-DCMAKE_CUDA_FLAGS=$flags" >/dev/null
   cmake --build "$dir" -j"$(nproc)" --target bench_gpu >/dev/null
   cp "$dir/bin/bench_gpu" ".device/variants/bench_gpu_$name"

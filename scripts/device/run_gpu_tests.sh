@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Run on the GPU machine, from the repository root, after prepare.sh here:
-# builds the engine alone (scripts/device/engine-only, CUDA for sm_90), runs
+# builds the engine alone (CMake preset engine-only, CUDA for sm_90), runs
 # the engine tests (the CUDA backend against Serial among them), the CUDA
 # tests again under compute-sanitizer, and the GPU benchmark. Logs go to
 # $OUT (at most 8 files come back): gpu.txt, build.log, tests.log,
@@ -47,8 +47,8 @@ else
   gen=()
   command -v ninja >/dev/null && gen=(-G Ninja)
   start=$(date +%s)
-  if ! { cmake -S scripts/device/engine-only -B "$build" "${gen[@]}" -DCMAKE_BUILD_TYPE=Release \
-           -DCMAKE_CUDA_ARCHITECTURES=90 -DCMAKE_CUDA_COMPILER="$(command -v nvcc)" \
+  if ! { cmake --preset engine-only -B "$build" "${gen[@]}" \
+           -DCMAKE_CUDA_COMPILER="$(command -v nvcc)" \
            -DCMAKE_POLICY_VERSION_MINIMUM=3.5 &&
          timeout "$(left 400)" cmake --build "$build" -j "$(nproc)" \
            --target CellProjectionEngineTests CellProjectionMemoryTests bench_gpu cellproj_sort_last; } >"$OUT/build.log" 2>&1; then

@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Run on the GPU machine after scripts/device/prepare.sh here and a copy of
 # an earlier tree in .device/old (git archive REV | tar -x -C .device/old):
-# builds that tree's bench_gpu, then runs run_gpu_tests.sh (engine tests with
+# builds that tree's bench_gpu (with scripts/device/engine-only, the
+# engine-only project trees before the preset engine-only had), then runs
+# run_gpu_tests.sh (engine tests with
 # CUDA, the invariance and soak tests among them, compute-sanitizer, the
 # benchmark) with the earlier bench_gpu as its same-card baseline.
 set -uo pipefail

@@ -2,7 +2,7 @@
 // The CUDA backend's per-item work: one call per vertex, tetrahedron, record
 // or pixel. Plain CP_HD code over raw pointers, so the same functors run in
 // the kernels (DeviceExec.cuh) and, one item at a time, on the host
-// (engine/tests/HostExec.h), which lets the pipeline be checked on machines
+// (HostExec.h), which lets the pipeline be checked on machines
 // without a GPU. The geometry and integration are the shared engine
 // functions; nothing here re-derives them.
 #pragma once

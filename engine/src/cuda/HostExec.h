@@ -9,8 +9,8 @@
 // per-thread functors do.
 #pragma once
 
-#include "../src/cuda/FramePipeline.cuh"
-#include "../src/cuda/WarpWork.cuh"
+#include "FramePipeline.cuh"
+#include "WarpWork.cuh"
 
 #include <algorithm>
 #include <chrono>
