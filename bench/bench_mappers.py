@@ -30,6 +30,11 @@ Scenes (--scenes, comma separated; --list-scenes):
                  if missing), with python/cellprojection/scene.py's BRAIN_SCENE
   delaunay<N>k   vtkDelaunay3D of N thousand points in the unit ball, denser towards
                  the centre (graded element sizes), smooth scalar field
+  <scene>-<variant>[-<variant>...]  the same mesh with settings a user
+                 changes first: dense (a 256-node colour map), ramp (opacity
+                 from the data minimum, nothing skipped), faint / opaque (low /
+                 high overall opacity), close / far (camera zoom 2.5 / 0.3);
+                 e.g. wavelet32-dense, brain3mm-ramp-close
 Generated meshes are cached in --work-dir/meshes.
 
 Time cap (--cap-seconds): the most render time one job may spend. Before a
@@ -132,6 +137,21 @@ DELAUNAY_SCENE = {"array": "field", "colormap": "Black-Body Radiation",
                   "opacity": "0%:0,40%:0,100%:0.15", "azimuth": 30.0, "elevation": 20.0,
                   "zoom": 1.0}
 
+# Scene variants, as suffixes (wavelet32-dense, brain3mm-ramp-close): the
+# settings a user changes first, so that the benchmark is not only scenes
+# that suit one mapper. Each is (what it shows, settings it replaces); "ramp"
+# replaces the opacity with one ramp from 0 at the data minimum to the
+# scene's top opacity, so no interval has zero opacity and nothing is skipped.
+VARIANTS = {
+    "dense": ("256-node colour map (Viridis (matplotlib))",
+              {"colormap": "Viridis (matplotlib)"}),
+    "ramp": ("opacity ramp from the data minimum", {}),
+    "faint": ("low overall opacity (top 0.03)", {"opacity": "0%:0,100%:0.03"}),
+    "opaque": ("high overall opacity (top 1)", {"opacity": "0%:0,100%:1"}),
+    "close": ("camera close (zoom 2.5: the volume fills the view)", {"zoom": 2.5}),
+    "far": ("camera far (zoom 0.3)", {"zoom": 0.3}),
+}
+
 # A job's fields that come from running it (replaced when a retry is kept).
 MEASURED = ("status", "reason", "result", "wall_s", "log", "warnings", "others_cores",
             "started", "load_before")
@@ -206,6 +226,10 @@ def fmt_count(n):
     return str(n)
 
 
+def fmt_ns(v):
+    return "—" if v is None else f"{v:.0f}"
+
+
 def ratio(a, b):
     if a is None or b is None or b <= 0:
         return None
@@ -220,6 +244,22 @@ class Scene:
     """A named benchmark scene: mesh source, scalar array, transfer functions, camera."""
 
     def __init__(self, name):
+        base, *variants = name.split("-")
+        self._base(base)
+        self.mesh_name = self.name
+        for v in variants:
+            if v not in VARIANTS:
+                raise ValueError(f"unknown scene variant '{v}' in '{name}' (expected "
+                                 f"{', '.join(VARIANTS)})")
+            what, settings = VARIANTS[v]
+            self.settings.update(settings)
+            if v == "ramp":
+                top = self.settings["opacity"].split(",")[-1].split(":")[1]
+                self.settings["opacity"] = f"0%:0,100%:{top}"
+            self.name += f"-{v}"
+            self.label += f", {v}"
+
+    def _base(self, name):
         self.name = name
         m = re.fullmatch(r"wavelet(\d+)", name)
         if m:
@@ -253,7 +293,7 @@ class Scene:
             if self.param == 3.0:
                 return REPO / "Data" / "mni152_t1_3mm.vtu"
             return Path(f"/tmp/mni152_t1_{self.param:g}mm.vtu")
-        return Path(work) / "meshes" / f"{self.name}.vtu"
+        return Path(work) / "meshes" / f"{self.mesh_name}.vtu"
 
     def prepare(self, work):
         """Make sure the mesh file exists; return its path."""
@@ -262,7 +302,7 @@ class Scene:
             return path
         path.parent.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
-        print(f"[prepare] {self.name}: writing {path} ...", flush=True)
+        print(f"[prepare] {self.mesh_name}: writing {path} ...", flush=True)
         if self.family == "brain":
             subprocess.run([sys.executable, str(REPO / "scripts" / "make_brain_dataset.py"),
                             "--voxel", f"{self.param:g}", "--out", str(path)], check=True)
@@ -270,7 +310,7 @@ class Scene:
             grid = make_wavelet(self.param) if self.family == "wavelet" \
                 else make_delaunay(self.param)
             write_vtu(grid, path)
-        print(f"[prepare] {self.name}: done in {time.perf_counter() - t0:.1f} s", flush=True)
+        print(f"[prepare] {self.mesh_name}: done in {time.perf_counter() - t0:.1f} s", flush=True)
         return path
 
 
@@ -846,6 +886,15 @@ def res(job, key):
     return job["result"].get(key)
 
 
+def core_ns_per_record(job):
+    """Nanoseconds of one core an intersection record: the rotated median
+    times the cores the job kept busy (CPU / wall), over the first frame's
+    records (the rotated frames' differ by a few per cent)."""
+    t, n = res(job, "rotated_median_s"), res(job, "records")
+    cores = ratio(res(job, "cpu_render_s"), res(job, "wall_render_s"))
+    return None if not t or not n or cores is None else 1e9 * t * cores / n
+
+
 def mapper_delta_kib(job):
     peak, base = res(job, "peak_render_kib"), res(job, "rss_load_kib")
     return None if peak is None or base is None else peak - base
@@ -959,8 +1008,8 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
     w("")
     w("| scene | tets | size | ray-cast / OpenMP, rotated | ray-cast / OpenMP, first | "
       "Serial / OpenMP, rotated | OpenMP first / rotated | OpenMP mem / ray-cast mem | "
-      "OpenMP vs ref: mean / >8 | ray-cast vs ref: mean / >8 |")
-    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+      "OpenMP vs ref: mean / >8 | ray-cast vs ref: mean / >8 | OpenMP ns / record (one core) |")
+    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for c in configs(jobs):
         s, z = c["scene"], c["size"]
         omp, rc, ser = idx.get((s, z, "openmp")), idx.get((s, z, "raycast")), \
@@ -972,7 +1021,7 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
           f"| {fmt_ratio(ratio(res(ser, 'rotated_median_s'), res(omp, 'rotated_median_s')))} "
           f"| {fmt_ratio(ratio(res(omp, 'first_s'), res(omp, 'rotated_median_s')))} "
           f"| {fmt_ratio(ratio(mapper_delta_kib(omp), mapper_delta_kib(rc)))} "
-          f"| {mean_frac(e_omp)} | {mean_frac(e_rc)} |")
+          f"| {mean_frac(e_omp)} | {mean_frac(e_rc)} | {fmt_ns(core_ns_per_record(omp))} |")
     w("")
 
     # Times ----------------------------------------------------------------
