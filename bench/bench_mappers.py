@@ -1156,8 +1156,11 @@ def make_plots(data, results_dir, stem):
         for m in mappers:
             color, _ = PLOT_STYLE[m]
             for fam in families:
-                pts = sorted((x, res(j, "rotated_median_s"), res(j, "first_s"))
-                             for x, j in points_for(m) if j["family"] == fam and res(j, "first_s"))
+                # By x alone: variants of one scene share x, and a job stopped
+                # by the cap has no rotated median to compare.
+                pts = sorted(((x, res(j, "rotated_median_s"), res(j, "first_s"))
+                              for x, j in points_for(m)
+                              if j["family"] == fam and res(j, "first_s")), key=lambda p: p[0])
                 if not pts:
                     continue
                 marker = family_marker.get(fam, "o")
