@@ -87,6 +87,20 @@ def shown_path(path):
         return str(p.resolve().relative_to(REPO))
     except ValueError:
         return f"{p.name} (made by the benchmark)" if p.suffix else p.name
+
+
+def shown_paths(value):
+    """value (a report's JSON data) with every absolute path in it as
+    shown_path shows it, for the copy that goes into the repository."""
+    if isinstance(value, dict):
+        return {k: shown_paths(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [shown_paths(v) for v in value]
+    if isinstance(value, str) and value.startswith("/") and value.count("/") > 1:
+        return shown_path(value)
+    return value
+
+
 SCENE_MODULE = REPO / "python" / "cellprojection" / "scene.py"
 DEFAULT_BUILD = REPO / "build"
 DEFAULT_WORK = Path("/tmp/cellproj-bench")
@@ -1305,7 +1319,9 @@ def write_reports(data, results_dir, stem, latest=True):
         print(f"warning: no plots ({exc}); apt-get install -y python3-matplotlib",
               file=sys.stderr)
         data["meta"]["plots"], data["meta"]["montages"] = [], []
-    (results_dir / f"{stem}.json").write_text(json.dumps(data, indent=1))
+    # The run directory's raw.json keeps this machine's paths (--report-only
+    # redoes a report from it); the copy in results/ does not.
+    (results_dir / f"{stem}.json").write_text(json.dumps(shown_paths(data), indent=1))
     md_path = results_dir / f"{stem}.md"
     md_path.write_text(markdown_report(data, link_prefix="") + "\n")
     print(f"wrote {md_path}")
