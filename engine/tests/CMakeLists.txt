@@ -9,15 +9,15 @@ add_executable(CellProjectionEngineTests
   TestInvariance.cxx
   TestBlendModes.cxx
   TestShading.cxx
-  TestPlan.cxx)
+  TestPlan.cxx
+  # The CUDA backend's tests: its pipeline on a host stand-in everywhere, on
+  # the GPU where there is one (skipped, with a message, where there is none).
+  TestCudaBackend.cxx)
 target_link_libraries(CellProjectionEngineTests PRIVATE CellProjectionEngineTesting GTest::gtest_main)
 # The unit tests check the per-record math itself, and the GPU pipeline on
 # its host stand-in (src/cuda/HostExec.h).
 target_include_directories(CellProjectionEngineTests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../internal"
   "${CMAKE_CURRENT_SOURCE_DIR}/../src")
-# The CUDA backend's tests: its pipeline on a host stand-in everywhere, on the
-# GPU where there is one (skipped, with a message, where there is none).
-include(${CMAKE_CURRENT_SOURCE_DIR}/CudaTests.cmake)
 include(GoogleTest)
 gtest_discover_tests(CellProjectionEngineTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
 
