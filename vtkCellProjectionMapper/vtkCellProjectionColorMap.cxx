@@ -85,6 +85,114 @@ vtkSmartPointer<vtkColorTransferFunction> FiniteNodes(vtkColorTransferFunction* 
   return clean;
 }
 
+// The property's functions as the colour map reads them: colour (or grey)
+// and opacity at a scalar.
+struct Sample
+{
+  double x;
+  double v[4]; // r, g, b, opacity
+};
+
+struct TransferFunctions
+{
+  vtkColorTransferFunction* ctf;
+  vtkPiecewiseFunction* gtf;
+  vtkPiecewiseFunction* otf;
+
+  Sample At(double x) const
+  {
+    Sample p{x, {0, 0, 0, 0}};
+    if (ctf)
+      ctf->GetColor(x, p.v);
+    else
+      p.v[0] = p.v[1] = p.v[2] = gtf->GetValue(x);
+    p.v[3] = std::min(1.0, std::max(0.0, otf->GetValue(x)));
+    return p;
+  }
+};
+
+// Whether the chord from p to q stays within NonLinearTolerance of the
+// functions at NonLinearChecks points between them.
+bool ChordFits(const TransferFunctions& tf, const Sample& p, const Sample& q)
+{
+  for (int k = 1; k <= NonLinearChecks; ++k)
+  {
+    const double w = static_cast<double>(k) / (NonLinearChecks + 1);
+    const Sample m = tf.At(p.x + w * (q.x - p.x));
+    for (int c = 0; c < 4; ++c)
+      if (std::fabs(p.v[c] + w * (q.v[c] - p.v[c]) - m.v[c]) > NonLinearTolerance)
+        return false;
+  }
+  return true;
+}
+
+// The nodes after p up to q: the chord if it fits, else both halves'
+// (at most NonLinearDepth halvings).
+void Bisect(const TransferFunctions& tf, const Sample& p, const Sample& q, int depth,
+  std::vector<Sample>& out)
+{
+  if (depth < NonLinearDepth && !ChordFits(tf, p, q))
+  {
+    const Sample m = tf.At(0.5 * (p.x + q.x));
+    Bisect(tf, p, m, depth + 1, out);
+    Bisect(tf, m, q, depth + 1, out);
+    return;
+  }
+  out.push_back(q);
+}
+
+bool SameValues(const Sample& a, const Sample& b)
+{
+  for (int c = 0; c < 4; ++c)
+    if (std::fabs(a.v[c] - b.v[c]) > 1e-6)
+      return false;
+  return true;
+}
+
+// Nodes for functions that are not linear between their nodes xs (HSV, Lab,
+// Diverging or Step colour, midpoints, sharpness): each interval halved
+// until every chord is within NonLinearTolerance of the functions. An
+// interval's ends take the functions' limits from inside it, so a jump at a
+// node (Step) becomes two nodes at the same scalar, which the engine
+// integrates as the jump it is.
+void FitNonLinear(
+  const TransferFunctions& tf, const std::vector<double>& xs, std::vector<Sample>& out)
+{
+  std::vector<Sample> fine, kept;
+  for (size_t i = 0; i + 1 < xs.size(); ++i)
+  {
+    const double a = xs[i], b = xs[i + 1];
+    // Far inside the interval for the fit, so the ends are the one-sided
+    // limits at the nodes.
+    const double inside = (b - a) * 1e-9;
+    Sample p = tf.At(a + inside), q = tf.At(b - inside);
+    p.x = a;
+    q.x = b;
+    fine.assign(1, p);
+    Bisect(tf, p, q, 0, fine);
+    // Halving places nodes on a grid; chords over several of its pieces
+    // often fit too.
+    kept.assign(1, p);
+    for (size_t j = 1; j < fine.size(); ++j)
+      if (j + 1 == fine.size() || !ChordFits(tf, kept.back(), fine[j + 1]))
+        kept.push_back(fine[j]);
+    // A node where the function is continuous is one node, with its value
+    // at the node itself; the first node also holds what lies below it.
+    if (out.empty())
+      out.push_back(tf.At(a));
+    if (SameValues(out.back(), kept.front()))
+      out.back() = tf.At(a);
+    else
+      out.push_back(kept.front());
+    out.insert(out.end(), kept.begin() + 1, kept.end());
+  }
+  const Sample last = tf.At(xs.back());
+  if (SameValues(out.back(), last))
+    out.back() = last;
+  else
+    out.push_back(last);
+}
+
 template <class F>
 vtkSmartPointer<F> Finite(vtkObject* self, F* f, const char* what)
 {
@@ -150,8 +258,9 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
     unit = 1.0;
   }
 
-  // The colour map's control points: every node of either function, plus
-  // subdivisions where a function is not linear between its nodes.
+  // The colour map's control points: every node of either function, and
+  // where a function is not linear between its nodes, as many more as keep
+  // the map within NonLinearTolerance of it.
   std::vector<double> xs;
   double n[6];
   for (int i = 0; ctf && i < ctf->GetSize(); ++i)
@@ -163,26 +272,16 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
   std::sort(xs.begin(), xs.end());
   xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
   const bool linear = (ctf ? LinearNodes(ctf) : LinearNodes(gtf)) && LinearNodes(otf);
-  if (!linear && xs.size() > 1)
-  {
-    std::vector<double> fine;
-    for (size_t i = 0; i + 1 < xs.size(); ++i)
-      for (int k = 0; k < NonLinearSubdivisions; ++k)
-        fine.push_back(xs[i] + (xs[i + 1] - xs[i]) * k / NonLinearSubdivisions);
-    fine.push_back(xs.back());
-    xs.swap(fine);
-  }
-  for (double x : xs)
-  {
-    double rgb[3];
-    if (ctf)
-      ctf->GetColor(x, rgb);
-    else
-      rgb[0] = rgb[1] = rgb[2] = gtf->GetValue(x);
-    const double opacity = std::min(1.0, std::max(0.0, otf->GetValue(x)));
-    cache.map.nodes.push_back({x, static_cast<float>(rgb[0]), static_cast<float>(rgb[1]),
-      static_cast<float>(rgb[2]), static_cast<float>(opacity / unit)});
-  }
+  const TransferFunctions tf{ctf, gtf, otf};
+  std::vector<Sample> nodes;
+  if (linear || xs.size() < 2)
+    for (double x : xs)
+      nodes.push_back(tf.At(x));
+  else
+    FitNonLinear(tf, xs, nodes);
+  for (const Sample& p : nodes)
+    cache.map.nodes.push_back({p.x, static_cast<float>(p.v[0]), static_cast<float>(p.v[1]),
+      static_cast<float>(p.v[2]), static_cast<float>(p.v[3] / unit)});
   cache.map.clampBelow = cache.map.clampAbove = otf->GetClamping() != 0;
   cache.map.unitDistance = unit;
   return true;

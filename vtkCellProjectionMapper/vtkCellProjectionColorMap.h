@@ -24,9 +24,17 @@ struct ColorMapCache
 // Returns false (after an error message) when the property cannot be used.
 bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache& cache);
 
-// Control points per transfer-function interval added when the functions
-// are not piecewise linear (HSV/Lab interpolation, midpoint, sharpness).
-constexpr int NonLinearSubdivisions = 32;
+// Where the transfer functions are not linear between their nodes (HSV,
+// Lab, Diverging or Step colour; midpoints, sharpness), the colour map
+// gains nodes until it is within NonLinearTolerance of them (each of r, g,
+// b and opacity; an eighth of a display's 8-bit step), checked at
+// NonLinearChecks points of each piece, an interval halved at most
+// NonLinearDepth times. A map whose adjacent nodes are close in colour
+// gains few nodes; a uniform 32-fold subdivision gave every map 32 times its
+// nodes, and the integration their cost.
+constexpr double NonLinearTolerance = 1.0 / 2048;
+constexpr int NonLinearChecks = 15;
+constexpr int NonLinearDepth = 12;
 
 }
 

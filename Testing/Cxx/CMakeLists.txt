@@ -12,7 +12,8 @@ vtk_add_test_cxx(vtkCellProjectionMapperCxxTests tests
   TestCellProjectionNoCracks.cxx,NO_VALID
   TestCellProjectionProperties.cxx,NO_VALID
   TestCellProjectionProgressive.cxx,NO_VALID
-  TestCellProjectionDevices.cxx,NO_VALID)
+  TestCellProjectionDevices.cxx,NO_VALID
+  TestCellProjectionColorMap.cxx,NO_VALID)
 # Entries of the same driver that are not image tests: the baseline generator
 # and the bad-input cases (one CTest test each, below).
 set(driver_entries ${tests}
@@ -27,7 +28,9 @@ vtk_test_cxx_executable(vtkCellProjectionMapperCxxTests driver_entries RENDERING
   CellProjectionSceneTest.cxx
   CellProjectionReferenceBaseline.cxx
   # Internal to the module, so compiled in: the device-selection rule and the
-  # camera adapter (the reference baseline sees the camera as the mapper does).
+  # camera adapter (the reference baseline sees the camera as the mapper does),
+  # the transfer functions' reader.
+  "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionColorMap.cxx"
   "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionDevice.cxx"
   "${CMAKE_SOURCE_DIR}/vtkCellProjectionMapper/vtkCellProjectionView.cxx")
 # The independent reference renderer of the engine's tests (Reference.h).
