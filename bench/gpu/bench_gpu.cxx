@@ -7,7 +7,12 @@
 //   bench_gpu [--extents 32,64] [--res 1024] [--frames 12] [--cpu-frames 3]
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
 //             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
+//             [--nodes N] [--sampled N]
 //
+// --nodes N renders with an N-node colour map (a smooth preset's, see
+// denseColorMap) instead of the 5-node one: what the node count costs.
+// --sampled N integrates with N samples a cell (Integration::Sampled, the
+// paper's method) instead of exactly.
 // --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
 // mapper asks for them (RenderOptions::bytes: the device converts the image
 // to 8-bit RGBA and only that comes back; "bytes" beside the image size).
@@ -100,6 +105,36 @@ ColorMap waveletColorMap()
   return cm;
 }
 
+// A dense colour map of `nodes` nodes, as a user's preset map is: mattz's
+// polynomial fit of matplotlib's Viridis over the wavelet's range, the
+// opacity a ramp from 0 to 0.1 (what --nodes measures: the cost of the node
+// count itself).
+ColorMap denseColorMap(int nodes)
+{
+  static const double c[7][3] = {{0.2777273272234177, 0.005407344544966578, 0.3340998053353061},
+    {0.1050930431085774, 1.404613529898575, 1.384590162594685},
+    {-0.3308618287255563, 0.214847559468213, 0.09509516302823659},
+    {-4.634230498983486, -5.799100973351585, -19.33244095627987},
+    {6.228269936347081, 14.17993336680509, 56.69055260068105},
+    {4.776384997670288, -13.74514537774601, -65.35303263337234},
+    {-5.435455855934631, 4.645852612178535, 26.3124352495832}};
+  ColorMap cm;
+  for (int i = 0; i < nodes; ++i)
+  {
+    const double t = nodes > 1 ? static_cast<double>(i) / (nodes - 1) : 0.0;
+    float rgb[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      double v = c[6][k];
+      for (int d = 5; d >= 0; --d)
+        v = c[d][k] + t * v;
+      rgb[k] = static_cast<float>(std::min(1.0, std::max(0.0, v)));
+    }
+    cm.nodes.push_back({37.0 + 240.0 * t, rgb[0], rgb[1], rgb[2], static_cast<float>(0.1 * t)});
+  }
+  return cm;
+}
+
 // A camera on a circle around the volume, looking at its centre, far enough
 // for the bounding sphere to fit a 30 degree view (as ParaView's reset).
 View orbitView(int width, int height, int e, double azimuthDeg)
@@ -140,7 +175,7 @@ struct Options
 {
   std::vector<int> extents = {32, 64};
   std::vector<int> budgetsMiB = {0, 16384};
-  int res = 1024, frames = 12, cpuFrames = 3, hires = 4096, bytes = 0;
+  int res = 1024, frames = 12, cpuFrames = 3, hires = 4096, bytes = 0, nodes = 0, sampled = 0;
   std::string out, image, main = "cuda";
 };
 
@@ -180,15 +215,21 @@ void writePpm(const std::string& path, const Image& img)
 
 // GPU frames (after two warm-ups) and, on the first of them, OpenMP frames.
 Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t budgetMiB,
-  int frames, int cpuFrames, const std::string& imagePath = std::string(), bool bytes = false)
+  int frames, int cpuFrames, const Options& o, const std::string& imagePath = std::string(),
+  bool bytes = false)
 {
   Row row;
   row.tets = static_cast<int64_t>(w.tetrahedra.size());
   row.res = res;
   row.budgetMiB = budgetMiB;
   const Mesh mesh = w.view();
-  const ColorMap cm = waveletColorMap();
+  const ColorMap cm = o.nodes > 0 ? denseColorMap(o.nodes) : waveletColorMap();
   RenderOptions opt;
+  if (o.sampled > 0)
+  {
+    opt.integration = Integration::Sampled;
+    opt.samplesPerCell = o.sampled;
+  }
   opt.memoryBudget = budgetMiB << 20;
   opt.bytes = bytes;
   row.bytes = bytes;
@@ -324,6 +365,10 @@ int main(int argc, char** argv)
       o.main = b;
     else if (a == "--bytes")
       o.bytes = std::atoi(b.c_str());
+    else if (a == "--nodes")
+      o.nodes = std::atoi(b.c_str());
+    else if (a == "--sampled")
+      o.sampled = std::atoi(b.c_str());
   }
   std::string why;
   // --main openmp: the same frames without a GPU, to check the scene here.
@@ -349,18 +394,18 @@ int main(int argc, char** argv)
       // GPU's budget).
       rows.push_back(
         run(*gpu, b == 0 ? cpu.get() : nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[b]),
-          o.frames, o.cpuFrames, (b == 0 && e == o.extents.front()) ? o.image : std::string()));
+          o.frames, o.cpuFrames, o, (b == 0 && e == o.extents.front()) ? o.image : std::string()));
       std::cerr << markdown({rows.back()});
     }
     if (o.bytes && !o.budgetsMiB.empty())
     {
       rows.push_back(run(*gpu, nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[0]),
-        o.frames, 0, std::string(), true));
+        o.frames, 0, o, std::string(), true));
       std::cerr << markdown({rows.back()});
     }
     if (o.hires > 0 && e == o.extents.front())
     {
-      rows.push_back(run(*gpu, nullptr, w, e, o.hires, 0, std::max(3, o.frames / 4), 0));
+      rows.push_back(run(*gpu, nullptr, w, e, o.hires, 0, std::max(3, o.frames / 4), 0, o));
       std::cerr << markdown({rows.back()});
     }
   }
