@@ -6,6 +6,7 @@ One run renders the same scenes with
 
   serial     vtkCellProjectionMapper, Serial backend, exact integration
   openmp     vtkCellProjectionMapper, OpenMP backend, exact integration, --threads
+  sampled    the same with sampled integration, 8 samples a cell (not by default)
   raycast    vtkUnstructuredGridVolumeRayCastMapper + vtkUnstructuredGridLinearRayIntegrator,
              --threads, AutoAdjustSampleDistances off, ImageSampleDistance 1
   projected  vtkProjectedTetrahedraMapper
@@ -112,13 +113,18 @@ MAPPER_LABELS = {
     "reference": "reference (CellProj Serial, exact, termination 1.0)",
     "serial": "CellProj Serial",
     "openmp": "CellProj OpenMP",
+    "sampled": "CellProj OpenMP, sampled (8 a cell)",
     "raycast": "VTK ray-cast",
     "projected": "VTK projected tetrahedra",
     "zsweep": "VTK ZSweep",
 }
-RUN_ORDER = ("reference", "raycast", "serial", "openmp", "projected", "zsweep")
+RUN_ORDER = ("reference", "raycast", "serial", "openmp", "sampled", "projected", "zsweep")
 DEFAULT_MAPPERS = ("serial", "openmp", "raycast", "projected", "zsweep")
+# Not run unless asked for: the paper's sampled integration, beside the exact.
+ALL_MAPPERS = DEFAULT_MAPPERS + ("sampled",)
+CELLPROJ_MAPPERS = ("reference", "serial", "openmp", "sampled")
 PLOT_STYLE = {"serial": ("tab:blue", "o"), "openmp": ("tab:green", "o"),
+              "sampled": ("tab:olive", "D"),
               "raycast": ("tab:red", "s"), "projected": ("tab:purple", "^"),
               "zsweep": ("tab:orange", "v")}
 
@@ -415,10 +421,12 @@ def vtu_counts(path):
 # --------------------------------------------------------------------------
 
 def make_bench_mapper(scene, name, scalars, threads):
-    if name in ("reference", "serial", "openmp"):
-        backend = "openmp" if name == "openmp" else "serial"
-        mapper = scene.make_mapper("cellprojection", scalars, backend, "exact",
-                                   threads=threads if name == "openmp" else None)
+    if name in CELLPROJ_MAPPERS:
+        backend = "openmp" if name in ("openmp", "sampled") else "serial"
+        mapper = scene.make_mapper("cellprojection", scalars, backend,
+                                   "sampled" if name == "sampled" else "exact",
+                                   samples=8 if name == "sampled" else None,
+                                   threads=threads if backend == "openmp" else None)
         mapper.AutoAdjustSampleDistancesOff()
         mapper.SetImageSampleDistance(1.0)
         if name == "reference":
@@ -462,7 +470,7 @@ def worker(spec_path):
                                    scene.parse_opacity(st["opacity"], scalars.range),
                                    scalars.range, unit)
         mapper = make_bench_mapper(scene, spec["mapper"], scalars, spec["threads"])
-        if spec["mapper"] in ("reference", "serial", "openmp"):
+        if spec["mapper"] in CELLPROJ_MAPPERS:
             result["module_file"] = sys.modules[type(mapper).__module__].__file__
         mapper.SetInputData(grid)
         size = spec["size"]
@@ -804,7 +812,8 @@ class Runner:
                 job["reason"] = (f"cap: {len(result['rotated_s'])} of {job['frames']} "
                                  f"rotated frames")
             backend = result.get("backend_used")
-            want = {"serial": "Serial", "reference": "Serial", "openmp": "OpenMP"}.get(
+            want = {"serial": "Serial", "reference": "Serial", "openmp": "OpenMP",
+                    "sampled": "OpenMP"}.get(
                 job["mapper"])
             if want and backend and backend != want:
                 job["reason"] = f"ran on backend {backend}, not {want}"
@@ -964,7 +973,7 @@ def fmt_load(job):
 def markdown_report(data, link_prefix="", readme="../README.md"):
     meta, jobs = data["meta"], data["jobs"]
     idx = index_jobs(jobs)
-    mappers = [m for m in DEFAULT_MAPPERS if m in meta["mappers"]]
+    mappers = [m for m in ALL_MAPPERS if m in meta["mappers"]]
     m_info, b_info = meta["machine"], meta["build"]
     gl = next((res(j, "gl_renderer") for j in jobs if res(j, "gl_renderer")), "?")
     out = []
@@ -1018,16 +1027,21 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
     w("")
 
     # Key ratios -----------------------------------------------------------
+    sampled = "sampled" in meta["mappers"]
     w("## Key ratios (CellProj OpenMP)")
     w("")
     w("| scene | tets | size | ray-cast / OpenMP, rotated | ray-cast / OpenMP, first | "
       "Serial / OpenMP, rotated | OpenMP first / rotated | OpenMP mem / ray-cast mem | "
-      "OpenMP vs ref: mean / >8 | ray-cast vs ref: mean / >8 | OpenMP ns / record (one core) |")
-    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+      "OpenMP vs ref: mean / >8 | ray-cast vs ref: mean / >8 | OpenMP ns / record (one core) |"
+      + (" sampled / exact, rotated |" if sampled else ""))
+    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|" + ("---:|" if sampled else ""))
     for c in configs(jobs):
         s, z = c["scene"], c["size"]
         omp, rc, ser = idx.get((s, z, "openmp")), idx.get((s, z, "raycast")), \
             idx.get((s, z, "serial"))
+        smp = idx.get((s, z, "sampled"))
+        extra = (f" {fmt_ratio(ratio(res(smp, 'rotated_median_s'), res(omp, 'rotated_median_s')))} |"
+                 if sampled else "")
         e_omp, e_rc = (omp or {}).get("err_ref"), (rc or {}).get("err_ref")
         w(f"| {c['label']} | {fmt_count(tets_of(jobs, s))} | {z} "
           f"| {fmt_ratio(ratio(res(rc, 'rotated_median_s'), res(omp, 'rotated_median_s')))} "
@@ -1035,7 +1049,8 @@ def markdown_report(data, link_prefix="", readme="../README.md"):
           f"| {fmt_ratio(ratio(res(ser, 'rotated_median_s'), res(omp, 'rotated_median_s')))} "
           f"| {fmt_ratio(ratio(res(omp, 'first_s'), res(omp, 'rotated_median_s')))} "
           f"| {fmt_ratio(ratio(mapper_delta_kib(omp), mapper_delta_kib(rc)))} "
-          f"| {mean_frac(e_omp)} | {mean_frac(e_rc)} | {fmt_ns(core_ns_per_record(omp))} |")
+          f"| {mean_frac(e_omp)} | {mean_frac(e_rc)} | {fmt_ns(core_ns_per_record(omp))} |"
+          + extra)
     w("")
 
     # Times ----------------------------------------------------------------
@@ -1155,7 +1170,7 @@ def make_plots(data, results_dir, stem):
     from matplotlib.lines import Line2D
     from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
     jobs, meta = data["jobs"], data["meta"]
-    mappers = [m for m in DEFAULT_MAPPERS if m in meta["mappers"]]
+    mappers = [m for m in ALL_MAPPERS if m in meta["mappers"]]
     sizes = sorted({j["size"] for j in jobs})
     scenes = list(dict.fromkeys(j["scene"] for j in jobs))
     labels = {j["scene"]: j["label"] for j in jobs}
@@ -1264,7 +1279,7 @@ def make_montages(data, results_dir, stem):
     jobs = data["jobs"]
     idx = index_jobs(jobs)
     size = min(j["size"] for j in jobs)
-    order = ["reference"] + [m for m in DEFAULT_MAPPERS if m in data["meta"]["mappers"]]
+    order = ["reference"] + [m for m in ALL_MAPPERS if m in data["meta"]["mappers"]]
     files = []
     for scene in dict.fromkeys(j["scene"] for j in jobs):
         panels = []
@@ -1348,7 +1363,8 @@ def parse_args(argv):
     p.add_argument("--sizes", help="comma-separated square image sizes in pixels "
                                    f"(default {PROFILES['default']['sizes']})")
     p.add_argument("--mappers", default=",".join(DEFAULT_MAPPERS),
-                   help=f"comma-separated subset of {','.join(DEFAULT_MAPPERS)} (default all)")
+                   help=f"comma-separated subset of {','.join(ALL_MAPPERS)} "
+                        f"(default {','.join(DEFAULT_MAPPERS)})")
     p.add_argument("--frames", type=int, help="rotated frames after the first (default 5)")
     p.add_argument("--rotate", type=float, default=5.0,
                    help="degrees of azimuth per rotated frame (default 5)")
@@ -1402,9 +1418,9 @@ def parse_args(argv):
     if args.retry_passes is None:
         args.retry_passes = 0 if args.quick else 1
     args.mapper_list = [m.strip() for m in args.mappers.split(",") if m.strip()]
-    bad = [m for m in args.mapper_list if m not in DEFAULT_MAPPERS]
+    bad = [m for m in args.mapper_list if m not in ALL_MAPPERS]
     if bad:
-        p.error(f"unknown mapper(s) {bad}; choose from {','.join(DEFAULT_MAPPERS)}")
+        p.error(f"unknown mapper(s) {bad}; choose from {','.join(ALL_MAPPERS)}")
     try:
         args.size_list = sorted({int(s) for s in args.sizes.split(",")})
     except ValueError:
@@ -1455,7 +1471,7 @@ def main(argv=None):
 
     scenes = [Scene(s.strip()) for s in args.scenes.split(",") if s.strip()]
     module = args.build / "lib" / "python3" / "dist-packages"
-    if "serial" in args.mapper_list or "openmp" in args.mapper_list or not args.no_reference:
+    if set(args.mapper_list) & set(CELLPROJ_MAPPERS) or not args.no_reference:
         if not (module / "cellprojection").is_dir():
             sys.exit(f"error: no cellprojection module in {module} (see --build)")
     if not args.dry_run:

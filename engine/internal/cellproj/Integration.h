@@ -289,21 +289,73 @@ CP_INLINE void integrateExact(
 }
 
 // The paper's Algorithm 2: NumOfSamples pieces of constant colour, each
-// taking the colour at its start.
+// taking the colour at its start. The samples' scalars are monotone, so the
+// interval of each is a step or none from the last one's. Within an
+// interval tau changes by the same amount from sample to sample, so each
+// piece's transmittance exp(-tau l) is the last one's times a constant, and
+// the light let through is a running product: two exponentials an interval
+// instead of one a sample, and one multiplication a sample on the chain
+// that each sample waits for.
 CP_INLINE void integrateSampled(
   const ColorMapView& cm, double s0, double s1, double length, int samples, float opaque, Rgba& acc)
 {
   if (!(length > 0.0) || cm.count == 0)
     return;
   const double l = length / samples;
-  for (int i = 0; i < samples && acc.a < opaque; ++i)
+  const double step = (s1 - s0) / samples;
+  const bool up = s1 >= s0;
+  int k = colorMapInterval(cm, s0), setFor = -1;
+  float o[4], d[4];
+  double sa = 0.0, inv = 0.0, e = 1.0, q = 1.0;
+  // What still gets through, and the colour so far.
+  double through = 1.0 - acc.a;
+  const double stop = 1.0 - opaque;
+  float r = acc.r, g = acc.g, b = acc.b;
+  for (int i = 0; i < samples && through > stop; ++i)
   {
-    const double s = s0 + (s1 - s0) * (static_cast<double>(i) / samples);
-    float v[4];
-    colorMapValue(cm, colorMapInterval(cm, s), s, v);
-    const float alpha = static_cast<float>(-expm1(-v[3] * l));
-    compositeUnder(acc, v[0] * alpha, v[1] * alpha, v[2] * alpha, alpha);
+    const double s = s0 + step * i;
+    // colorMapInterval(cm, s), NaN included (interval 0).
+    if (up)
+      while (k < cm.count && cm.nodes[k].s <= s)
+        ++k;
+    else
+      while (k > 0 && !(cm.nodes[k - 1].s <= s))
+        --k;
+    const bool fresh = k != setFor;
+    if (fresh)
+    {
+      // colorMapValue's interpolation, as an offset and a slope.
+      setFor = k;
+      colorMapValue(cm, k, k > 0 && k < cm.count ? cm.nodes[k - 1].s : s, o);
+      for (int c = 0; c < 4; ++c)
+        d[c] = 0.0f;
+      sa = inv = 0.0;
+      if (k > 0 && k < cm.count)
+      {
+        const ColorMapNode &n0 = cm.nodes[k - 1], &n1 = cm.nodes[k];
+        const double span = n1.s - n0.s;
+        sa = n0.s;
+        inv = span > 0 ? 1.0 / span : 0.0;
+        d[0] = n1.r - n0.r, d[1] = n1.g - n0.g, d[2] = n1.b - n0.b, d[3] = n1.tau - n0.tau;
+      }
+    }
+    const float w = static_cast<float>((s - sa) * inv);
+    if (fresh)
+    {
+      const double x = (o[3] + w * d[3]) * l, dx = d[3] * inv * step * l;
+      e = x < 0.25 ? expNegSeries9(x) : exp(-x);
+      q = fabs(dx) < 0.25 ? expNegSeries9(dx) : exp(-dx);
+    }
+    else
+      e *= q;
+    const double alpha = e < 1.0 ? 1.0 - e : 0.0;
+    const float part = static_cast<float>(through * alpha);
+    r += part * (o[0] + w * d[0]);
+    g += part * (o[1] + w * d[1]);
+    b += part * (o[2] + w * d[2]);
+    through *= 1.0 - alpha;
   }
+  acc = {r, g, b, static_cast<float>(1.0 - through)};
 }
 
 } // namespace cellproj
