@@ -128,7 +128,12 @@ TEST(Integration, SampledIsThePapersAlgorithm)
   {
     const cellproj::ColorMap cm = randomColorMap(rng, trial % 3 != 0);
     const double lo = cm.nodes.front().s - 0.3, hi = cm.nodes.back().s + 0.3;
-    const double s0 = lo + (hi - lo) * u(rng), s1 = (trial % 7 == 0) ? s0 : lo + (hi - lo) * u(rng);
+    const double s0 = lo + (hi - lo) * u(rng);
+    // Some end on a NaN scalar (bad data): the samples from there take the
+    // map's lower end, as colorMapInterval says.
+    const double s1 = trial % 7 == 0 ? s0
+      : trial % 50 == 1              ? std::nan("")
+                                     : lo + (hi - lo) * u(rng);
     const double len = 0.001 + 2.5 * u(rng) * u(rng);
     const int n = 1 + trial % 24;
     cellproj::Rgba acc = {0.1f, 0.05f, 0.02f, 0.2f};

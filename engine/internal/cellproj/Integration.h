@@ -288,14 +288,92 @@ CP_INLINE void integrateExact(
   }
 }
 
+// Colour and tau on interval k of the colour map as an offset and a slope
+// in the scalar (colorMapValue's interpolation, set up once).
+struct IntervalLine
+{
+  float o[4], d[4];
+  double sa, inv;
+};
+
+CP_INLINE IntervalLine intervalLine(const ColorMapView& cm, int k, double s)
+{
+  IntervalLine f;
+  const bool inside = k > 0 && k < cm.count;
+  colorMapValue(cm, k, inside ? cm.nodes[k - 1].s : s, f.o);
+  for (int c = 0; c < 4; ++c)
+    f.d[c] = 0.0f;
+  f.sa = f.inv = 0.0;
+  if (inside)
+  {
+    const ColorMapNode &n0 = cm.nodes[k - 1], &n1 = cm.nodes[k];
+    const double span = n1.s - n0.s;
+    f.sa = n0.s;
+    f.inv = span > 0 ? 1.0 / span : 0.0;
+    f.d[0] = n1.r - n0.r, f.d[1] = n1.g - n0.g, f.d[2] = n1.b - n0.b, f.d[3] = n1.tau - n0.tau;
+  }
+  return f;
+}
+
+// The interval of s from k, the interval of a scalar on the same side
+// (colorMapInterval(cm, s), NaN included: interval 0).
+CP_INLINE int stepInterval(const ColorMapView& cm, int k, double s, bool up)
+{
+  if (up)
+    while (k < cm.count && cm.nodes[k].s <= s)
+      ++k;
+  else
+    while (k > 0 && !(cm.nodes[k - 1].s <= s))
+      --k;
+  return k;
+}
+
+// Samples of the paper's Algorithm 2 (below) that all lie in one interval,
+// each thin (tau l < 1/4), as most of a fine mesh's are: every sample's
+// opacity 1 - exp(-x) is a float series to degree 6 (relative remainder
+// below 5e-8, a float's rounding), the eight side by side in SIMD lanes;
+// only the compositing is in order. The ray's termination is left to the
+// next segment.
+CP_INLINE void compositeThinSamples(
+  const IntervalLine& f, const float w[8], const float x[8], int samples, Rgba& acc)
+{
+  float alpha[8], cr[8], cg[8], cb[8], lit[8];
+  for (int i = 0; i < 8; ++i)
+  {
+    const float t = x[i];
+    alpha[i] = t *
+      (1.0f +
+        t *
+          (-0.5f +
+            t * (0.16666667f + t * (-0.041666668f + t * (0.0083333338f + t * -0.0013888889f)))));
+    cr[i] = f.o[0] + w[i] * f.d[0];
+    cg[i] = f.o[1] + w[i] * f.d[1];
+    cb[i] = f.o[2] + w[i] * f.d[2];
+  }
+  // The light reaching each sample: the one chain that is in order.
+  float through = 1.0f - acc.a;
+  for (int i = 0; i < 8; ++i)
+  {
+    lit[i] = i < samples ? through * alpha[i] : 0.0f;
+    through *= i < samples ? 1.0f - alpha[i] : 1.0f;
+  }
+  float r = 0.0f, g = 0.0f, b = 0.0f;
+  for (int i = 0; i < 8; ++i)
+  {
+    r += lit[i] * cr[i];
+    g += lit[i] * cg[i];
+    b += lit[i] * cb[i];
+  }
+  acc = {acc.r + r, acc.g + g, acc.b + b, 1.0f - through};
+}
+
 // The paper's Algorithm 2: NumOfSamples pieces of constant colour, each
 // taking the colour at its start. The samples' scalars are monotone, so the
 // interval of each is a step or none from the last one's. Within an
 // interval tau changes by the same amount from sample to sample, so each
 // piece's transmittance exp(-tau l) is the last one's times a constant, and
 // the light let through is a running product: two exponentials an interval
-// instead of one a sample, and one multiplication a sample on the chain
-// that each sample waits for.
+// instead of one a sample.
 CP_INLINE void integrateSampled(
   const ColorMapView& cm, double s0, double s1, double length, int samples, float opaque, Rgba& acc)
 {
@@ -304,9 +382,31 @@ CP_INLINE void integrateSampled(
   const double l = length / samples;
   const double step = (s1 - s0) / samples;
   const bool up = s1 >= s0;
-  int k = colorMapInterval(cm, s0), setFor = -1;
-  float o[4], d[4];
-  double sa = 0.0, inv = 0.0, e = 1.0, q = 1.0;
+  int k = colorMapInterval(cm, s0);
+  IntervalLine f = intervalLine(cm, k, s0);
+  if (samples <= 8 && stepInterval(cm, k, s0 + step * (samples - 1), up) == k)
+  {
+    // The weights within the interval, and tau l, are linear in i.
+    // (The ends of the map have no slope: their weights stay 0, NaN
+    // scalars included.)
+    const bool sloped = f.inv > 0.0;
+    const float w0 = sloped ? static_cast<float>((s0 - f.sa) * f.inv) : 0.0f,
+                dw = sloped ? static_cast<float>(step * f.inv) : 0.0f, lf = static_cast<float>(l);
+    float w[8], x[8];
+    for (int i = 0; i < 8; ++i)
+    {
+      w[i] = w0 + dw * static_cast<float>(i < samples ? i : 0);
+      const float xi = (f.o[3] + w[i] * f.d[3]) * lf;
+      x[i] = i < samples && xi > 0.0f ? xi : 0.0f;
+    }
+    if (x[0] < 0.25f && x[samples - 1] < 0.25f)
+    {
+      compositeThinSamples(f, w, x, samples, acc);
+      return;
+    }
+  }
+  int setFor = k;
+  double e = 1.0, q = 1.0;
   // What still gets through, and the colour so far.
   double through = 1.0 - acc.a;
   const double stop = 1.0 - opaque;
@@ -314,35 +414,18 @@ CP_INLINE void integrateSampled(
   for (int i = 0; i < samples && through > stop; ++i)
   {
     const double s = s0 + step * i;
-    // colorMapInterval(cm, s), NaN included (interval 0).
-    if (up)
-      while (k < cm.count && cm.nodes[k].s <= s)
-        ++k;
-    else
-      while (k > 0 && !(cm.nodes[k - 1].s <= s))
-        --k;
-    const bool fresh = k != setFor;
-    if (fresh)
+    k = stepInterval(cm, k, s, up);
+    const bool fresh = i == 0 || k != setFor;
+    if (k != setFor)
     {
-      // colorMapValue's interpolation, as an offset and a slope.
       setFor = k;
-      colorMapValue(cm, k, k > 0 && k < cm.count ? cm.nodes[k - 1].s : s, o);
-      for (int c = 0; c < 4; ++c)
-        d[c] = 0.0f;
-      sa = inv = 0.0;
-      if (k > 0 && k < cm.count)
-      {
-        const ColorMapNode &n0 = cm.nodes[k - 1], &n1 = cm.nodes[k];
-        const double span = n1.s - n0.s;
-        sa = n0.s;
-        inv = span > 0 ? 1.0 / span : 0.0;
-        d[0] = n1.r - n0.r, d[1] = n1.g - n0.g, d[2] = n1.b - n0.b, d[3] = n1.tau - n0.tau;
-      }
+      f = intervalLine(cm, k, s);
     }
-    const float w = static_cast<float>((s - sa) * inv);
+    const float w = f.inv > 0.0 ? static_cast<float>((s - f.sa) * f.inv) : 0.0f;
     if (fresh)
     {
-      const double x = (o[3] + w * d[3]) * l, dx = d[3] * inv * step * l;
+      const double x = (f.o[3] + w * f.d[3]) * l,
+                   dx = f.inv > 0.0 ? f.d[3] * f.inv * step * l : 0.0;
       e = x < 0.25 ? expNegSeries9(x) : exp(-x);
       q = fabs(dx) < 0.25 ? expNegSeries9(dx) : exp(-dx);
     }
@@ -350,9 +433,9 @@ CP_INLINE void integrateSampled(
       e *= q;
     const double alpha = e < 1.0 ? 1.0 - e : 0.0;
     const float part = static_cast<float>(through * alpha);
-    r += part * (o[0] + w * d[0]);
-    g += part * (o[1] + w * d[1]);
-    b += part * (o[2] + w * d[2]);
+    r += part * (f.o[0] + w * f.d[0]);
+    g += part * (f.o[1] + w * f.d[1]);
+    b += part * (f.o[2] + w * f.d[2]);
     through *= 1.0 - alpha;
   }
   acc = {r, g, b, static_cast<float>(1.0 - through)};
