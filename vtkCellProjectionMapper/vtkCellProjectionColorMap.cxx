@@ -112,18 +112,25 @@ struct TransferFunctions
 };
 
 // Whether the chord from p to q stays within NonLinearTolerance of the
-// functions at NonLinearChecks points between them.
-bool ChordFits(const TransferFunctions& tf, const Sample& p, const Sample& q)
+// functions at NonLinearChecks points between x0 and x1 (its part from p to
+// q when not given).
+bool ChordFits(const TransferFunctions& tf, const Sample& p, const Sample& q, double x0, double x1)
 {
   for (int k = 1; k <= NonLinearChecks; ++k)
   {
-    const double w = static_cast<double>(k) / (NonLinearChecks + 1);
-    const Sample m = tf.At(p.x + w * (q.x - p.x));
+    const double x = x0 + (x1 - x0) * k / (NonLinearChecks + 1);
+    const double w = (x - p.x) / (q.x - p.x);
+    const Sample m = tf.At(x);
     for (int c = 0; c < 4; ++c)
       if (std::fabs(p.v[c] + w * (q.v[c] - p.v[c]) - m.v[c]) > NonLinearTolerance)
         return false;
   }
   return true;
+}
+
+bool ChordFits(const TransferFunctions& tf, const Sample& p, const Sample& q)
+{
+  return ChordFits(tf, p, q, p.x, q.x);
 }
 
 // The nodes after p up to q: the chord if it fits, else both halves'
@@ -191,6 +198,48 @@ void FitNonLinear(
     out.back() = last;
   else
     out.push_back(last);
+}
+
+// Whether the chord from nodes[p] to nodes[q] stays within
+// NonLinearTolerance of the nodes between them (the map's kinks) and of the
+// functions between those.
+bool ChordFitsNodes(
+  const TransferFunctions& tf, const std::vector<Sample>& nodes, size_t p, size_t q)
+{
+  const Sample &a = nodes[p], &b = nodes[q];
+  if (!(b.x > a.x))
+    return false;
+  for (size_t k = p + 1; k < q; ++k)
+  {
+    const double w = (nodes[k].x - a.x) / (b.x - a.x);
+    for (int c = 0; c < 4; ++c)
+      if (std::fabs(a.v[c] + w * (b.v[c] - a.v[c]) - nodes[k].v[c]) > NonLinearTolerance)
+        return false;
+  }
+  for (size_t k = p; k < q; ++k)
+    if (!ChordFits(tf, a, b, nodes[k].x, nodes[k + 1].x))
+      return false;
+  return true;
+}
+
+// A dense map (more than DenseColorMapNodes nodes: a sampled preset) keeps
+// only the nodes that a chord within NonLinearTolerance cannot replace,
+// greedily from the first, at most DenseChordNodes nodes a chord: the cost
+// of exact integration grows with the nodes a segment crosses.
+void Thin(const TransferFunctions& tf, std::vector<Sample>& nodes)
+{
+  std::vector<Sample> kept{nodes.front()};
+  size_t p = 0;
+  while (p + 1 < nodes.size())
+  {
+    size_t q = p + 1;
+    while (
+      q + 1 < nodes.size() && q + 1 - p <= DenseChordNodes && ChordFitsNodes(tf, nodes, p, q + 1))
+      ++q;
+    kept.push_back(nodes[q]);
+    p = q;
+  }
+  nodes.swap(kept);
 }
 
 template <class F>
@@ -279,6 +328,8 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
       nodes.push_back(tf.At(x));
   else
     FitNonLinear(tf, xs, nodes);
+  if (nodes.size() > DenseColorMapNodes)
+    Thin(tf, nodes);
   for (const Sample& p : nodes)
     cache.map.nodes.push_back({p.x, static_cast<float>(p.v[0]), static_cast<float>(p.v[1]),
       static_cast<float>(p.v[2]), static_cast<float>(p.v[3] / unit)});

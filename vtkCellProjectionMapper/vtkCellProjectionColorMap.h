@@ -8,6 +8,8 @@
 
 #include "vtkType.h"
 
+#include <cstddef>
+
 class vtkObject;
 class vtkVolumeProperty;
 
@@ -35,6 +37,14 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
 constexpr double NonLinearTolerance = 1.0 / 2048;
 constexpr int NonLinearChecks = 15;
 constexpr int NonLinearDepth = 12;
+
+// Maps with more nodes than this (sampled presets such as Viridis's 256)
+// are thinned: a node goes where the chord over it stays within
+// NonLinearTolerance of the functions, a chord replacing at most
+// DenseChordNodes nodes. Exact integration costs a piece per node a
+// segment crosses; maps with fewer nodes are kept as they are.
+constexpr size_t DenseColorMapNodes = 32;
+constexpr size_t DenseChordNodes = 32;
 
 }
 

@@ -154,9 +154,33 @@ int TestCellProjectionColorMap(int, char*[])
     std::cout << "  Viridis: " << c.Nodes() << " nodes, max error " << e << "\n";
     check(read && e <= bound, "256-node Diverging Viridis within the tolerance");
     // Most intervals stay one piece; a few of the greyer ones swing round in
-    // hue (VTK's Diverging interpolation does) and take more. A 32-fold
-    // subdivision took 8161 nodes.
-    check(c.Nodes() <= 512, "256-node Diverging Viridis: 512 nodes at most");
+    // hue (VTK's Diverging interpolation does) and take more; then the map
+    // is thinned. A 32-fold subdivision took 8161 nodes.
+    check(c.Nodes() <= 256, "256-node Diverging Viridis: 256 nodes at most");
+  }
+  {
+    // The same 256 nodes in RGB: linear between its nodes, thinned (more
+    // than DenseColorMapNodes) to the nodes a chord cannot replace.
+    Case c;
+    Viridis(c.ctf, 256, 37, 277);
+    c.otf->AddPoint(37, 0);
+    c.otf->AddPoint(277, 0.2);
+    const bool read = c.Read();
+    const double e = c.Error(37, 277);
+    std::cout << "  Viridis, RGB: " << c.Nodes() << " nodes, max error " << e << "\n";
+    check(
+      read && e <= NonLinearTolerance * (1 + 1e-6), "256-node RGB Viridis within the tolerance");
+    check(c.Nodes() <= 64, "256-node RGB Viridis thinned to 64 nodes at most");
+  }
+  {
+    // Few nodes are kept as they are, even where a chord would do.
+    Case c;
+    c.ctf->AddRGBPoint(0, 0, 0, 0);
+    c.ctf->AddRGBPoint(1, 0.5, 0.5, 0.5);
+    c.ctf->AddRGBPoint(2, 1, 1, 1);
+    c.otf->AddPoint(0, 0);
+    c.otf->AddPoint(2, 1);
+    check(c.Read() && c.Nodes() == 3, "a 3-node map keeps its collinear middle node");
   }
   for (const char* space : {"HSV", "Lab"})
   {
