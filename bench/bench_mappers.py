@@ -32,7 +32,8 @@ Scenes (--scenes, comma separated; --list-scenes):
   delaunay<N>k   vtkDelaunay3D of N thousand points in the unit ball, denser towards
                  the centre (graded element sizes), smooth scalar field
   <scene>-<variant>[-<variant>...]  the same mesh with settings a user
-                 changes first: dense (a 256-node colour map), ramp (opacity
+                 changes first: dense (a 256-node colour map), eight (an
+                 8-node one, what dense is compared with), ramp (opacity
                  from the data minimum, nothing skipped), faint / opaque (low /
                  high overall opacity), close / far (camera zoom 2.5 / 0.3);
                  e.g. wavelet32-dense, brain3mm-ramp-close
@@ -165,6 +166,8 @@ DELAUNAY_SCENE = {"array": "field", "colormap": "Black-Body Radiation",
 VARIANTS = {
     "dense": ("256-node colour map (Viridis (matplotlib))",
               {"colormap": "Viridis (matplotlib)"}),
+    "eight": ("8-node colour map (Rainbow Desaturated), what -dense is compared with",
+              {"colormap": "Rainbow Desaturated"}),
     "ramp": ("opacity ramp from the data minimum", {}),
     "faint": ("low overall opacity (top 0.03)", {"opacity": "0%:0,100%:0.03"}),
     "opaque": ("high overall opacity (top 1)", {"opacity": "0%:0,100%:1"}),
