@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# Run on the GPU machine (its 16 cores; no GPU needed), from the repository
+# root after prepare.sh here: the OpenMP backend's scaling with threads on
+# the 1.31M and 11.5M wavelets (bench_gpu --main openmp), threads pinned to
+# cores. Builds the engine-only preset without CUDA (faster), then
+# writes $OUT/cpu-scaling.md (frame times, speed-up and efficiency against
+# one thread) and $OUT/cpu-scaling.log.
+#   THREADS: thread counts (default "1 4 16"); EXTENTS (default "32 66");
+#   RES (default 512); FRAMES (default 1, after bench_gpu's two warm-ups).
+set -uo pipefail
+OUT=${OUT:-/tmp/cellproj-out}
+mkdir -p "$OUT"
+build=${BUILD_DIR:-/tmp/cellproj-cpu}
+gen=()
+command -v ninja >/dev/null && gen=(-G Ninja)
+if ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CUDA=OFF \
+         -DCMAKE_POLICY_VERSION_MINIMUM=3.5 &&
+       cmake --build "$build" -j "$(nproc)" --target bench_gpu; } >"$OUT/cpu-scaling.log" 2>&1; then
+  echo "build FAILED"
+  tail -30 "$OUT/cpu-scaling.log"
+  exit 1
+fi
+threads=${THREADS:-1 4 16}
+md="$OUT/cpu-scaling.md"
+{
+  echo "OpenMP backend, bench_gpu --main openmp, ${RES:-512}^2, median of ${FRAMES:-1} frame(s)"
+  echo "after two warm-ups; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
+  echo
+  echo "| tets | threads | ms | speed-up vs 1 | efficiency |"
+  echo "|---|---:|---:|---:|---:|"
+} >"$md"
+for e in ${EXTENTS:-32 66}; do
+  one=
+  for t in $threads; do
+    row=$(OMP_NUM_THREADS=$t OMP_PROC_BIND=close OMP_PLACES=cores "$build/bin/bench_gpu" \
+      --main openmp --extents "$e" --res "${RES:-512}" --frames "${FRAMES:-1}" --cpu-frames 0 \
+      --budgets 0 --hires 0 --bytes 0 2>>"$OUT/cpu-scaling.log" | grep -m1 '^| [0-9]')
+    echo "E=$e threads=$t: $row" >>"$OUT/cpu-scaling.log"
+    tets=$(echo "$row" | cut -d'|' -f2 | tr -d ' ')
+    ms=$(echo "$row" | cut -d'|' -f9 | tr -d ' ')
+    [ -z "$one" ] && one=$ms
+    awk -v tets="$tets" -v t="$t" -v ms="$ms" -v one="$one" 'BEGIN {
+      s = one / ms; printf "| %s | %d | %.0f | %.2f | %.0f%% |\n", tets, t, ms, s, 100 * s / t }' >>"$md"
+  done
+done
+cat "$md"
