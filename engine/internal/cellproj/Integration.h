@@ -248,8 +248,17 @@ CP_INLINE void pieceValues(
   }
 }
 
+// Colour and tau at node k.
+CP_INLINE void nodeValues(const ColorMapNode& n, float v[4])
+{
+  v[0] = n.r, v[1] = n.g, v[2] = n.b, v[3] = n.tau;
+}
+
 // Exact integral of a segment whose scalar runs linearly from s0 to s1 over
-// the given length, composited into acc. Stops once acc is opaque.
+// the given length, composited into acc. Stops once acc is opaque. A piece
+// that ends at a node takes the node's values as they are: only the
+// segment's own ends are interpolated, so a segment across many nodes of a
+// dense map costs no division a piece.
 CP_INLINE void integrateExact(
   const ColorMapView& cm, double s0, double s1, double length, float opaque, Rgba& acc)
 {
@@ -262,30 +271,38 @@ CP_INLINE void integrateExact(
   // the scalar crosses a node, in ray order.
   int k = colorMapInterval(cm, s0);
   double sa = s0;
+  float f[4], b[4];
+  colorMapValue(cm, k, s0, f);
+  // In registers: acc could alias the nodes, as far as the compiler knows.
+  Rgba sum = acc;
   for (;;)
   {
-    double sb = s1;
-    bool last = true;
-    if (up && k < cm.count && cm.nodes[k].s < s1)
-    {
-      sb = cm.nodes[k].s;
-      last = false;
-    }
-    else if (!up && k > 0 && cm.nodes[k - 1].s > s1)
-    {
-      sb = cm.nodes[k - 1].s;
-      last = false;
-    }
-    float f[4], b[4];
-    pieceValues(cm, k, sa, sb, f, b);
+    const int node = up ? k : k - 1;
+    const bool last =
+      !(node >= 0 && node < cm.count && (up ? cm.nodes[node].s < s1 : cm.nodes[node].s > s1));
+    const double sb = last ? s1 : cm.nodes[node].s;
+    const bool end = k <= 0 || k >= cm.count; // constant beyond the map's ends
+    if (end)
+      for (int i = 0; i < 4; ++i)
+        b[i] = f[i];
+    else if (last)
+      colorMapValue(cm, k, sb, b);
+    else
+      nodeValues(cm.nodes[node], b);
     const double l = ds != 0.0 ? (sb - sa) * lengthPerScalar : length;
     if (l > 0.0)
-      compositePiece(acc, f, b, l);
-    if (last || acc.a >= opaque)
-      return;
+      compositePiece(sum, f, b, l);
+    if (last || sum.a >= opaque)
+      break;
     sa = sb;
     k += up ? 1 : -1;
+    // The next interval starts at the node just crossed.
+    if (k <= 0 || k >= cm.count)
+      colorMapValue(cm, k, sa, f);
+    else
+      nodeValues(cm.nodes[node], f);
   }
+  acc = sum;
 }
 
 // Colour and tau on interval k of the colour map as an offset and a slope
