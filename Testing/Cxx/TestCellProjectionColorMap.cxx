@@ -4,6 +4,7 @@
 // nodes (HSV, Lab, Diverging, Step, midpoints and sharpness) followed within
 // NonLinearTolerance by few nodes, so that a dense preset (256 nodes in
 // Diverging space) costs the integration about what its own nodes do.
+#include "Scenes.h"
 #include "vtkCellProjectionColorMap.h"
 
 #include "vtkColorTransferFunction.h"
@@ -62,27 +63,14 @@ double MaxError(const cellproj::ColorMap& m, vtkColorTransferFunction* ctf,
   return worst;
 }
 
-// Matplotlib's Viridis, sampled at n nodes from mattz's polynomial fit.
+// Matplotlib's Viridis at n nodes.
 void Viridis(vtkColorTransferFunction* ctf, int n, double lo, double hi)
 {
-  static const double c[7][3] = {{0.2777273272234177, 0.005407344544966578, 0.3340998053353061},
-    {0.1050930431085774, 1.404613529898575, 1.384590162594685},
-    {-0.3308618287255563, 0.214847559468213, 0.09509516302823659},
-    {-4.634230498983486, -5.799100973351585, -19.33244095627987},
-    {6.228269936347081, 14.17993336680509, 56.69055260068105},
-    {4.776384997670288, -13.74514537774601, -65.35303263337234},
-    {-5.435455855934631, 4.645852612178535, 26.3124352495832}};
   for (int i = 0; i < n; ++i)
   {
     const double t = static_cast<double>(i) / (n - 1);
     double rgb[3];
-    for (int k = 0; k < 3; ++k)
-    {
-      double v = c[6][k];
-      for (int d = 5; d >= 0; --d)
-        v = c[d][k] + t * v;
-      rgb[k] = std::min(1.0, std::max(0.0, v));
-    }
+    scenes::viridis(t, rgb);
     ctf->AddRGBPoint(lo + (hi - lo) * t, rgb[0], rgb[1], rgb[2]);
   }
 }

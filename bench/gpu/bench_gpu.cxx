@@ -111,26 +111,14 @@ ColorMap waveletColorMap()
 // count itself).
 ColorMap denseColorMap(int nodes)
 {
-  static const double c[7][3] = {{0.2777273272234177, 0.005407344544966578, 0.3340998053353061},
-    {0.1050930431085774, 1.404613529898575, 1.384590162594685},
-    {-0.3308618287255563, 0.214847559468213, 0.09509516302823659},
-    {-4.634230498983486, -5.799100973351585, -19.33244095627987},
-    {6.228269936347081, 14.17993336680509, 56.69055260068105},
-    {4.776384997670288, -13.74514537774601, -65.35303263337234},
-    {-5.435455855934631, 4.645852612178535, 26.3124352495832}};
   ColorMap cm;
   for (int i = 0; i < nodes; ++i)
   {
     const double t = nodes > 1 ? static_cast<double>(i) / (nodes - 1) : 0.0;
-    float rgb[3];
-    for (int k = 0; k < 3; ++k)
-    {
-      double v = c[6][k];
-      for (int d = 5; d >= 0; --d)
-        v = c[d][k] + t * v;
-      rgb[k] = static_cast<float>(std::min(1.0, std::max(0.0, v)));
-    }
-    cm.nodes.push_back({37.0 + 240.0 * t, rgb[0], rgb[1], rgb[2], static_cast<float>(0.1 * t)});
+    double rgb[3];
+    scenes::viridis(t, rgb);
+    cm.nodes.push_back({37.0 + 240.0 * t, static_cast<float>(rgb[0]), static_cast<float>(rgb[1]),
+      static_cast<float>(rgb[2]), static_cast<float>(0.1 * t)});
   }
   return cm;
 }

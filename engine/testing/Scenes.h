@@ -134,6 +134,26 @@ inline cellproj::ColorMap rampColorMap(double s0, double s1, float tauMax)
   return cm;
 }
 
+// Matplotlib's Viridis at t in [0, 1] (mattz's polynomial fit, clamped to
+// [0, 1]): the colours of a dense preset map for tests and benchmarks.
+inline void viridis(double t, double rgb[3])
+{
+  static const double c[7][3] = {{0.2777273272234177, 0.005407344544966578, 0.3340998053353061},
+    {0.1050930431085774, 1.404613529898575, 1.384590162594685},
+    {-0.3308618287255563, 0.214847559468213, 0.09509516302823659},
+    {-4.634230498983486, -5.799100973351585, -19.33244095627987},
+    {6.228269936347081, 14.17993336680509, 56.69055260068105},
+    {4.776384997670288, -13.74514537774601, -65.35303263337234},
+    {-5.435455855934631, 4.645852612178535, 26.3124352495832}};
+  for (int k = 0; k < 3; ++k)
+  {
+    double v = c[6][k];
+    for (int d = 5; d >= 0; --d)
+      v = c[d][k] + t * v;
+    rgb[k] = v < 0.0 ? 0.0 : v > 1.0 ? 1.0 : v;
+  }
+}
+
 inline cellproj::ColorMap constantColorMap(float r, float g, float b, float tau)
 {
   cellproj::ColorMap cm;

@@ -29,6 +29,26 @@ cellproj::ColorMap randomColorMap(std::mt19937& rng, bool clamp)
   cm.clampBelow = cm.clampAbove = clamp;
   return cm;
 }
+
+// A segment's scalars around the map's range (every 7th of constant
+// scalar; with nanEnds every 50th ending on NaN) and its length.
+struct Segment
+{
+  double s0, s1, length;
+};
+
+Segment randomSegment(std::mt19937& rng, const cellproj::ColorMap& cm, int trial, bool nanEnds)
+{
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double lo = cm.nodes.front().s - 0.3, hi = cm.nodes.back().s + 0.3;
+  Segment g;
+  g.s0 = lo + (hi - lo) * u(rng);
+  g.s1 = trial % 7 == 0          ? g.s0
+    : nanEnds && trial % 50 == 1 ? std::nan("")
+                                 : lo + (hi - lo) * u(rng);
+  g.length = 0.001 + 2.5 * u(rng) * u(rng);
+  return g;
+}
 } // namespace
 
 TEST(Integration, ExactMatchesTransportEquation)
@@ -39,9 +59,8 @@ TEST(Integration, ExactMatchesTransportEquation)
   for (int trial = 0; trial < 400; ++trial)
   {
     const cellproj::ColorMap cm = randomColorMap(rng, trial % 3 != 0);
-    const double lo = cm.nodes.front().s - 0.3, hi = cm.nodes.back().s + 0.3;
-    const double s0 = lo + (hi - lo) * u(rng), s1 = (trial % 7 == 0) ? s0 : lo + (hi - lo) * u(rng);
-    const double len = 0.001 + 2.5 * u(rng) * u(rng);
+    const Segment g = randomSegment(rng, cm, trial, false);
+    const double s0 = g.s0, s1 = g.s1, len = g.length;
     // Start from a partly filled ray so compositing is exercised too.
     cellproj::Rgba acc = {0.1f, 0.05f, 0.02f, 0.2f};
     cellproj::integrateExact(viewOf(cm), s0, s1, len, 2.0f, acc);
@@ -127,14 +146,10 @@ TEST(Integration, SampledIsThePapersAlgorithm)
   for (int trial = 0; trial < 400; ++trial)
   {
     const cellproj::ColorMap cm = randomColorMap(rng, trial % 3 != 0);
-    const double lo = cm.nodes.front().s - 0.3, hi = cm.nodes.back().s + 0.3;
-    const double s0 = lo + (hi - lo) * u(rng);
     // Some end on a NaN scalar (bad data): the samples from there take the
     // map's lower end, as colorMapInterval says.
-    const double s1 = trial % 7 == 0 ? s0
-      : trial % 50 == 1              ? std::nan("")
-                                     : lo + (hi - lo) * u(rng);
-    const double len = 0.001 + 2.5 * u(rng) * u(rng);
+    const Segment g = randomSegment(rng, cm, trial, true);
+    const double s0 = g.s0, s1 = g.s1, len = g.length;
     const int n = 1 + trial % 24;
     cellproj::Rgba acc = {0.1f, 0.05f, 0.02f, 0.2f};
     cellproj::integrateSampled(viewOf(cm), s0, s1, len, n, 2.0f, acc);
