@@ -156,50 +156,6 @@ bool SameValues(const Sample& a, const Sample& b)
   return true;
 }
 
-// Nodes for functions that are not linear between their nodes xs (HSV, Lab,
-// Diverging or Step colour, midpoints, sharpness): each interval halved
-// until every chord is within NonLinearTolerance of the functions. An
-// interval's ends take the functions' limits from inside it, so a jump at a
-// node (Step) becomes two nodes at the same scalar, which the engine
-// integrates as the jump it is.
-void FitNonLinear(
-  const TransferFunctions& tf, const std::vector<double>& xs, std::vector<Sample>& out)
-{
-  std::vector<Sample> fine, kept;
-  for (size_t i = 0; i + 1 < xs.size(); ++i)
-  {
-    const double a = xs[i], b = xs[i + 1];
-    // Far inside the interval for the fit, so the ends are the one-sided
-    // limits at the nodes.
-    const double inside = (b - a) * 1e-9;
-    Sample p = tf.At(a + inside), q = tf.At(b - inside);
-    p.x = a;
-    q.x = b;
-    fine.assign(1, p);
-    Bisect(tf, p, q, 0, fine);
-    // Halving places nodes on a grid; chords over several of its pieces
-    // often fit too.
-    kept.assign(1, p);
-    for (size_t j = 1; j < fine.size(); ++j)
-      if (j + 1 == fine.size() || !ChordFits(tf, kept.back(), fine[j + 1]))
-        kept.push_back(fine[j]);
-    // A node where the function is continuous is one node, with its value
-    // at the node itself; the first node also holds what lies below it.
-    if (out.empty())
-      out.push_back(tf.At(a));
-    if (SameValues(out.back(), kept.front()))
-      out.back() = tf.At(a);
-    else
-      out.push_back(kept.front());
-    out.insert(out.end(), kept.begin() + 1, kept.end());
-  }
-  const Sample last = tf.At(xs.back());
-  if (SameValues(out.back(), last))
-    out.back() = last;
-  else
-    out.push_back(last);
-}
-
 // Whether the chord from nodes[p] to nodes[q] stays within
 // NonLinearTolerance of the nodes between them (the map's kinks) and of the
 // functions between those.
@@ -222,10 +178,8 @@ bool ChordFitsNodes(
   return true;
 }
 
-// A dense map (more than DenseColorMapNodes nodes: a sampled preset) keeps
-// only the nodes that a chord within NonLinearTolerance cannot replace,
-// greedily from the first, at most DenseChordNodes nodes a chord: the cost
-// of exact integration grows with the nodes a segment crosses.
+// Keeps only the nodes that a chord within NonLinearTolerance cannot
+// replace, greedily from the first, at most DenseChordNodes nodes a chord.
 void Thin(const TransferFunctions& tf, std::vector<Sample>& nodes)
 {
   std::vector<Sample> kept{nodes.front()};
@@ -240,6 +194,47 @@ void Thin(const TransferFunctions& tf, std::vector<Sample>& nodes)
     p = q;
   }
   nodes.swap(kept);
+}
+
+// Nodes for functions that are not linear between their nodes xs (HSV, Lab,
+// Diverging or Step colour, midpoints, sharpness): each interval halved
+// until every chord is within NonLinearTolerance of the functions. An
+// interval's ends take the functions' limits from inside it, so a jump at a
+// node (Step) becomes two nodes at the same scalar, which the engine
+// integrates as the jump it is.
+void FitNonLinear(
+  const TransferFunctions& tf, const std::vector<double>& xs, std::vector<Sample>& out)
+{
+  std::vector<Sample> kept;
+  for (size_t i = 0; i + 1 < xs.size(); ++i)
+  {
+    const double a = xs[i], b = xs[i + 1];
+    // Far inside the interval for the fit, so the ends are the one-sided
+    // limits at the nodes.
+    const double inside = (b - a) * 1e-9;
+    Sample p = tf.At(a + inside), q = tf.At(b - inside);
+    p.x = a;
+    q.x = b;
+    kept.assign(1, p);
+    Bisect(tf, p, q, 0, kept);
+    // Halving places nodes on a grid; chords over several of its pieces
+    // often fit too.
+    Thin(tf, kept);
+    // A node where the function is continuous is one node, with its value
+    // at the node itself; the first node also holds what lies below it.
+    if (out.empty())
+      out.push_back(tf.At(a));
+    if (SameValues(out.back(), kept.front()))
+      out.back() = tf.At(a);
+    else
+      out.push_back(kept.front());
+    out.insert(out.end(), kept.begin() + 1, kept.end());
+  }
+  const Sample last = tf.At(xs.back());
+  if (SameValues(out.back(), last))
+    out.back() = last;
+  else
+    out.push_back(last);
 }
 
 template <class F>
@@ -328,6 +323,8 @@ bool UpdateColorMap(vtkObject* self, vtkVolumeProperty* property, ColorMapCache&
       nodes.push_back(tf.At(x));
   else
     FitNonLinear(tf, xs, nodes);
+  // A dense map (a sampled preset) keeps only the nodes it needs: the cost
+  // of exact integration grows with the nodes a segment crosses.
   if (nodes.size() > DenseColorMapNodes)
     Thin(tf, nodes);
   for (const Sample& p : nodes)

@@ -394,7 +394,7 @@ CP_INLINE void compositeThinSamples(
 CP_INLINE void integrateSampled(
   const ColorMapView& cm, double s0, double s1, double length, int samples, float opaque, Rgba& acc)
 {
-  if (!(length > 0.0) || cm.count == 0)
+  if (!(length > 0.0) || cm.count == 0 || samples < 1)
     return;
   const double l = length / samples;
   const double step = (s1 - s0) / samples;
