@@ -3,6 +3,7 @@
 set(sources
   src/Backend.cxx
   src/CpuBackend.cxx
+  src/cpu/RecordColors.cxx
   src/Frame.cxx
   src/MeshCheck.cxx
   src/Plan.cxx)
@@ -26,6 +27,18 @@ if(CELLPROJ_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)
   target_link_libraries(CellProjectionEngine PUBLIC OpenMP::OpenMP_CXX)
 endif()
+# Highway: the CPU's vector kernels (src/cpu), one binary for every x86
+# instruction set, chosen at run time. Without it they are scalar.
+find_package(hwy QUIET)
+if(hwy_FOUND)
+  target_link_libraries(CellProjectionEngine PRIVATE $<BUILD_INTERFACE:hwy::hwy>)
+  target_compile_definitions(CellProjectionEngine PRIVATE CELLPROJ_HAVE_HWY=1)
+  message(STATUS "CellProjection: CPU vector kernels with Highway ${hwy_VERSION}")
+else()
+  message(STATUS "CellProjection: Highway not found (libhwy-dev): scalar CPU kernels")
+endif()
+# src/: the kernels' per-target re-include (HWY_TARGET_INCLUDE) is found there.
+target_include_directories(CellProjectionEngine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 if(CELLPROJ_ENABLE_CUDA)
   find_package(CUDAToolkit REQUIRED)
   target_link_libraries(CellProjectionEngine PRIVATE CUDA::cudart_static)

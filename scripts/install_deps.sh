@@ -24,6 +24,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libvtk9-dev python3-vtk9 python3-dev # VTK (9.1, 9.3 or 9.6) and its Python
   googletest libgtest-dev              # engine unit tests
+  libhwy-dev                           # Highway: the OpenMP backend's SIMD kernels
   xvfb xauth                           # a display for rendering
   python3-venv python3-pip             # the package's pip install test
 )

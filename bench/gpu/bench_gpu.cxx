@@ -10,7 +10,7 @@
 //             [--nodes N] [--sampled N]
 //
 // --nodes N renders with an N-node colour map (a smooth preset's, see
-// denseColorMap) instead of the 5-node one: what the node count costs.
+// scenes::denseColorMap) instead of the 5-node one: what the node count costs.
 // --sampled N integrates with N samples a cell (Integration::Sampled, the
 // paper's method) instead of exactly.
 // --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
@@ -105,24 +105,6 @@ ColorMap waveletColorMap()
   return cm;
 }
 
-// A dense colour map of `nodes` nodes, as a user's preset map is: mattz's
-// polynomial fit of matplotlib's Viridis over the wavelet's range, the
-// opacity a ramp from 0 to 0.1 (what --nodes measures: the cost of the node
-// count itself).
-ColorMap denseColorMap(int nodes)
-{
-  ColorMap cm;
-  for (int i = 0; i < nodes; ++i)
-  {
-    const double t = nodes > 1 ? static_cast<double>(i) / (nodes - 1) : 0.0;
-    double rgb[3];
-    scenes::viridis(t, rgb);
-    cm.nodes.push_back({37.0 + 240.0 * t, static_cast<float>(rgb[0]), static_cast<float>(rgb[1]),
-      static_cast<float>(rgb[2]), static_cast<float>(0.1 * t)});
-  }
-  return cm;
-}
-
 // A camera on a circle around the volume, looking at its centre, far enough
 // for the bounding sphere to fit a 30 degree view (as ParaView's reset).
 View orbitView(int width, int height, int e, double azimuthDeg)
@@ -211,7 +193,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   row.res = res;
   row.budgetMiB = budgetMiB;
   const Mesh mesh = w.view();
-  const ColorMap cm = o.nodes > 0 ? denseColorMap(o.nodes) : waveletColorMap();
+  const ColorMap cm = o.nodes > 0 ? scenes::denseColorMap(o.nodes) : waveletColorMap();
   RenderOptions opt;
   if (o.sampled > 0)
   {

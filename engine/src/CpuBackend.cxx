@@ -8,6 +8,7 @@
 // records, groups them by pixel with a counting sort, and composites each
 // pixel front to back.
 #include "CpuBackend.h"
+#include "cpu/RecordColors.h"
 
 #include "cellproj/Coverage.h"
 #include "cellproj/Frame.h"
@@ -66,7 +67,13 @@ struct Scratch
   std::vector<Item> items, carry; // effects of the current chunk, and left for the next
   std::vector<uint32_t> counts, lists;
   std::vector<uint64_t> keys;
-  std::vector<Rgba> acc;     // each pixel's colour so far
+  std::vector<Rgba> acc; // each pixel's colour so far
+  // The vector path (FrameData::vectorRecords): each item's own colour,
+  // beside items and carry, and the batch that computes them; each tile
+  // pixel's ray scale.
+  std::vector<Rgba> own, carryOwn;
+  RecordBatch batch;
+  std::vector<float> scale;
   std::vector<uint8_t> done; // opaque, or not in this block
   uint64_t records = 0, composited = 0;
   int64_t degenerate = 0;
@@ -77,7 +84,8 @@ struct Scratch
         lists.capacity()) *
       4 +
       (items.capacity() + carry.capacity()) * sizeof(Item) + keys.capacity() * 8 +
-      acc.capacity() * sizeof(Rgba) + done.capacity();
+      (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) + done.capacity() +
+      batch.bytes() + scale.capacity() * 4;
   }
 };
 
@@ -168,6 +176,9 @@ struct CpuBackend::FrameData
   NormalSource normalSource;
   std::vector<uint32_t> tileStart, tileTets;
   ColorMapIndex cmIndex;
+  // Exact composite records take recordColors (OpenMP, CpuRecords::Vector).
+  bool vectorRecords = false;
+  IntervalTable intervals;
   double bboxPixels = 0;   // sum of the tetrahedra's bounding-box areas
   int64_t transparent = 0; // tetrahedra skipped: zero extinction over their scalars
   int blockSide = 1;
@@ -475,6 +486,18 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
     coverPixels(t, f.width, f.height, region, emit);
   }
   s.records += s.items.size() - before;
+  if (!fd.vectorRecords)
+    return;
+  s.batch.clear();
+  for (size_t i = before; i < s.items.size(); ++i)
+  {
+    const Item& it = s.items[i];
+    s.batch.push(it.seg.sIn, it.seg.sOut, it.seg.length * s.scale[it.pixel]);
+  }
+  recordColors(fd.intervals, s.batch);
+  s.own.resize(s.items.size());
+  for (size_t i = before; i < s.items.size(); ++i)
+    s.own[i] = s.batch.color(i - before);
 }
 
 // Composite, per pixel and in depth order, the effects that start before
@@ -496,6 +519,7 @@ int CpuBackend::compositeChunk(
   const Frame& f = fd.frame;
   const float opaque = fd.blend.opaque;
   s.carry.clear();
+  s.carryOwn.clear();
   int finished = 0;
   uint32_t begin = 0;
   for (int p = 0; p < np; ++p)
@@ -519,8 +543,18 @@ int CpuBackend::compositeChunk(
       if (e.dIn >= boundary)
         break;
       const RecordShading rs = {&f, &fd.normalSource, px, py, it.tet, e.dIn, e.length};
-      accumulateRecord(
-        fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, fd.blend.shade.on ? &rs : nullptr, acc);
+      if (fd.vectorRecords)
+      {
+        // As accumulateRecord's Composite case: the own colour, lit at the
+        // segment's midpoint when shaded, goes under acc as one piece.
+        Rgba c = s.own[static_cast<uint32_t>(s.keys[k])];
+        if (fd.blend.shade.on)
+          c = shadeContribution(termsAt(fd.blend, rs, 0.5), c);
+        compositeUnder(acc, c.r, c.g, c.b, c.a);
+      }
+      else
+        accumulateRecord(
+          fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, fd.blend.shade.on ? &rs : nullptr, acc);
       ++s.composited;
       if (acc.a >= opaque)
       {
@@ -531,9 +565,15 @@ int CpuBackend::compositeChunk(
     }
     if (!s.done[p])
       for (; k < s.keys.size(); ++k)
-        s.carry.push_back(s.items[static_cast<uint32_t>(s.keys[k])]);
+      {
+        const uint32_t r = static_cast<uint32_t>(s.keys[k]);
+        s.carry.push_back(s.items[r]);
+        if (fd.vectorRecords)
+          s.carryOwn.push_back(s.own[r]);
+      }
   }
   s.items.swap(s.carry);
+  s.own.swap(s.carryOwn);
   return finished;
 }
 
@@ -557,6 +597,14 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
       s.done[p] = 0, ++live;
   }
   s.items.clear();
+  s.own.clear();
+  if (fd.vectorRecords)
+  {
+    s.scale.resize(np);
+    for (int p = 0; p < np; ++p)
+      s.scale[p] =
+        static_cast<float>(rayScale(fd.frame, rect.x0 + p % tw + 0.5, rect.y0 + p / tw + 0.5));
+  }
   const size_t n = s.order.size();
   const size_t chunk = std::max<size_t>(128, (n + 31) / 32);
   for (size_t c = 0; c < n && live > 0; c += chunk)
@@ -601,7 +649,8 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   // and key), the set-ups of the tetrahedra overlapping it (a tetrahedron of
   // bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2 tiles of side t),
   // and per-pixel state.
-  const double perRecord = 2 * sizeof(Item) + 4 + 8;
+  const double perRecord = 2 * sizeof(Item) + 4 + 8 +
+    (fd.vectorRecords ? 2 * sizeof(Rgba) + RecordBatch::bytesPerRecord : 0);
   const double tets = static_cast<double>(fd.tileStart.empty() ? 0 : fd.mesh->numTetrahedra);
   const double meanSide = tets > 0 ? std::sqrt(fd.bboxPixels / tets) : 0;
   int side = plan.hashSide;
@@ -700,6 +749,10 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   fd.blend = makeBlendParams(options, colorMap);
   if (!blendComposites(fd.blend.mode))
     fd.cm.visibleBefore = nullptr;
+  fd.vectorRecords = Parallel && options.cpuRecords == CpuRecords::Vector &&
+    fd.blend.mode == static_cast<int>(BlendMode::Composite) && fd.blend.exact;
+  if (fd.vectorRecords)
+    fd.intervals.build(fd.cm);
   fd.frame = makeFrame(view, mesh);
   fd.view = &view;
   fd.options = options;

@@ -154,6 +154,23 @@ inline void viridis(double t, double rgb[3])
   }
 }
 
+// A dense colour map of `nodes` nodes, as a user's preset map is: mattz's
+// polynomial fit of matplotlib's Viridis over the benchmark wavelet's range
+// [37, 277], the opacity a ramp from 0 to 0.1.
+inline cellproj::ColorMap denseColorMap(int nodes)
+{
+  cellproj::ColorMap cm;
+  for (int i = 0; i < nodes; ++i)
+  {
+    const double t = nodes > 1 ? static_cast<double>(i) / (nodes - 1) : 0.0;
+    double rgb[3];
+    viridis(t, rgb);
+    cm.nodes.push_back({37.0 + 240.0 * t, static_cast<float>(rgb[0]), static_cast<float>(rgb[1]),
+      static_cast<float>(rgb[2]), static_cast<float>(0.1 * t)});
+  }
+  return cm;
+}
+
 inline cellproj::ColorMap constantColorMap(float r, float g, float b, float tau)
 {
   cellproj::ColorMap cm;

@@ -4,6 +4,7 @@ find_package(GTest REQUIRED)
 add_executable(CellProjectionEngineTests
   TestSpecialFunctions.cxx
   TestIntegration.cxx
+  TestRecordColors.cxx
   TestGeometry.cxx
   TestRender.cxx
   TestInvariance.cxx

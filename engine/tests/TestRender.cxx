@@ -15,7 +15,8 @@
 namespace
 {
 cellproj::Image renderWith(cellproj::BackendKind kind, const cellproj::Mesh& mesh,
-  const cellproj::ColorMap& cm, const cellproj::View& view, float opaque = 2.0f, int threads = 0)
+  const cellproj::ColorMap& cm, const cellproj::View& view, float opaque = 2.0f, int threads = 0,
+  cellproj::CpuRecords records = cellproj::CpuRecords::Vector)
 {
   std::string why;
   auto backend = cellproj::createBackend(kind, why);
@@ -23,6 +24,7 @@ cellproj::Image renderWith(cellproj::BackendKind kind, const cellproj::Mesh& mes
   cellproj::RenderOptions opt;
   opt.terminationAlpha = opaque; // > 1: no early termination, like the reference
   opt.numThreads = threads;
+  opt.cpuRecords = records;
   opt.tileSize = 16; // several tiles even in small images
   cellproj::Image img;
   cellproj::RenderStats stats;
@@ -47,12 +49,17 @@ void expectMatchesReference(
   const scenes::OwnedMesh& m, const cellproj::ColorMap& cm, const cellproj::View& view)
 {
   const cellproj::Image ref = reference::render(m.view(), cm, view, 60);
-  const cellproj::Image img = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view);
-  const Diff d = compare(img, ref);
   EXPECT_GT(coverage(ref), 10.0);
-  EXPECT_LT(d.max, 2e-3);
-  EXPECT_LT(d.mean, 1e-4);
-  std::cout << "max " << d.max << " mean " << d.mean << "\n";
+  // Serial's scalar path and OpenMP's vector one.
+  for (auto kind : {cellproj::BackendKind::Serial, cellproj::BackendKind::OpenMP})
+  {
+    const cellproj::Image img = renderWith(kind, m.view(), cm, view);
+    const Diff d = compare(img, ref);
+    EXPECT_LT(d.max, 2e-3);
+    EXPECT_LT(d.mean, 1e-4);
+    std::cout << (kind == cellproj::BackendKind::Serial ? "Serial" : "OpenMP") << ": max " << d.max
+              << " mean " << d.mean << "\n";
+  }
 }
 } // namespace
 
@@ -110,8 +117,14 @@ TEST(Render, OpenMPEqualsSerial)
   const auto view = scenes::makeView(64, 60, eye, target, true, 45.0);
   const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
   const auto a = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view, 0.999f);
-  const auto b = renderWith(cellproj::BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2);
+  // The scalar path: the same arithmetic in the same order.
+  const auto b = renderWith(
+    cellproj::BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2, cellproj::CpuRecords::Scalar);
   EXPECT_EQ(compare(a, b).max, 0.0);
+  // The vector path: each record's colour in float (TestRecordColors: within
+  // 3e-7 of the scalar path's), summed over a ray's few dozen records.
+  const auto c = renderWith(cellproj::BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2);
+  EXPECT_LT(compare(a, c).max, 1e-5);
 }
 
 // A box of constant extinction, tetrahedralized, seen along axes and along the

@@ -141,6 +141,16 @@ enum class Integration
   Sampled // the paper's fixed number of samples per tetrahedron
 };
 
+// How the OpenMP backend integrates exact records: each record's own colour
+// a SIMD vector of records at a time, in float (the default; within 1e-4 of
+// the long-double reference), or one at a time in double as the Serial
+// backend does (then its image is bit-identical to Serial's).
+enum class CpuRecords
+{
+  Vector,
+  Scalar
+};
+
 // How a ray's segments make its pixel; the values of vtkVolumeMapper's
 // BlendModes, so VTK's and ParaView's settings carry over. Each is exact on
 // a segment, where the scalar is linear (vtkGPUVolumeRayCastMapper's
@@ -243,6 +253,8 @@ struct RenderOptions
   int numThreads = 0;              // 0: all cores (OpenMP backend)
   float terminationAlpha = 0.999f; // early ray termination (paper: 0.9999)
   int tileSize = 64;               // CPU: pixels per tile side
+  // The OpenMP backend's exact records (Serial's are always Scalar).
+  CpuRecords cpuRecords = CpuRecords::Vector;
   // Hash blocks (paper section 4): a pixel's block is the low bits of its x
   // and y, so every block is a subsampling of the whole image. 0: the backend
   // chooses (from the memory budget); else 1, 4, 16 or 64.

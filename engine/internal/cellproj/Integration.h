@@ -255,7 +255,10 @@ CP_INLINE void nodeValues(const ColorMapNode& n, float v[4])
 }
 
 // Exact integral of a segment whose scalar runs linearly from s0 to s1 over
-// the given length, composited into acc. Stops once acc is opaque. A piece
+// the given length, composited into acc. Stops once acc is opaque. The
+// OpenMP backend's vector kernel (src/cpu/RecordColors.cxx) mirrors this
+// walk, compositePiece and psi in float lanes; TestRecordColors checks that
+// the two agree on every instruction set. A piece
 // that ends at a node takes the node's values as they are: only the
 // segment's own ends are interpolated, so a segment across many nodes of a
 // dense map costs no division a piece.

@@ -1,0 +1,399 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// recordColors: integrateExact (Integration.h) on a vector of records at
+// once, in float, compiled by Highway for each instruction set it knows and
+// chosen at run time. Each lane walks its own record's pieces, node by
+// node, through the colour map's intervals (gathered from IntervalTable);
+// the loop runs until every lane's record has ended. Per piece the closed
+// form is compositePiece's, with psi - 1 and 1 - exp(-depth) by their
+// series (no cancellation in float); a lane whose piece is optically thick
+// (A + |B| >= 1, rare in a fine mesh) takes the scalar psi in double. The
+// scalar functions this mirrors are integrateExact, compositePiece and psi;
+// TestRecordColors checks every target against them.
+#include "cpu/RecordColors.h"
+
+#include <math.h>
+
+namespace cellproj
+{
+// psi(A, B) - 1 and 1 - exp(-(A + B)) of one thick piece, in double.
+void thickPiece(double A, double B, float& psiLessOne, float& alpha);
+} // namespace cellproj
+
+#if CELLPROJ_HAVE_HWY
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "cpu/RecordColors.cxx"
+#include "hwy/foreach_target.h" // IWYU pragma: keep
+
+#include "hwy/contrib/math/math-inl.h"
+#include "hwy/highway.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace cellproj
+{
+namespace HWY_NAMESPACE
+{
+namespace hn = hwy::HWY_NAMESPACE;
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using MF = hn::Mask<DF>;
+
+// The coefficient of A^i B^j in psi's Taylor series (see psiSeries8):
+// (-1)^(i+j) / (i! j! (i + 2j + 1)).
+constexpr double psiTerm(int i, int j)
+{
+  double f = i + 2 * j + 1;
+  for (int k = 2; k <= i; ++k)
+    f *= k;
+  for (int k = 2; k <= j; ++k)
+    f *= k;
+  return ((i + j) & 1 ? -1.0 : 1.0) / f;
+}
+
+// The coefficients as float, worked out by the compiler; c[j][i] multiplies
+// A^i B^j. And those of 1 - exp(-x): e[n] = (-1)^(n+1) / n!.
+struct SeriesTables
+{
+  static constexpr int N = 11;
+  float c[N + 1][N + 1];
+  float e[9];
+  constexpr SeriesTables()
+    : c()
+    , e()
+  {
+    for (int j = 0; j <= N; ++j)
+      for (int i = 0; i + j <= N; ++i)
+        c[j][i] = static_cast<float>(psiTerm(i, j));
+    double f = 1.0;
+    for (int n = 1; n <= 8; ++n)
+    {
+      f *= n;
+      e[n] = static_cast<float>((n & 1 ? 1.0 : -1.0) / f);
+    }
+  }
+};
+constexpr SeriesTables kSeries{};
+
+// psi(A, B) - 1 to total degree N: the series without its constant term.
+// In float, degree 6 is within 2e-8 for A + |B| < 1/4, degree 11 within
+// 6e-9 for A + |B| < 1.
+template <int N>
+HWY_INLINE VF psiLessOne(DF d, VF A, VF B)
+{
+  static_assert(N <= SeriesTables::N, "the table holds degree 11");
+  VF r = hn::Zero(d);
+  // Unrolled, so that every coefficient is a constant.
+  HWY_UNROLL(12)
+  for (int j = N; j >= 0; --j)
+  {
+    VF p = hn::Set(d, kSeries.c[j][N - j]);
+    HWY_UNROLL(12)
+    for (int i = N - 1; i >= 0; --i) // a fixed count, so that it unrolls too
+      if (i < N - j && i >= (j == 0 ? 1 : 0))
+        p = hn::MulAdd(p, A, hn::Set(d, kSeries.c[j][i]));
+    if (j == 0)
+      p = hn::Mul(p, A);
+    r = j == N ? p : hn::MulAdd(r, B, p);
+  }
+  return r;
+}
+
+// 1 - exp(-x), x >= 0: its series (degree 8) below 1/4, where 1 - exp in
+// float would lose the small alphas of thin pieces.
+HWY_INLINE VF opacity(DF d, VF x)
+{
+  VF s = hn::Set(d, kSeries.e[8]);
+  HWY_UNROLL(8)
+  for (int n = 7; n >= 1; --n)
+    s = hn::MulAdd(s, x, hn::Set(d, kSeries.e[n]));
+  s = hn::Mul(s, x);
+  const MF small = hn::Lt(x, hn::Set(d, 0.25f));
+  if (hn::AllTrue(d, small))
+    return s;
+  return hn::IfThenElse(small, s, hn::Sub(hn::Set(d, 1.0f), hn::Exp(d, hn::Neg(x))));
+}
+
+// psi - 1 and the alpha of the pieces in the lanes of `use`.
+HWY_INLINE void pieceTerms(DF d, VF A, VF B, MF use, VF& q, VF& alpha)
+{
+  alpha = opacity(d, hn::Add(A, B));
+  const VF x = hn::Add(A, hn::Abs(B));
+  // Each lane's degree follows from its own piece alone, so a record's
+  // colour does not depend on the records beside it (the image stays the
+  // same for every tile size and hash-block layout).
+  const MF thin = hn::Lt(x, hn::Set(d, 0.25f));
+  q = psiLessOne<6>(d, A, B);
+  if (hn::AllTrue(d, hn::Or(thin, hn::Not(use))))
+    return;
+  q = hn::IfThenElse(thin, q, psiLessOne<11>(d, A, B));
+  const MF thick = hn::AndNot(hn::Lt(x, hn::Set(d, 1.0f)), use);
+  if (hn::AllFalse(d, thick))
+    return;
+  constexpr size_t M = HWY_MAX_BYTES / sizeof(float);
+  HWY_ALIGN float a[M], b[M], qs[M], as[M], xs[M];
+  hn::Store(A, d, a);
+  hn::Store(B, d, b);
+  hn::Store(q, d, qs);
+  hn::Store(alpha, d, as);
+  hn::Store(hn::IfThenElseZero(thick, hn::Set(d, 1.0f)), d, xs);
+  for (size_t j = 0; j < hn::Lanes(d); ++j)
+    if (xs[j] != 0.0f)
+      thickPiece(a[j], b[j], qs[j], as[j]);
+  q = hn::Load(d, qs);
+  alpha = hn::Load(d, as);
+}
+
+// One of the table's arrays as the lanes read it: from two registers
+// (a permutation each, then a blend) where it has at most twice the lanes'
+// entries, as the colour maps of most scenes do; else gathered (slow on
+// some CPUs). The arrays are padded for the loads (IntervalTable::padded).
+struct Column
+{
+  VF lo, hi;
+  const float* p;
+};
+
+HWY_INLINE Column column(DF d, const float* p, bool inRegisters)
+{
+  Column c;
+  c.p = p;
+  c.lo = inRegisters ? hn::LoadU(d, p) : hn::Zero(d);
+  c.hi = inRegisters ? hn::LoadU(d, p + hn::Lanes(d)) : hn::Zero(d);
+  return c;
+}
+
+HWY_INLINE VF lookup(DF d, const Column& c, VI index, bool inRegisters)
+{
+  if (!inRegisters)
+    return hn::GatherIndex(d, c.p, index);
+  const DI di;
+  const VI lanes = hn::Set(di, static_cast<int32_t>(hn::Lanes(d)) - 1);
+  const auto i = hn::IndicesFromVec(d, hn::And(index, lanes));
+  return hn::IfThenElse(hn::RebindMask(d, hn::Gt(index, lanes)), hn::TableLookupLanes(c.hi, i),
+    hn::TableLookupLanes(c.lo, i));
+}
+
+// colorMapInterval: the number of nodes at or below s (NaN: 0), by a
+// binary search of fixed length in every lane.
+HWY_INLINE VI intervalOf(const Column& nodeS, bool inRegisters, int count, DF d, VF s)
+{
+  const DI di;
+  VI lo = hn::Zero(di), hi = hn::Set(di, count);
+  const VI last = hn::Set(di, count - 1), one = hn::Set(di, 1);
+  for (int n = count; n > 0; n >>= 1)
+  {
+    const VI mid = hn::ShiftRight<1>(hn::Add(lo, hi));
+    const VF at = lookup(d, nodeS, hn::Min(mid, last), inRegisters);
+    const MF go = hn::RebindMask(d, hn::Lt(lo, hi));
+    const auto below = hn::RebindMask(di, hn::And(go, hn::Le(at, s)));
+    const auto above = hn::RebindMask(di, hn::AndNot(hn::Le(at, s), go));
+    lo = hn::IfThenElse(below, hn::Add(mid, one), lo);
+    hi = hn::IfThenElse(above, mid, hi);
+  }
+  return lo;
+}
+
+// n is a multiple of the lanes (recordColors pads the batch).
+void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
+  const float* length, float* const* out)
+{
+  const DF d;
+  const DI di;
+  const size_t N = hn::Lanes(d);
+  const VF zero = hn::Zero(d), one = hn::Set(d, 1.0f);
+  const VI count = hn::Set(di, t.count), iZero = hn::Zero(di), iOne = hn::Set(di, 1),
+           lastNode = hn::Set(di, t.count - 1);
+  // The table's arrays, read once (the stores to out could alias them).
+  const bool regs = static_cast<size_t>(t.count) + 1 <= 2 * N;
+  const Column nodeS = column(d, t.nodeS.data(), regs), start = column(d, t.s0.data(), regs);
+  Column offset[4], slopeOf[4];
+  for (int c = 0; c < 4; ++c)
+  {
+    offset[c] = column(d, t.o[c].data(), regs);
+    slopeOf[c] = column(d, t.d[c].data(), regs);
+  }
+  for (size_t i = 0; i < n; i += N)
+  {
+    const VF s0 = hn::LoadU(d, sIn + i), s1 = hn::LoadU(d, sOut + i),
+             len = hn::LoadU(d, length + i);
+    const MF up = hn::Ge(s1, s0);
+    const auto upI = hn::RebindMask(di, up);
+    const VF ds = hn::Sub(s1, s0);
+    // Not(Eq): true for NaN, as the scalar path's ds != 0 (Highway's Ne is
+    // ordered on some targets).
+    const MF moving = hn::Not(hn::Eq(ds, zero));
+    const VF perScalar = hn::IfThenElseZero(moving, hn::Div(len, ds));
+    const VI step = hn::IfThenElse(upI, iOne, hn::Neg(iOne));
+    VI k = intervalOf(nodeS, regs, t.count, d, s0);
+    VF sa = s0;
+    VF acc[4] = {zero, zero, zero, zero};
+    MF active = hn::Gt(len, zero);
+    while (!hn::AllFalse(d, active))
+    {
+      // The interval's line; k stays in [0, count] in active lanes.
+      const VI kc = hn::Min(hn::Max(k, iZero), count);
+      const VF at = lookup(d, start, kc, regs);
+      VF o[4], slope[4];
+      for (int c = 0; c < 4; ++c)
+      {
+        o[c] = lookup(d, offset[c], kc, regs);
+        slope[c] = lookup(d, slopeOf[c], kc, regs);
+      }
+      // The node the ray meets next, if it is before the segment's end.
+      const VI node = hn::IfThenElse(upI, k, hn::Sub(k, iOne));
+      const auto inMap =
+        hn::RebindMask(d, hn::And(hn::Gt(node, hn::Neg(iOne)), hn::Lt(node, count)));
+      const VF next = lookup(d, nodeS, hn::Min(hn::Max(node, iZero), lastNode), regs);
+      const MF crosses =
+        hn::And(inMap, hn::Or(hn::And(up, hn::Lt(next, s1)), hn::AndNot(up, hn::Gt(next, s1))));
+      const VF sb = hn::IfThenElse(crosses, next, s1);
+      const VF l = hn::IfThenElse(moving, hn::Mul(hn::Sub(sb, sa), perScalar), len);
+      const MF use = hn::And(active, hn::Gt(l, zero));
+      if (!hn::AllFalse(d, use))
+      {
+        VF f[4], b[4];
+        for (int c = 0; c < 4; ++c)
+        {
+          f[c] = hn::MulAdd(hn::Sub(sa, at), slope[c], o[c]);
+          b[c] = hn::MulAdd(hn::Sub(sb, at), slope[c], o[c]);
+        }
+        const VF A = hn::Mul(f[3], l);
+        const VF B = hn::Mul(hn::Mul(hn::Sub(b[3], f[3]), l), hn::Set(d, 0.5f));
+        VF q, alpha;
+        pieceTerms(d, A, B, use, q, alpha);
+        // Weights of the front and back colours: 1 - psi and psi - zeta.
+        const VF wf = hn::Neg(q), wb = hn::Add(q, alpha);
+        const VF through = hn::Sub(one, acc[3]);
+        for (int c = 0; c < 3; ++c)
+        {
+          const VF own = hn::MulAdd(f[c], wf, hn::Mul(b[c], wb));
+          acc[c] = hn::IfThenElse(use, hn::MulAdd(through, own, acc[c]), acc[c]);
+        }
+        acc[3] = hn::IfThenElse(use, hn::MulAdd(through, alpha, acc[3]), acc[3]);
+      }
+      active = hn::And(active, crosses);
+      sa = sb;
+      k = hn::Add(k, step);
+    }
+    for (int c = 0; c < 4; ++c)
+      hn::StoreU(acc[c], d, out[c] + i);
+  }
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace cellproj
+HWY_AFTER_NAMESPACE();
+#endif // CELLPROJ_HAVE_HWY
+
+#if !CELLPROJ_HAVE_HWY || HWY_ONCE
+#include <algorithm>
+#include <cmath>
+
+namespace cellproj
+{
+
+void thickPiece(double A, double B, float& psiLessOne, float& alpha)
+{
+  psiLessOne = static_cast<float>(psi(A, B) - 1.0);
+  alpha = static_cast<float>(-expm1(-(A + B)));
+}
+
+void IntervalTable::build(const ColorMapView& cm)
+{
+  view = cm;
+  count = cm.count;
+  const size_t size = std::max<size_t>(count + 1, padded);
+  nodeS.assign(size, 0.0f);
+  for (int j = 0; j < count; ++j)
+    nodeS[j] = static_cast<float>(cm.nodes[j].s);
+  s0.assign(size, 0.0f);
+  for (int c = 0; c < 4; ++c)
+    o[c].assign(size, 0.0f), d[c].assign(size, 0.0f);
+  for (int k = 0; k <= count && count > 0; ++k)
+  {
+    float v[4];
+    const bool inside = k > 0 && k < count;
+    colorMapValue(cm, k, inside ? cm.nodes[k - 1].s : 0.0, v);
+    for (int c = 0; c < 4; ++c)
+      o[c][k] = v[c];
+    if (!inside)
+      continue;
+    const ColorMapNode &n0 = cm.nodes[k - 1], &n1 = cm.nodes[k];
+    const double span = n1.s - n0.s;
+    s0[k] = static_cast<float>(n0.s);
+    if (!(span > 0))
+      continue;
+    d[0][k] = static_cast<float>((n1.r - n0.r) / span);
+    d[1][k] = static_cast<float>((n1.g - n0.g) / span);
+    d[2][k] = static_cast<float>((n1.b - n0.b) / span);
+    d[3][k] = static_cast<float>((n1.tau - n0.tau) / span);
+  }
+}
+
+#if CELLPROJ_HAVE_HWY
+HWY_EXPORT(RecordColors);
+#endif
+
+void recordColors(const IntervalTable& table, RecordBatch& batch)
+{
+  // Padded with empty records to a whole number of the widest vectors.
+  const size_t n = batch.size(), padded = (n + 15) / 16 * 16;
+  for (size_t i = n; i < padded; ++i)
+    batch.push(0.0f, 0.0f, 0.0f);
+  for (int c = 0; c < 4; ++c)
+    batch.out[c].resize(padded);
+  if (table.count > 0)
+  {
+#if CELLPROJ_HAVE_HWY
+    float* out[4] = {
+      batch.out[0].data(), batch.out[1].data(), batch.out[2].data(), batch.out[3].data()};
+    HWY_DYNAMIC_DISPATCH(RecordColors)
+    (table, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
+#else
+    for (size_t i = 0; i < n; ++i)
+    {
+      Rgba c = {0.0f, 0.0f, 0.0f, 0.0f};
+      integrateExact(table.view, batch.sIn[i], batch.sOut[i], batch.length[i], 2.0f, c);
+      batch.out[0][i] = c.r, batch.out[1][i] = c.g, batch.out[2][i] = c.b, batch.out[3][i] = c.a;
+    }
+#endif
+  }
+  else
+    for (int c = 0; c < 4; ++c)
+      std::fill(batch.out[c].begin(), batch.out[c].end(), 0.0f);
+  batch.sIn.resize(n), batch.sOut.resize(n), batch.length.resize(n);
+}
+
+std::vector<std::string> recordColorTargets()
+{
+#if CELLPROJ_HAVE_HWY
+  std::vector<std::string> names;
+  for (int64_t t : hwy::SupportedAndGeneratedTargets())
+    names.emplace_back(hwy::TargetName(t));
+  return names;
+#else
+  return {"scalar (built without Highway)"};
+#endif
+}
+
+bool useRecordColorTarget(const std::string& name)
+{
+#if CELLPROJ_HAVE_HWY
+  hwy::SetSupportedTargetsForTest(0);
+  if (name.empty())
+    return true;
+  for (int64_t t : hwy::SupportedAndGeneratedTargets())
+    if (name == hwy::TargetName(t))
+    {
+      hwy::SetSupportedTargetsForTest(t);
+      return true;
+    }
+  return false;
+#else
+  return name.empty() || name == recordColorTargets()[0];
+#endif
+}
+
+} // namespace cellproj
+#endif

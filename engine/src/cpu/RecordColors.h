@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Each record's own colour (integrateExact from a clear accumulator: its
+// segment's premultiplied colour and alpha), a SIMD vector of records at a
+// time, in float. The OpenMP backend composites these in each pixel's depth
+// order; compositing is associative, so the pixel is the scalar path's up to
+// float rounding (within 1e-4 of the long-double reference). The Serial
+// backend keeps the scalar integrateExact and is the reference the kernel
+// is tested against (TestRecordColors, on every instruction set).
+#pragma once
+
+#include "cellproj/Integration.h"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace cellproj
+{
+
+// The colour map as the kernel reads it: per interval k (0 .. count, as
+// colorMapInterval numbers them) colour and tau as o + (s - s0) d, and the
+// nodes' scalars; float, in arrays the vector lanes gather from.
+struct IntervalTable
+{
+  ColorMapView view = {}; // what it was built from (the scalar fallback reads it)
+  int count = 0;
+  // Every array has at least `padded` entries: two of the widest vectors.
+  static constexpr size_t padded = 32;
+  std::vector<float> nodeS;
+  std::vector<float> s0, o[4], d[4];
+  void build(const ColorMapView& cm);
+};
+
+// Records in, colours out (structure of arrays; padded to whole vectors).
+struct RecordBatch
+{
+  std::vector<float> sIn, sOut, length; // length in the colour map's units
+  std::vector<float> out[4];            // r, g, b, a (premultiplied)
+  // Bytes a record takes here, for the memory budget.
+  static constexpr size_t bytesPerRecord = 7 * sizeof(float);
+
+  size_t size() const { return length.size(); }
+  void clear() { sIn.clear(), sOut.clear(), length.clear(); }
+  void push(float s0, float s1, float l)
+  {
+    sIn.push_back(s0), sOut.push_back(s1), length.push_back(l);
+  }
+  Rgba color(size_t i) const { return Rgba{out[0][i], out[1][i], out[2][i], out[3][i]}; }
+  size_t bytes() const
+  {
+    size_t n = sIn.capacity() + sOut.capacity() + length.capacity();
+    for (int c = 0; c < 4; ++c)
+      n += out[c].capacity();
+    return n * sizeof(float);
+  }
+};
+
+// Fills batch.out, on the widest vectors this CPU has (chosen at run time;
+// scalar integrateExact where Highway is not built in).
+void recordColors(const IntervalTable& table, RecordBatch& batch);
+
+// The instruction sets recordColors was compiled for and this CPU runs, and
+// a way to force one (for the tests): "" restores the automatic choice.
+// False when the name is not one of them.
+std::vector<std::string> recordColorTargets();
+bool useRecordColorTarget(const std::string& name);
+
+} // namespace cellproj

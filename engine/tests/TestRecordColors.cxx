@@ -1,0 +1,149 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The OpenMP backend's vector kernel (src/cpu/RecordColors.cxx) against the
+// scalar integrateExact it mirrors and the long-double reference, on every
+// instruction set it was compiled for that this CPU runs.
+#include "RandomSegments.h"
+#include "Reference.h"
+#include "Scenes.h"
+#include "cellproj/Integration.h"
+#include "cpu/RecordColors.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace
+{
+struct Worst
+{
+  double scalar = 0, reference = 0;
+};
+
+// A Step-like map (two nodes at one scalar: a jump) and one with the
+// smallest opacity a node can have.
+cellproj::ColorMap stepColorMap()
+{
+  cellproj::ColorMap cm;
+  cm.nodes = {{0.0, 0.2f, 0.4f, 0.9f, 0.5f}, {1.0, 0.2f, 0.4f, 0.9f, 0.5f},
+    {1.0, 0.9f, 0.3f, 0.1f, 3.0f}, {2.0, 0.9f, 0.3f, 0.1f, 3.0f}};
+  cm.clampBelow = cm.clampAbove = false;
+  return cm;
+}
+
+// Every record of the batch: the kernel's colour against the scalar path's
+// (given the same float inputs) and, for the first `checked`, the
+// reference's. Lengths are the batch's own.
+void check(const cellproj::ColorMap& cm, const cellproj::RecordBatch& batch, size_t checked,
+  const std::string& what, Worst& worst)
+{
+  for (size_t i = 0; i < batch.size(); ++i)
+  {
+    const double s0 = batch.sIn[i], s1 = batch.sOut[i], len = batch.length[i];
+    cellproj::Rgba own = {0.0f, 0.0f, 0.0f, 0.0f};
+    cellproj::integrateExact(viewOf(cm), s0, s1, len, 2.0f, own);
+    const cellproj::Rgba got = batch.color(i);
+    const double scalar = std::max({std::fabs(got.r - own.r), std::fabs(got.g - own.g),
+      std::fabs(got.b - own.b), std::fabs(got.a - own.a)});
+    worst.scalar = std::max(worst.scalar, scalar);
+    ASSERT_LT(scalar, 2e-5) << what << " record " << i << " s0=" << s0 << " s1=" << s1
+                            << " len=" << len;
+    if (i >= checked || !(len > 0.0) || std::isnan(s0 + s1))
+      continue;
+    reference::Accum ref;
+    reference::integrate(cm, s0, s1, len, ref, 2000);
+    const double e = std::max({std::fabs(got.r - static_cast<double>(ref.c[0])),
+      std::fabs(got.g - static_cast<double>(ref.c[1])),
+      std::fabs(got.b - static_cast<double>(ref.c[2])),
+      std::fabs(got.a - static_cast<double>(1 - ref.T))});
+    worst.reference = std::max(worst.reference, e);
+    ASSERT_LT(e, 1e-4) << what << " record " << i << " s0=" << s0 << " s1=" << s1 << " len=" << len;
+  }
+}
+} // namespace
+
+TEST(RecordColors, MatchesScalarPathOnEveryTarget)
+{
+  const auto targets = cellproj::recordColorTargets();
+  ASSERT_FALSE(targets.empty());
+  for (const std::string& target : targets)
+  {
+    ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Worst worst;
+    std::vector<cellproj::ColorMap> maps;
+    for (int m = 0; m < 12; ++m)
+      maps.push_back(randomColorMap(rng, m % 3 != 0));
+    maps.push_back(stepColorMap());
+    maps.push_back(scenes::denseColorMap(256));
+    maps.push_back(scenes::denseColorMap(2));
+    maps.push_back(scenes::constantColorMap(0.3f, 0.6f, 0.9f, 2.0f));
+    for (size_t m = 0; m < maps.size(); ++m)
+    {
+      const cellproj::ColorMap& cm = maps[m];
+      cellproj::IntervalTable table;
+      table.build(viewOf(cm));
+      cellproj::RecordBatch batch;
+      // Batch sizes that leave partial vectors on every target.
+      const int n = 1 + static_cast<int>(u(rng) * 90);
+      const double span = cm.nodes.back().s - cm.nodes.front().s;
+      for (int trial = 0; trial < n; ++trial)
+      {
+        Segment g = randomSegment(rng, cm, trial, true);
+        if (span > 100) // the dense map: lengths as its tau (0.1 at most) needs
+          g.length *= 20.0;
+        if (trial % 23 == 5)
+          g.length = 0.0;
+        batch.push(
+          static_cast<float>(g.s0), static_cast<float>(g.s1), static_cast<float>(g.length));
+      }
+      cellproj::recordColors(table, batch);
+      check(cm, batch, 8, target + " map " + std::to_string(m), worst);
+      if (HasFatalFailure())
+        return;
+    }
+    std::cout << target << ": worst |kernel - scalar| = " << worst.scalar
+              << ", |kernel - reference| = " << worst.reference << "\n";
+  }
+  cellproj::useRecordColorTarget("");
+}
+
+// Thin records across a dense map, as a fine mesh gives: within float
+// rounding of the scalar path, and nothing is lost when the lanes' records
+// cross different numbers of nodes.
+TEST(RecordColors, ThinRecordsAcrossADenseMap)
+{
+  const cellproj::ColorMap cm = scenes::denseColorMap(256);
+  cellproj::IntervalTable table;
+  table.build(viewOf(cm));
+  cellproj::RecordBatch batch;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < 2000; ++i)
+  {
+    const double s0 = 30 + 250 * u(rng), s1 = s0 + (u(rng) - 0.5) * (i % 10 == 0 ? 200 : 4);
+    batch.push(static_cast<float>(s0), static_cast<float>(s1), static_cast<float>(0.5 * u(rng)));
+  }
+  cellproj::recordColors(table, batch);
+  Worst worst;
+  check(cm, batch, 20, "dense", worst);
+  EXPECT_LT(worst.scalar, 1e-6);
+  std::cout << "dense map: worst |kernel - scalar| = " << worst.scalar
+            << ", |kernel - reference| = " << worst.reference << "\n";
+}
+
+TEST(RecordColors, EmptyMapGivesNothing)
+{
+  cellproj::ColorMap cm;
+  cellproj::IntervalTable table;
+  table.build(viewOf(cm));
+  cellproj::RecordBatch batch;
+  batch.push(0.0f, 1.0f, 1.0f);
+  cellproj::recordColors(table, batch);
+  ASSERT_EQ(batch.size(), 1u);
+  EXPECT_EQ(batch.color(0).a, 0.0f);
+}
