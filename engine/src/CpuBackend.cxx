@@ -472,7 +472,8 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
       const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
       if (s.done[p])
         return;
-      Item item;
+      // Written in place (a copy from the stack stalls on store forwarding).
+      Item& item = s.items.emplace_back();
       item.pixel = p;
       item.tet = id;
       item.seg = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
@@ -480,8 +481,8 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
       double farDepth = fd.view->maxDepth ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
                                           : std::numeric_limits<double>::infinity();
       clipRayToPlanes(f, x + 0.5, y + 0.5, nearDepth, farDepth);
-      if (clipSegmentToView(item.seg, f.dm, nearDepth, farDepth) > 0.0)
-        s.items.push_back(item);
+      if (!(clipSegmentToView(item.seg, f.dm, nearDepth, farDepth) > 0.0))
+        s.items.pop_back();
     };
     coverPixels(t, f.width, f.height, region, emit);
   }
