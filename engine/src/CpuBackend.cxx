@@ -176,7 +176,7 @@ struct CpuBackend::FrameData
   NormalSource normalSource;
   std::vector<uint32_t> tileStart, tileTets;
   ColorMapIndex cmIndex;
-  // Exact composite records take recordColors (OpenMP, CpuRecords::Vector).
+  // Composite records take recordColors (OpenMP, CpuRecords::Vector).
   bool vectorRecords = false;
   IntervalTable intervals;
   double bboxPixels = 0;   // sum of the tetrahedra's bounding-box areas
@@ -495,7 +495,7 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
     const Item& it = s.items[i];
     s.batch.push(it.seg.sIn, it.seg.sOut, it.seg.length * s.scale[it.pixel]);
   }
-  recordColors(fd.intervals, s.batch);
+  recordColors(fd.intervals, s.batch, fd.blend.exact ? 0 : fd.blend.samples);
   s.own.resize(s.items.size());
   for (size_t i = before; i < s.items.size(); ++i)
     s.own[i] = s.batch.color(i - before);
@@ -751,7 +751,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   if (!blendComposites(fd.blend.mode))
     fd.cm.visibleBefore = nullptr;
   fd.vectorRecords = Parallel && options.cpuRecords == CpuRecords::Vector &&
-    fd.blend.mode == static_cast<int>(BlendMode::Composite) && fd.blend.exact;
+    fd.blend.mode == static_cast<int>(BlendMode::Composite);
   if (fd.vectorRecords)
     fd.intervals.build(fd.cm);
   fd.frame = makeFrame(view, mesh);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Random colour maps and ray segments for the integration tests (the
-// scalar path's and the vector kernel's).
+// scalar path's and the vector kernel's), and Algorithm 2 by its definition.
 #pragma once
 
 #include "cellproj/Types.h"
@@ -49,5 +49,39 @@ Segment randomSegment(std::mt19937& rng, const cellproj::ColorMap& cm, int trial
                                  : lo + (hi - lo) * u(rng);
   g.length = 0.001 + 2.5 * u(rng) * u(rng);
   return g;
+}
+// Algorithm 2 as the paper states it, in long double: sample i takes the
+// transfer function at s0 + (s1 - s0) i / n, alpha = 1 - exp(-tau l / n),
+// composited front to back.
+void sampledByDefinition(const cellproj::ColorMap& cm, double s0, double s1, double len, int n,
+  long double c[3], long double& through)
+{
+  for (int i = 0; i < n; ++i)
+  {
+    const long double s = s0 + (static_cast<long double>(s1) - s0) * i / n;
+    long double v[4] = {0, 0, 0, 0};
+    const auto& nd = cm.nodes;
+    size_t k = 0;
+    while (k < nd.size() && nd[k].s <= s)
+      ++k;
+    if (k == 0 || k == nd.size())
+    {
+      const auto& e = nd[k == 0 ? 0 : nd.size() - 1];
+      const bool on = k == 0 ? cm.clampBelow : cm.clampAbove;
+      if (on)
+        v[0] = e.r, v[1] = e.g, v[2] = e.b, v[3] = e.tau;
+    }
+    else
+    {
+      const auto &a = nd[k - 1], &b = nd[k];
+      const long double w = (s - a.s) / (b.s - a.s);
+      v[0] = a.r + w * (b.r - a.r), v[1] = a.g + w * (b.g - a.g);
+      v[2] = a.b + w * (b.b - a.b), v[3] = a.tau + w * (b.tau - a.tau);
+    }
+    const long double alpha = 1 - std::exp(-v[3] * static_cast<long double>(len) / n);
+    for (int ch = 0; ch < 3; ++ch)
+      c[ch] += through * alpha * v[ch];
+    through *= 1 - alpha;
+  }
 }
 } // namespace

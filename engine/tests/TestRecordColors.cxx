@@ -147,3 +147,58 @@ TEST(RecordColors, EmptyMapGivesNothing)
   ASSERT_EQ(batch.size(), 1u);
   EXPECT_EQ(batch.color(0).a, 0.0f);
 }
+
+// The sampled kernel against integrateSampled (the same float inputs) and
+// the paper's Algorithm 2 in long double, on every target, over sample
+// counts, NaN ends (interval 0's colour, as the scalar path) and empty
+// records.
+TEST(RecordColors, SampledMatchesAlgorithmTwoOnEveryTarget)
+{
+  for (const std::string& target : cellproj::recordColorTargets())
+  {
+    ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
+    std::mt19937 rng(5);
+    double worstScalar = 0, worstDefinition = 0;
+    for (int m = 0; m < 12; ++m)
+    {
+      const cellproj::ColorMap cm =
+        m == 11 ? scenes::denseColorMap(64) : randomColorMap(rng, m % 3 != 0);
+      cellproj::IntervalTable table;
+      table.build(viewOf(cm));
+      const int samples = 1 + (m * 5) % 17;
+      cellproj::RecordBatch batch;
+      for (int trial = 0; trial < 37; ++trial)
+      {
+        const Segment g = randomSegment(rng, cm, trial, true);
+        batch.push(static_cast<float>(g.s0), static_cast<float>(g.s1),
+          trial % 19 == 3 ? 0.0f : static_cast<float>(g.length));
+      }
+      cellproj::recordColors(table, batch, samples);
+      for (size_t i = 0; i < batch.size(); ++i)
+      {
+        const double s0 = batch.sIn[i], s1 = batch.sOut[i], len = batch.length[i];
+        cellproj::Rgba own = {0.0f, 0.0f, 0.0f, 0.0f};
+        cellproj::integrateSampled(viewOf(cm), s0, s1, len, samples, 2.0f, own);
+        const cellproj::Rgba got = batch.color(i);
+        const double e = std::max({std::fabs(got.r - own.r), std::fabs(got.g - own.g),
+          std::fabs(got.b - own.b), std::fabs(got.a - own.a)});
+        worstScalar = std::max(worstScalar, e);
+        ASSERT_LT(e, 2e-5) << target << " map " << m << " record " << i << " s0=" << s0
+                           << " s1=" << s1 << " len=" << len << " samples " << samples;
+        if (!(len > 0.0) || std::isnan(s0 + s1))
+          continue;
+        long double c[3] = {0, 0, 0}, through = 1;
+        sampledByDefinition(cm, s0, s1, len, samples, c, through);
+        const double d = std::max({std::fabs(got.r - static_cast<double>(c[0])),
+          std::fabs(got.g - static_cast<double>(c[1])),
+          std::fabs(got.b - static_cast<double>(c[2])),
+          std::fabs(got.a - static_cast<double>(1 - through))});
+        worstDefinition = std::max(worstDefinition, d);
+        ASSERT_LT(d, 1e-4) << target << " map " << m << " record " << i;
+      }
+    }
+    std::cout << target << ": sampled, worst |kernel - scalar| = " << worstScalar
+              << ", |kernel - Algorithm 2| = " << worstDefinition << "\n";
+  }
+  cellproj::useRecordColorTarget("");
+}

@@ -16,7 +16,8 @@ namespace
 {
 cellproj::Image renderWith(cellproj::BackendKind kind, const cellproj::Mesh& mesh,
   const cellproj::ColorMap& cm, const cellproj::View& view, float opaque = 2.0f, int threads = 0,
-  cellproj::CpuRecords records = cellproj::CpuRecords::Vector)
+  cellproj::CpuRecords records = cellproj::CpuRecords::Vector,
+  cellproj::Integration integration = cellproj::Integration::Exact)
 {
   std::string why;
   auto backend = cellproj::createBackend(kind, why);
@@ -25,6 +26,7 @@ cellproj::Image renderWith(cellproj::BackendKind kind, const cellproj::Mesh& mes
   opt.terminationAlpha = opaque; // > 1: no early termination, like the reference
   opt.numThreads = threads;
   opt.cpuRecords = records;
+  opt.integration = integration;
   opt.tileSize = 16; // several tiles even in small images
   cellproj::Image img;
   cellproj::RenderStats stats;
@@ -116,15 +118,24 @@ TEST(Render, OpenMPEqualsSerial)
   const double eye[3] = {1.4, 0.9, 3.2}, target[3] = {0, 0, 0};
   const auto view = scenes::makeView(64, 60, eye, target, true, 45.0);
   const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
-  const auto a = renderWith(cellproj::BackendKind::Serial, m.view(), cm, view, 0.999f);
-  // The scalar path: the same arithmetic in the same order.
-  const auto b = renderWith(
-    cellproj::BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2, cellproj::CpuRecords::Scalar);
-  EXPECT_EQ(compare(a, b).max, 0.0);
-  // The vector path: each record's colour in float (TestRecordColors: within
-  // 3e-7 of the scalar path's), summed over a ray's few dozen records.
-  const auto c = renderWith(cellproj::BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2);
-  EXPECT_LT(compare(a, c).max, 1e-5);
+  using cellproj::BackendKind;
+  using cellproj::CpuRecords;
+  for (auto mode : {cellproj::Integration::Exact, cellproj::Integration::Sampled})
+  {
+    const auto a =
+      renderWith(BackendKind::Serial, m.view(), cm, view, 0.999f, 0, CpuRecords::Scalar, mode);
+    // The scalar path: the same arithmetic in the same order.
+    const auto b =
+      renderWith(BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2, CpuRecords::Scalar, mode);
+    EXPECT_EQ(compare(a, b).max, 0.0);
+    // The vector path: each record's colour in float (TestRecordColors:
+    // within 3e-7 of the scalar path's), summed over a ray's few dozen
+    // records.
+    const auto c =
+      renderWith(BackendKind::OpenMP, m.view(), cm, view, 0.999f, 2, CpuRecords::Vector, mode);
+    EXPECT_LT(compare(a, c).max, 1e-5);
+    EXPECT_GT(coverage(c), 10.0);
+  }
 }
 
 // A box of constant extinction, tetrahedralized, seen along axes and along the

@@ -141,10 +141,11 @@ enum class Integration
   Sampled // the paper's fixed number of samples per tetrahedron
 };
 
-// How the OpenMP backend integrates exact records: each record's own colour
-// a SIMD vector of records at a time, in float (the default; within 1e-4 of
-// the long-double reference), or one at a time in double as the Serial
-// backend does (then its image is bit-identical to Serial's).
+// How the OpenMP backend integrates composited records (exact or sampled):
+// each record's own colour a SIMD vector of records at a time, in float
+// (the default; within 1e-4 of the long-double reference), or one at a
+// time in double as the Serial backend does (then its image is
+// bit-identical to Serial's).
 enum class CpuRecords
 {
   Vector,
@@ -253,7 +254,7 @@ struct RenderOptions
   int numThreads = 0;              // 0: all cores (OpenMP backend)
   float terminationAlpha = 0.999f; // early ray termination (paper: 0.9999)
   int tileSize = 64;               // CPU: pixels per tile side
-  // The OpenMP backend's exact records (Serial's are always Scalar).
+  // The OpenMP backend's composited records (Serial's are always Scalar).
   CpuRecords cpuRecords = CpuRecords::Vector;
   // Hash blocks (paper section 4): a pixel's block is the low bits of its x
   // and y, so every block is a subsampling of the whole image. 0: the backend

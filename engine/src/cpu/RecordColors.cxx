@@ -194,6 +194,47 @@ HWY_INLINE VI intervalOf(const Column& nodeS, bool inRegisters, int count, DF d,
   return lo;
 }
 
+// The table as the lanes read it: the interval's line o + (s - s0) d at
+// interval k, and the nodes' scalars.
+struct Lines
+{
+  bool regs;
+  int count;
+  Column nodeS, start, offset[4], slope[4];
+  Lines(DF d, const IntervalTable& t)
+    : regs(static_cast<size_t>(t.count) + 1 <= 2 * hn::Lanes(d))
+    , count(t.count)
+  {
+    nodeS = column(d, t.nodeS.data(), regs);
+    start = column(d, t.s0.data(), regs);
+    for (int c = 0; c < 4; ++c)
+    {
+      offset[c] = column(d, t.o[c].data(), regs);
+      slope[c] = column(d, t.d[c].data(), regs);
+    }
+  }
+  // Interval k (in [0, count]): where it starts, its offsets and slopes.
+  HWY_INLINE void at(DF d, VI k, VF& s0, VF o[4], VF dv[4]) const
+  {
+    s0 = lookup(d, start, k, regs);
+    for (int c = 0; c < 4; ++c)
+    {
+      o[c] = lookup(d, offset[c], k, regs);
+      dv[c] = lookup(d, slope[c], k, regs);
+    }
+  }
+  HWY_INLINE VI interval(DF d, VF s) const { return intervalOf(nodeS, regs, count, d, s); }
+};
+
+// Composites a piece's own colour and alpha under acc in the lanes of use.
+HWY_INLINE void compositeLanes(DF d, MF use, const VF rgb[3], VF alpha, VF acc[4])
+{
+  const VF through = hn::Sub(hn::Set(d, 1.0f), acc[3]);
+  for (int c = 0; c < 3; ++c)
+    acc[c] = hn::IfThenElse(use, hn::MulAdd(through, rgb[c], acc[c]), acc[c]);
+  acc[3] = hn::IfThenElse(use, hn::MulAdd(through, alpha, acc[3]), acc[3]);
+}
+
 // n is a multiple of the lanes (recordColors pads the batch).
 void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
   const float* length, float* const* out)
@@ -201,18 +242,11 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
   const DF d;
   const DI di;
   const size_t N = hn::Lanes(d);
-  const VF zero = hn::Zero(d), one = hn::Set(d, 1.0f);
+  const VF zero = hn::Zero(d);
   const VI count = hn::Set(di, t.count), iZero = hn::Zero(di), iOne = hn::Set(di, 1),
            lastNode = hn::Set(di, t.count - 1);
   // The table's arrays, read once (the stores to out could alias them).
-  const bool regs = static_cast<size_t>(t.count) + 1 <= 2 * N;
-  const Column nodeS = column(d, t.nodeS.data(), regs), start = column(d, t.s0.data(), regs);
-  Column offset[4], slopeOf[4];
-  for (int c = 0; c < 4; ++c)
-  {
-    offset[c] = column(d, t.o[c].data(), regs);
-    slopeOf[c] = column(d, t.d[c].data(), regs);
-  }
+  const Lines lines(d, t);
   for (size_t i = 0; i < n; i += N)
   {
     const VF s0 = hn::LoadU(d, sIn + i), s1 = hn::LoadU(d, sOut + i),
@@ -225,26 +259,20 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
     const MF moving = hn::Not(hn::Eq(ds, zero));
     const VF perScalar = hn::IfThenElseZero(moving, hn::Div(len, ds));
     const VI step = hn::IfThenElse(upI, iOne, hn::Neg(iOne));
-    VI k = intervalOf(nodeS, regs, t.count, d, s0);
+    VI k = lines.interval(d, s0);
     VF sa = s0;
     VF acc[4] = {zero, zero, zero, zero};
     MF active = hn::Gt(len, zero);
     while (!hn::AllFalse(d, active))
     {
       // The interval's line; k stays in [0, count] in active lanes.
-      const VI kc = hn::Min(hn::Max(k, iZero), count);
-      const VF at = lookup(d, start, kc, regs);
-      VF o[4], slope[4];
-      for (int c = 0; c < 4; ++c)
-      {
-        o[c] = lookup(d, offset[c], kc, regs);
-        slope[c] = lookup(d, slopeOf[c], kc, regs);
-      }
+      VF at, o[4], slope[4];
+      lines.at(d, hn::Min(hn::Max(k, iZero), count), at, o, slope);
       // The node the ray meets next, if it is before the segment's end.
       const VI node = hn::IfThenElse(upI, k, hn::Sub(k, iOne));
       const auto inMap =
         hn::RebindMask(d, hn::And(hn::Gt(node, hn::Neg(iOne)), hn::Lt(node, count)));
-      const VF next = lookup(d, nodeS, hn::Min(hn::Max(node, iZero), lastNode), regs);
+      const VF next = lookup(d, lines.nodeS, hn::Min(hn::Max(node, iZero), lastNode), lines.regs);
       const MF crosses =
         hn::And(inMap, hn::Or(hn::And(up, hn::Lt(next, s1)), hn::AndNot(up, hn::Gt(next, s1))));
       const VF sb = hn::IfThenElse(crosses, next, s1);
@@ -264,17 +292,89 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
         pieceTerms(d, A, B, use, q, alpha);
         // Weights of the front and back colours: 1 - psi and psi - zeta.
         const VF wf = hn::Neg(q), wb = hn::Add(q, alpha);
-        const VF through = hn::Sub(one, acc[3]);
+        VF rgb[3];
         for (int c = 0; c < 3; ++c)
-        {
-          const VF own = hn::MulAdd(f[c], wf, hn::Mul(b[c], wb));
-          acc[c] = hn::IfThenElse(use, hn::MulAdd(through, own, acc[c]), acc[c]);
-        }
-        acc[3] = hn::IfThenElse(use, hn::MulAdd(through, alpha, acc[3]), acc[3]);
+          rgb[c] = hn::MulAdd(f[c], wf, hn::Mul(b[c], wb));
+        compositeLanes(d, use, rgb, alpha, acc);
       }
       active = hn::And(active, crosses);
       sa = sb;
       k = hn::Add(k, step);
+    }
+    for (int c = 0; c < 4; ++c)
+      hn::StoreU(acc[c], d, out[c] + i);
+  }
+}
+
+// integrateSampled (the paper's Algorithm 2) on a vector of records: each
+// of the samples takes the colour at its start, alpha 1 - exp(-tau l).
+// The samples' scalars are monotone, so each lane's interval is stepped
+// from the last sample's (stepInterval), and the intervals' lines are read
+// again only when a lane has moved: most samples of a fine mesh share
+// their record's interval. NaN scalars take interval 0, as there.
+void SampledColors(const IntervalTable& t, int samples, size_t n, const float* sIn,
+  const float* sOut, const float* length, float* const* out)
+{
+  const DF d;
+  const DI di;
+  const size_t N = hn::Lanes(d);
+  const VF zero = hn::Zero(d), perSample = hn::Set(d, 1.0f / static_cast<float>(samples));
+  const VI iZero = hn::Zero(di), iOne = hn::Set(di, 1), count = hn::Set(di, t.count),
+           lastNode = hn::Set(di, t.count - 1);
+  const Lines lines(d, t);
+  for (size_t i = 0; i < n; i += N)
+  {
+    const VF s0 = hn::LoadU(d, sIn + i), s1 = hn::LoadU(d, sOut + i),
+             len = hn::LoadU(d, length + i);
+    const MF use = hn::Gt(len, zero);
+    const auto up = hn::RebindMask(di, hn::Ge(s1, s0));
+    const VF l = hn::Mul(len, perSample), step = hn::Mul(hn::Sub(s1, s0), perSample);
+    // k from the interval of the sample before (stepInterval).
+    auto stepTo = [&](VI k, VF s) {
+      for (;;) // up: past the nodes at or below s; down: back below those above it
+      {
+        const VI node = hn::IfThenElse(up, k, hn::Sub(k, iOne));
+        const VF nodeS =
+          lookup(d, lines.nodeS, hn::Min(hn::Max(node, iZero), lastNode), lines.regs);
+        const auto le = hn::RebindMask(di, hn::Le(nodeS, s));
+        const auto rise = hn::And(up, hn::And(hn::Lt(k, count), le));
+        const auto fall = hn::AndNot(up, hn::AndNot(le, hn::Gt(k, iZero)));
+        if (hn::AllFalse(di, hn::Or(rise, fall)))
+          return k;
+        k = hn::Add(k, hn::IfThenElse(rise, iOne, hn::IfThenElseZero(fall, hn::Neg(iOne))));
+      }
+    };
+    auto sampleAt = [&](int j) { return hn::MulAdd(step, hn::Set(d, static_cast<float>(j)), s0); };
+    VF acc[4] = {zero, zero, zero, zero};
+    VI k = lines.interval(d, sampleAt(0));
+    VI lineOf = k;
+    VF at, o[4], slope[4];
+    lines.at(d, k, at, o, slope);
+    // Every lane's samples in one interval (the last one's is the first's):
+    // no stepping from sample to sample.
+    const bool oneInterval = hn::AllTrue(di, hn::Eq(stepTo(k, sampleAt(samples - 1)), k));
+    for (int j = 0; j < samples; ++j)
+    {
+      const VF s = sampleAt(j);
+      if (!oneInterval)
+      {
+        k = stepTo(k, s);
+        if (!hn::AllTrue(di, hn::Eq(k, lineOf)))
+        {
+          lines.at(d, k, at, o, slope);
+          lineOf = k;
+        }
+      }
+      VF w = hn::Sub(s, at);
+      w = hn::IfThenElseZero(hn::Eq(w, w), w); // NaN: the interval's offset alone
+      VF v[4];
+      for (int c = 0; c < 4; ++c)
+        v[c] = hn::MulAdd(w, slope[c], o[c]);
+      const VF alpha = opacity(d, hn::ZeroIfNegative(hn::Mul(v[3], l)));
+      VF rgb[3];
+      for (int c = 0; c < 3; ++c)
+        rgb[c] = hn::Mul(alpha, v[c]);
+      compositeLanes(d, use, rgb, alpha, acc);
     }
     for (int c = 0; c < 4; ++c)
       hn::StoreU(acc[c], d, out[c] + i);
@@ -333,9 +433,10 @@ void IntervalTable::build(const ColorMapView& cm)
 
 #if CELLPROJ_HAVE_HWY
 HWY_EXPORT(RecordColors);
+HWY_EXPORT(SampledColors);
 #endif
 
-void recordColors(const IntervalTable& table, RecordBatch& batch)
+void recordColors(const IntervalTable& table, RecordBatch& batch, int samples)
 {
   // Padded with empty records to a whole number of the widest vectors.
   const size_t n = batch.size(), padded = (n + 15) / 16 * 16;
@@ -348,13 +449,20 @@ void recordColors(const IntervalTable& table, RecordBatch& batch)
 #if CELLPROJ_HAVE_HWY
     float* out[4] = {
       batch.out[0].data(), batch.out[1].data(), batch.out[2].data(), batch.out[3].data()};
-    HWY_DYNAMIC_DISPATCH(RecordColors)
-    (table, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
+    if (samples > 0)
+      HWY_DYNAMIC_DISPATCH(SampledColors)
+    (table, samples, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
+    else HWY_DYNAMIC_DISPATCH(RecordColors)(
+      table, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
 #else
     for (size_t i = 0; i < n; ++i)
     {
       Rgba c = {0.0f, 0.0f, 0.0f, 0.0f};
-      integrateExact(table.view, batch.sIn[i], batch.sOut[i], batch.length[i], 2.0f, c);
+      if (samples > 0)
+        integrateSampled(
+          table.view, batch.sIn[i], batch.sOut[i], batch.length[i], samples, 2.0f, c);
+      else
+        integrateExact(table.view, batch.sIn[i], batch.sOut[i], batch.length[i], 2.0f, c);
       batch.out[0][i] = c.r, batch.out[1][i] = c.g, batch.out[2][i] = c.b, batch.out[3][i] = c.a;
     }
 #endif

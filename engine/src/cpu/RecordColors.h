@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Each record's own colour (integrateExact from a clear accumulator: its
-// segment's premultiplied colour and alpha), a SIMD vector of records at a
-// time, in float. The OpenMP backend composites these in each pixel's depth
+// Each record's own colour (integrateExact, or integrateSampled, from a
+// clear accumulator: its segment's premultiplied colour and alpha), a SIMD
+// vector of records at a time, in float. The OpenMP backend composites these in each pixel's depth
 // order; compositing is associative, so the pixel is the scalar path's up to
 // float rounding (within 1e-4 of the long-double reference). The Serial
 // backend keeps the scalar integrateExact and is the reference the kernel
@@ -56,8 +56,9 @@ struct RecordBatch
 };
 
 // Fills batch.out, on the widest vectors this CPU has (chosen at run time;
-// scalar integrateExact where Highway is not built in).
-void recordColors(const IntervalTable& table, RecordBatch& batch);
+// the scalar functions where Highway is not built in): integrateExact's
+// colours, or integrateSampled's with that many samples (samples > 0).
+void recordColors(const IntervalTable& table, RecordBatch& batch, int samples = 0);
 
 // The instruction sets recordColors was compiled for and this CPU runs, and
 // a way to force one (for the tests): "" restores the automatic choice.
