@@ -224,6 +224,16 @@ struct Lines
     }
   }
   HWY_INLINE VI interval(DF d, VF s) const { return intervalOf(nodeS, regs, count, d, s); }
+  // The node a ray in interval k meets next (up: node k, else k - 1), and
+  // its scalar (that of the nearest node where there is none).
+  template <class MI>
+  HWY_INLINE VF nodeAhead(DF d, VI k, MI up, VI& node) const
+  {
+    const DI di;
+    node = hn::IfThenElse(up, k, hn::Sub(k, hn::Set(di, 1)));
+    const VI clamped = hn::Min(hn::Max(node, hn::Zero(di)), hn::Set(di, count - 1));
+    return lookup(d, nodeS, clamped, regs);
+  }
 };
 
 // Composites a piece's own colour and alpha under acc in the lanes of use.
@@ -243,8 +253,7 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
   const DI di;
   const size_t N = hn::Lanes(d);
   const VF zero = hn::Zero(d);
-  const VI count = hn::Set(di, t.count), iZero = hn::Zero(di), iOne = hn::Set(di, 1),
-           lastNode = hn::Set(di, t.count - 1);
+  const VI count = hn::Set(di, t.count), iZero = hn::Zero(di), iOne = hn::Set(di, 1);
   // The table's arrays, read once (the stores to out could alias them).
   const Lines lines(d, t);
   for (size_t i = 0; i < n; i += N)
@@ -269,10 +278,10 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
       VF at, o[4], slope[4];
       lines.at(d, hn::Min(hn::Max(k, iZero), count), at, o, slope);
       // The node the ray meets next, if it is before the segment's end.
-      const VI node = hn::IfThenElse(upI, k, hn::Sub(k, iOne));
+      VI node;
+      const VF next = lines.nodeAhead(d, k, upI, node);
       const auto inMap =
         hn::RebindMask(d, hn::And(hn::Gt(node, hn::Neg(iOne)), hn::Lt(node, count)));
-      const VF next = lookup(d, lines.nodeS, hn::Min(hn::Max(node, iZero), lastNode), lines.regs);
       const MF crosses =
         hn::And(inMap, hn::Or(hn::And(up, hn::Lt(next, s1)), hn::AndNot(up, hn::Gt(next, s1))));
       const VF sb = hn::IfThenElse(crosses, next, s1);
@@ -319,8 +328,7 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
   const DI di;
   const size_t N = hn::Lanes(d);
   const VF zero = hn::Zero(d), perSample = hn::Set(d, 1.0f / static_cast<float>(samples));
-  const VI iZero = hn::Zero(di), iOne = hn::Set(di, 1), count = hn::Set(di, t.count),
-           lastNode = hn::Set(di, t.count - 1);
+  const VI iZero = hn::Zero(di), iOne = hn::Set(di, 1), count = hn::Set(di, t.count);
   const Lines lines(d, t);
   for (size_t i = 0; i < n; i += N)
   {
@@ -333,9 +341,8 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
     auto stepTo = [&](VI k, VF s) {
       for (;;) // up: past the nodes at or below s; down: back below those above it
       {
-        const VI node = hn::IfThenElse(up, k, hn::Sub(k, iOne));
-        const VF nodeS =
-          lookup(d, lines.nodeS, hn::Min(hn::Max(node, iZero), lastNode), lines.regs);
+        VI node;
+        const VF nodeS = lines.nodeAhead(d, k, up, node);
         const auto le = hn::RebindMask(di, hn::Le(nodeS, s));
         const auto rise = hn::And(up, hn::And(hn::Lt(k, count), le));
         const auto fall = hn::AndNot(up, hn::AndNot(le, hn::Gt(k, iZero)));
