@@ -489,11 +489,13 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
   s.records += s.items.size() - before;
   if (!fd.vectorRecords)
     return;
-  s.batch.clear();
+  s.batch.resize(s.items.size() - before);
   for (size_t i = before; i < s.items.size(); ++i)
   {
     const Item& it = s.items[i];
-    s.batch.push(it.seg.sIn, it.seg.sOut, it.seg.length * s.scale[it.pixel]);
+    s.batch.sIn[i - before] = it.seg.sIn;
+    s.batch.sOut[i - before] = it.seg.sOut;
+    s.batch.length[i - before] = it.seg.length * s.scale[it.pixel];
   }
   recordColors(fd.intervals, s.batch, fd.blend.exact ? 0 : fd.blend.samples);
   s.own.resize(s.items.size());
@@ -533,8 +535,15 @@ int CpuBackend::compositeChunk(
       s.keys.push_back(effectKey(s.items[s.lists[r]].seg.dIn, s.lists[r]));
     begin = end;
     std::sort(s.keys.begin(), s.keys.end());
-    const double px = rect.x0 + p % tw + 0.5, py = rect.y0 + p / tw + 0.5;
-    const double scale = rayScale(f, px, py);
+    // The pixel's centre and ray scale, where the records need them (the
+    // vector path has its lengths scaled already).
+    const bool scalar = !fd.vectorRecords;
+    double px = 0.0, py = 0.0, scale = 1.0;
+    if (scalar || fd.blend.shade.on)
+    {
+      px = rect.x0 + p % tw + 0.5, py = rect.y0 + p / tw + 0.5;
+      scale = scalar ? rayScale(f, px, py) : 1.0;
+    }
     Rgba& acc = s.acc[p];
     size_t k = 0;
     for (; k < s.keys.size(); ++k)
@@ -544,7 +553,7 @@ int CpuBackend::compositeChunk(
       if (e.dIn >= boundary)
         break;
       const RecordShading rs = {&f, &fd.normalSource, px, py, it.tet, e.dIn, e.length};
-      if (fd.vectorRecords)
+      if (!scalar)
       {
         // As accumulateRecord's Composite case: the own colour, lit at the
         // segment's midpoint when shaded, goes under acc as one piece.

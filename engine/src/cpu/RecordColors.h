@@ -41,6 +41,7 @@ struct RecordBatch
 
   size_t size() const { return length.size(); }
   void clear() { sIn.clear(), sOut.clear(), length.clear(); }
+  void resize(size_t n) { sIn.resize(n), sOut.resize(n), length.resize(n); }
   void push(float s0, float s1, float l)
   {
     sIn.push_back(s0), sOut.push_back(s1), length.push_back(l);
