@@ -15,7 +15,7 @@ build=${BUILD_DIR:-/tmp/cellproj-cpu}
 gen=()
 command -v ninja >/dev/null && gen=(-G Ninja)
 if ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CUDA=OFF \
-         -DCMAKE_POLICY_VERSION_MINIMUM=3.5 &&
+         -DCMAKE_POLICY_VERSION_MINIMUM=3.5 -DCMAKE_PREFIX_PATH="$PWD/.device/hwy" &&
        cmake --build "$build" -j "$(nproc)" --target bench_gpu; } >"$OUT/cpu-scaling.log" 2>&1; then
   echo "build FAILED"
   tail -30 "$OUT/cpu-scaling.log"

@@ -49,7 +49,7 @@ else
   start=$(date +%s)
   if ! { cmake --preset engine-only -B "$build" "${gen[@]}" \
            -DCMAKE_CUDA_COMPILER="$(command -v nvcc)" \
-           -DCMAKE_POLICY_VERSION_MINIMUM=3.5 &&
+           -DCMAKE_POLICY_VERSION_MINIMUM=3.5 -DCMAKE_PREFIX_PATH="$PWD/.device/hwy" &&
          timeout "$(left 400)" cmake --build "$build" -j "$(nproc)" \
            --target CellProjectionEngineTests CellProjectionMemoryTests bench_gpu cellproj_sort_last; } >"$OUT/build.log" 2>&1; then
     note "build FAILED (build.log)"
