@@ -41,7 +41,7 @@ Generated meshes are cached in --work-dir/meshes.
 
 Time cap (--cap-seconds): the most render time one job may spend. Before a
 job starts, its time is predicted from the same mapper's finished jobs on
-smaller configurations of the same scene family (time scaled by
+smaller configurations of the same scene family and variants (time scaled by
 sqrt(tets ratio x pixels ratio)); if the prediction exceeds the cap, the job is
 skipped. A running job renders no further frames once it has spent the cap
 (its median then comes from fewer frames and is flagged); a job still running
@@ -268,6 +268,7 @@ class Scene:
 
     def __init__(self, name):
         base, *variants = name.split("-")
+        self.variants = "-".join(variants)
         self._base(base)
         self.mesh_name = self.name
         for v in variants:
@@ -677,15 +678,19 @@ class Runner:
 
     def predict(self, job):
         """Predicted render time of job (first + frames), from the same mapper's
-        finished jobs of the same scene family that are no larger in tets and
-        pixels; inf if one of those was killed; None without data."""
+        finished jobs of the same scene family and variants that are no larger
+        in tets and pixels; inf if one of those was killed; None without data.
+        Variants stay apart: a dense colour map costs the ray-cast mapper 30x,
+        which says nothing of the same mesh's other variants."""
         best = None
         for done in self.jobs:
-            if done["mapper"] != job["mapper"] or done["family"] != job["family"]:
+            if done["mapper"] != job["mapper"] or done["family"] != job["family"] \
+                    or done.get("variants", "") != job.get("variants", ""):
                 continue
             if done["tets_est"] > job["tets_est"] or done["size"] > job["size"]:
                 continue
-            if done["status"] in ("timeout", "skipped"):
+            if done["status"] == "timeout" or (done["status"] == "skipped"
+                                               and math.isinf(done.get("predicted_s") or 0)):
                 return math.inf
             if done["status"] != "ok":
                 continue
@@ -1526,7 +1531,7 @@ def main(argv=None):
     for sc, z in configs_:
         for m in mappers:
             runner.run({"scene": sc.name, "label": sc.label, "family": sc.family,
-                        "size": z, "mapper": m, "mesh": str(sc.mesh),
+                        "variants": sc.variants, "size": z, "mapper": m, "mesh": str(sc.mesh),
                         "settings": sc.settings, "tets_est": sc.tets or 1,
                         "frames": 0 if m == "reference" else args.frames})
     runner.meta["retry_busy"] = args.retry_busy if args.retry_passes > 0 else None
