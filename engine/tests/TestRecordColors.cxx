@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <limits>
 #include <string>
@@ -134,6 +135,73 @@ TEST(RecordColors, ThinRecordsAcrossADenseMap)
   EXPECT_LT(worst.scalar, 1e-6);
   std::cout << "dense map: worst |kernel - scalar| = " << worst.scalar
             << ", |kernel - reference| = " << worst.reference << "\n";
+}
+
+// A map whose opacity is zero over some ranges (below the first node with
+// clamping on, in the middle, at the top), with nodes zeroed where `zero`
+// says so.
+template <class Zero>
+cellproj::ColorMap withClearRuns(int nodes, Zero zero)
+{
+  cellproj::ColorMap cm = scenes::denseColorMap(nodes);
+  for (size_t j = 0; j < cm.nodes.size(); ++j)
+    if (zero(static_cast<int>(j)))
+      cm.nodes[j].tau = 0.0f;
+  return cm;
+}
+
+// The kernel crosses each run of intervals without extinction as one
+// piece; the colours stay the scalar path's, which walks every node, on
+// every target, up and down, NaN ends too: with a dense map (the table
+// gathered) and with one the vectors hold in registers.
+TEST(RecordColors, RunsWithoutExtinctionAreOnePiece)
+{
+  const cellproj::ColorMap dense =
+    withClearRuns(256, [](int j) { return j < 60 || (j >= 100 && j < 140) || j >= 236; });
+  cellproj::IntervalTable table;
+  table.build(viewOf(dense));
+  ASSERT_TRUE(table.runs);
+  // Interval k lies between nodes k - 1 and k: 0 .. 59 run below (the
+  // clamped interval under the map included), 101 .. 139 in the middle.
+  EXPECT_EQ(table.exitUp(0), 59.0f);
+  EXPECT_EQ(table.exitDown(30), -1.0f);
+  EXPECT_EQ(table.exitUp(120), 139.0f);
+  EXPECT_EQ(table.exitDown(120), 100.0f);
+  EXPECT_EQ(table.exitUp(80), 80.0f);
+  EXPECT_EQ(table.exitDown(80), 79.0f);
+  EXPECT_EQ(table.exitUp(256), 256.0f); // above the map: past its end
+  const cellproj::ColorMap small = withClearRuns(7, [](int j) { return j < 2 || j == 4 || j > 4; });
+  const auto targets = cellproj::recordColorTargets();
+  for (const cellproj::ColorMap* cm : {&dense, &small})
+  {
+    table.build(viewOf(*cm));
+    ASSERT_TRUE(table.runs);
+    const double lo = cm->nodes.front().s, hi = cm->nodes.back().s;
+    for (const std::string& target : targets)
+    {
+      ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
+      std::mt19937 rng(17);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      cellproj::RecordBatch batch;
+      for (int i = 0; i < 1000; ++i)
+      {
+        const double s0 = lo - 10 + (hi - lo + 20) * u(rng);
+        const double s1 = i % 3 == 0 ? lo - 10 + (hi - lo + 20) * u(rng) : s0 + (u(rng) - 0.5) * 8;
+        batch.push(static_cast<float>(s0), static_cast<float>(i % 401 == 7 ? NAN : s1),
+          static_cast<float>((i % 3 == 0 ? 2.0 : 0.5) * u(rng)));
+      }
+      cellproj::recordColors(table, batch);
+      Worst worst;
+      const std::string what = target + (cm == &dense ? " dense" : " small") + " runs";
+      check(*cm, batch, 12, what, worst);
+      if (HasFatalFailure())
+        return;
+      EXPECT_LT(worst.scalar, 1e-6) << what;
+      std::cout << what << ": worst |kernel - scalar| = " << worst.scalar
+                << ", |kernel - reference| = " << worst.reference << "\n";
+    }
+  }
+  cellproj::useRecordColorTarget("");
 }
 
 TEST(RecordColors, EmptyMapGivesNothing)

@@ -2,7 +2,8 @@
 // recordColors: integrateExact (Integration.h) on a vector of records at
 // once, in float, compiled by Highway for each instruction set it knows and
 // chosen at run time. Each lane walks its own record's pieces, node by
-// node, through the colour map's intervals (gathered from IntervalTable);
+// node, through the colour map's intervals (gathered from IntervalTable),
+// a run of intervals without extinction in one step (it adds nothing);
 // the loop runs until every lane's record has ended. Per piece the closed
 // form is compositePiece's, with psi - 1 and 1 - exp(-depth) by their
 // series (no cancellation in float); a lane whose piece is optically thick
@@ -200,13 +201,17 @@ struct Lines
 {
   bool regs;
   int count;
-  Column nodeS, start, offset[4], slope[4];
+  Column nodeS, start, offset[4], slope[4], exitUp, exitDown;
+  int downAt;
   Lines(DF d, const IntervalTable& t)
     : regs(static_cast<size_t>(t.count) + 1 <= 2 * hn::Lanes(d))
     , count(t.count)
   {
     nodeS = column(d, t.nodeS.data(), regs);
     start = column(d, t.s0.data(), regs);
+    downAt = static_cast<int>(t.downAt);
+    exitUp = column(d, t.exits.data(), regs);
+    exitDown = column(d, t.exits.data() + t.downAt, regs);
     for (int c = 0; c < 4; ++c)
     {
       offset[c] = column(d, t.o[c].data(), regs);
@@ -231,6 +236,25 @@ struct Lines
   {
     const DI di;
     node = hn::IfThenElse(up, k, hn::Sub(k, hn::Set(di, 1)));
+    return scalarOf(d, node);
+  }
+  // The same past a run of intervals without extinction (IntervalTable::
+  // exitUp); the ray's interval after that node is node + 1 up, else node.
+  template <class MI>
+  HWY_INLINE VF exitAhead(DF d, VI k, MI up, VI& node) const
+  {
+    const DI di;
+    const VF f = regs
+      ? hn::IfThenElse(
+          hn::RebindMask(d, up), lookup(d, exitUp, k, regs), lookup(d, exitDown, k, regs))
+      : hn::GatherIndex(d, exitUp.p, hn::IfThenElse(up, k, hn::Add(k, hn::Set(di, downAt))));
+    node = hn::ConvertTo(di, f);
+    return scalarOf(d, node);
+  }
+  // The scalar of node (that of the nearest node where there is none).
+  HWY_INLINE VF scalarOf(DF d, VI node) const
+  {
+    const DI di;
     const VI clamped = hn::Min(hn::Max(node, hn::Zero(di)), hn::Set(di, count - 1));
     return lookup(d, nodeS, clamped, regs);
   }
@@ -245,8 +269,11 @@ HWY_INLINE void compositeLanes(DF d, MF use, const VF rgb[3], VF alpha, VF acc[4
   acc[3] = hn::IfThenElse(use, hn::MulAdd(through, alpha, acc[3]), acc[3]);
 }
 
-// n is a multiple of the lanes (recordColors pads the batch).
-void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
+// n is a multiple of the lanes (recordColors pads the batch). Runs: cross
+// each run of intervals without extinction as one piece (its pieces add
+// exactly nothing, as integrateExact's do, so the colour is the same).
+template <bool Runs>
+void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
   const float* length, float* const* out)
 {
   const DF d;
@@ -275,11 +302,12 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
     while (!hn::AllFalse(d, active))
     {
       // The interval's line; k stays in [0, count] in active lanes.
+      const VI kk = hn::Min(hn::Max(k, iZero), count);
       VF at, o[4], slope[4];
-      lines.at(d, hn::Min(hn::Max(k, iZero), count), at, o, slope);
+      lines.at(d, kk, at, o, slope);
       // The node the ray meets next, if it is before the segment's end.
       VI node;
-      const VF next = lines.nodeAhead(d, k, upI, node);
+      const VF next = Runs ? lines.exitAhead(d, kk, upI, node) : lines.nodeAhead(d, k, upI, node);
       const auto inMap =
         hn::RebindMask(d, hn::And(hn::Gt(node, hn::Neg(iOne)), hn::Lt(node, count)));
       const MF crosses =
@@ -308,11 +336,20 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
       }
       active = hn::And(active, crosses);
       sa = sb;
-      k = hn::Add(k, step);
+      k = Runs ? hn::IfThenElse(upI, hn::Add(node, iOne), node) : hn::Add(k, step);
     }
     for (int c = 0; c < 4; ++c)
       hn::StoreU(acc[c], d, out[c] + i);
   }
+}
+
+void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
+  const float* length, float* const* out)
+{
+  if (t.runs)
+    ExactColors<true>(t, n, sIn, sOut, length, out);
+  else
+    ExactColors<false>(t, n, sIn, sOut, length, out);
 }
 
 // integrateSampled (the paper's Algorithm 2) on a vector of records: each
@@ -435,6 +472,24 @@ void IntervalTable::build(const ColorMapView& cm)
     d[1][k] = static_cast<float>((n1.g - n0.g) / span);
     d[2][k] = static_cast<float>((n1.b - n0.b) / span);
     d[3][k] = static_cast<float>((n1.tau - n0.tau) / span);
+  }
+  downAt = size;
+  exits.assign(2 * size, 0.0f);
+  runs = false;
+  for (int k = 0; k <= count && count > 0;)
+  {
+    int end = k; // the run [k, end]
+    while (o[3][end] == 0.0f && d[3][end] == 0.0f && end < count && o[3][end + 1] == 0.0f &&
+      d[3][end + 1] == 0.0f)
+      ++end;
+    const bool clear = o[3][k] == 0.0f && d[3][k] == 0.0f;
+    runs = runs || end > k;
+    for (int j = k; j <= end; ++j)
+    {
+      exits[j] = static_cast<float>(clear ? end : j);
+      exits[downAt + j] = static_cast<float>(clear ? k - 1 : j - 1);
+    }
+    k = end + 1;
   }
 }
 

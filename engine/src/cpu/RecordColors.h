@@ -28,6 +28,17 @@ struct IntervalTable
   static constexpr size_t padded = 32;
   std::vector<float> nodeS;
   std::vector<float> s0, o[4], d[4];
+  // The node where a ray in interval k leaves the run of intervals with no
+  // extinction around k, going up and going down (k and k - 1 where k has
+  // extinction; -1 and count are past the map's ends). Such a run adds
+  // exactly nothing, so the kernel crosses it as one piece. `runs`: some run
+  // is longer than one interval (else the kernel steps node by node). Up
+  // and down in one array, so that one gather reads either.
+  std::vector<float> exits;
+  size_t downAt = 0; // where the down half starts
+  bool runs = false;
+  float exitUp(int k) const { return exits[k]; }
+  float exitDown(int k) const { return exits[downAt + k]; }
   void build(const ColorMapView& cm);
 };
 
