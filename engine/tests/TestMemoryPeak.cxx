@@ -12,6 +12,21 @@
 
 namespace
 {
+// AddressSanitizer's quarantine keeps freed blocks resident on purpose (up
+// to 256 MB by default), so the resident set there says nothing of the
+// renderer's peak; the regular build checks it.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool residentMeaningful = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool residentMeaningful = false;
+#else
+constexpr bool residentMeaningful = true;
+#endif
+#else
+constexpr bool residentMeaningful = true;
+#endif
+
 // A field of /proc/self/status in bytes.
 uint64_t status(const char* key)
 {
@@ -48,7 +63,10 @@ TEST(MemoryBudget, Render4096WithinBudget)
             << (opt.memoryBudget >> 20) << " MiB, " << stats.seconds << " s\n";
   EXPECT_FALSE(stats.budgetExceeded);
   EXPECT_LE(stats.peakWorkBytes, opt.memoryBudget);
-  EXPECT_LE(peak - before, opt.memoryBudget);
+  if (residentMeaningful)
+    EXPECT_LE(peak - before, opt.memoryBudget);
+  else
+    std::cout << "AddressSanitizer: resident growth not checked (its quarantine)\n";
   double alpha = 0;
   for (size_t i = 3; i < img.rgba.size(); i += 4 * 97)
     alpha += img.rgba[i];
