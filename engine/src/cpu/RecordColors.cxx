@@ -476,13 +476,13 @@ void IntervalTable::build(const ColorMapView& cm)
   downAt = size;
   exits.assign(2 * size, 0.0f);
   runs = false;
+  auto clearAt = [&](int k) { return o[3][k] == 0.0f && d[3][k] == 0.0f; };
   for (int k = 0; k <= count && count > 0;)
   {
+    const bool clear = clearAt(k);
     int end = k; // the run [k, end]
-    while (o[3][end] == 0.0f && d[3][end] == 0.0f && end < count && o[3][end + 1] == 0.0f &&
-      d[3][end + 1] == 0.0f)
+    while (clear && end < count && clearAt(end + 1))
       ++end;
-    const bool clear = o[3][k] == 0.0f && d[3][k] == 0.0f;
     runs = runs || end > k;
     for (int j = k; j <= end; ++j)
     {

@@ -51,7 +51,6 @@ struct RecordBatch
   static constexpr size_t bytesPerRecord = 7 * sizeof(float);
 
   size_t size() const { return length.size(); }
-  void clear() { sIn.clear(), sOut.clear(), length.clear(); }
   void resize(size_t n) { sIn.resize(n), sOut.resize(n), length.resize(n); }
   void push(float s0, float s1, float l)
   {
