@@ -7,12 +7,14 @@
 //   bench_gpu [--extents 32,64] [--res 1024] [--frames 12] [--cpu-frames 3]
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
 //             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
-//             [--nodes N] [--sampled N]
+//             [--nodes N] [--sampled N] [--zoom Z]
 //
 // --nodes N renders with an N-node colour map (a smooth preset's, see
 // scenes::denseColorMap) instead of the 5-node one: what the node count costs.
 // --sampled N integrates with N samples a cell (Integration::Sampled, the
 // paper's method) instead of exactly.
+// --zoom Z narrows the view angle as vtkCamera::Zoom(Z) does: Z < 1 shows
+// the volume far (most tetrahedra smaller than a pixel), Z > 1 close.
 // --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
 // mapper asks for them (RenderOptions::bytes: the device converts the image
 // to 8-bit RGBA and only that comes back; "bytes" beside the image size).
@@ -107,7 +109,7 @@ ColorMap waveletColorMap()
 
 // A camera on a circle around the volume, looking at its centre, far enough
 // for the bounding sphere to fit a 30 degree view (as ParaView's reset).
-View orbitView(int width, int height, int e, double azimuthDeg)
+View orbitView(int width, int height, int e, double azimuthDeg, double zoom)
 {
   View v;
   v.width = width;
@@ -118,7 +120,8 @@ View orbitView(int width, int height, int e, double azimuthDeg)
     d * std::cos(el) * std::sin(az), d * std::sin(el), d * std::cos(el) * std::cos(az)};
   const double target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
   scenes::lookAt(v, eye, target, up);
-  scenes::perspective(v, 30.0, d - 2 * r > 0.1 ? d - 2 * r : 0.1, d + 2 * r);
+  const double fovy = 2.0 * std::atan(std::tan(15.0 * M_PI / 180.0) / zoom) * 180.0 / M_PI;
+  scenes::perspective(v, fovy, d - 2 * r > 0.1 ? d - 2 * r : 0.1, d + 2 * r);
   return v;
 }
 
@@ -146,6 +149,7 @@ struct Options
   std::vector<int> extents = {32, 64};
   std::vector<int> budgetsMiB = {0, 16384};
   int res = 1024, frames = 12, cpuFrames = 3, hires = 4096, bytes = 0, nodes = 0, sampled = 0;
+  double zoom = 1.0;
   std::string out, image, main = "cuda";
 };
 
@@ -208,7 +212,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   std::string error;
   for (int f = -2; f < frames; ++f)
   {
-    const View v = orbitView(res, res, e, 360.0 * std::max(f, 0) / frames + 7.0);
+    const View v = orbitView(res, res, e, 360.0 * std::max(f, 0) / frames + 7.0, o.zoom);
     RenderStats s;
     const auto t0 = std::chrono::steady_clock::now();
     if (!gpu.render(mesh, cm, v, opt, img, s, error))
@@ -261,7 +265,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     std::vector<double> ct;
     for (int f = 0; f < cpuFrames && f < frames; ++f)
     {
-      const View v = orbitView(res, res, e, 360.0 * f / frames + 7.0);
+      const View v = orbitView(res, res, e, 360.0 * f / frames + 7.0, o.zoom);
       RenderStats s;
       Image c;
       const auto t0 = std::chrono::steady_clock::now();
@@ -339,6 +343,8 @@ int main(int argc, char** argv)
       o.nodes = std::atoi(b.c_str());
     else if (a == "--sampled")
       o.sampled = std::atoi(b.c_str());
+    else if (a == "--zoom")
+      o.zoom = std::max(1e-3, std::atof(b.c_str()));
   }
   std::string why;
   // --main openmp: the same frames without a GPU, to check the scene here.
