@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -60,10 +61,15 @@ struct Item
 // Per-thread working memory, kept across tiles and frames.
 struct Scratch
 {
-  std::vector<TetSetup> setups;
-  std::vector<uint32_t> ids; // of the set-ups
+  // The tile's tetrahedra (ids, projected vertices, cell scalars, nearest
+  // vertex depths) and their front-to-back order; set up a chunk at a time.
+  std::vector<uint32_t> ids;
+  std::vector<ProjectedVertex> verts; // 4 per tetrahedron
+  std::vector<float> cells;
+  std::vector<float> nearest;
   std::vector<uint32_t> order;
-  std::vector<float> nearest;     // nearest vertex depth per set-up
+  std::vector<TetSetup> setups; // the chunk's, in order
+  std::vector<uint32_t> setupIds;
   std::vector<Item> items, carry; // effects of the current chunk, and left for the next
   std::vector<uint32_t> counts, lists;
   std::vector<uint64_t> keys;
@@ -79,9 +85,9 @@ struct Scratch
   int64_t degenerate = 0;
   size_t bytes() const
   {
-    return setups.capacity() * sizeof(TetSetup) +
-      (ids.capacity() + order.capacity() + nearest.capacity() + counts.capacity() +
-        lists.capacity()) *
+    return setups.capacity() * sizeof(TetSetup) + verts.capacity() * sizeof(ProjectedVertex) +
+      (ids.capacity() + cells.capacity() + order.capacity() + nearest.capacity() +
+        setupIds.capacity() + counts.capacity() + lists.capacity()) *
       4 +
       (items.capacity() + carry.capacity()) * sizeof(Item) + keys.capacity() * 8 +
       (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) + done.capacity() +
@@ -134,9 +140,11 @@ private:
   void computeNormals(FrameData& fd, int threads);
   void prepareNormals(FrameData& fd, Gradient gradient, int threads);
   void binTetrahedra(FrameData& fd, int threads);
-  void setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
-  void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
-    size_t begin, size_t end, Scratch& s) const;
+  void orderTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
+  void setupChunk(
+    const FrameData& fd, const TileRect& rect, size_t begin, size_t end, Scratch& s) const;
+  void extractChunk(
+    const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s) const;
   int compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const;
   void processTile(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
     Scratch& s, Image& image) const;
@@ -404,51 +412,79 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
     std::sort(fd.tileTets.begin() + fd.tileStart[t], fd.tileTets.begin() + fd.tileStart[t + 1]);
 }
 
-// Extract the tile's intersection records: the pixels whose centres lie in a
-// coverage face of each tetrahedron.
-
-// Set up the tile's tetrahedra and order them front to back by their nearest
-// vertex (ties by id, so every run is the same).
-void CpuBackend::setupTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
+// Order the tile's tetrahedra front to back by their nearest vertex (ties by
+// id, so every run is the same). They are set up later, a chunk at a time
+// (setupChunk), so that the set-ups the extraction reads are still in cache
+// however many tetrahedra the tile holds.
+void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
 {
-  s.setups.clear();
-  s.ids.clear();
-  s.nearest.clear();
   const bool constant = fd.mesh->cellScalars != nullptr;
+  const size_t n = fd.tileStart[tile + 1] - fd.tileStart[tile];
+  s.ids.clear();
+  s.verts.resize(4 * n);
+  s.cells.resize(constant ? n : 0);
+  s.nearest.clear();
   for (uint32_t k = fd.tileStart[tile]; k < fd.tileStart[tile + 1]; ++k)
   {
     const uint32_t id = fd.tileTets[k];
-    ProjectedVertex v[4];
+    ProjectedVertex* v = &s.verts[4 * s.ids.size()];
     float cell;
     gather(fd, id, v, cell);
-    TetSetup t;
-    if (setupTetrahedron(v, fd.frame.dm, constant, cell, t) != SetupOk)
+    const double nearest = nearestRelativeDepth(v, fd.frame.dm);
+    if (!std::isfinite(nearest))
     {
-      // Count each degenerate tetrahedron once: in the tile of its first pixel.
+      // Not finite: degenerate (setupTetrahedron says so too). Counted
+      // once, in the tile of its first pixel.
       const TileRect r = pixelBox(v, fd.frame.width, fd.frame.height);
       s.degenerate += (r.x0 >= rect.x0 && r.x0 <= rect.x1 && r.y0 >= rect.y0 && r.y0 <= rect.y1);
       continue;
     }
-    s.setups.push_back(t);
+    if (constant)
+      s.cells[s.ids.size()] = cell;
     s.ids.push_back(id);
-    s.nearest.push_back(static_cast<float>(nearestRelativeDepth(t, fd.frame.dm)));
+    s.nearest.push_back(static_cast<float>(nearest));
   }
-  // Sorted as 64-bit keys (depth bits above the set-up's index, which
-  // follows the ids: the tile's list is in id order), not through a
-  // comparator that reads two arrays.
-  s.keys.resize(s.setups.size());
+  // Sorted as 64-bit keys (depth bits above the index, which follows the
+  // ids: the tile's list is in id order), not through a comparator that
+  // reads two arrays.
+  s.keys.resize(s.ids.size());
   for (uint32_t i = 0; i < s.keys.size(); ++i)
     s.keys[i] = (static_cast<uint64_t>(orderedBits(s.nearest[i])) << 32) | i;
   std::sort(s.keys.begin(), s.keys.end());
-  s.order.resize(s.setups.size());
+  s.order.resize(s.ids.size());
   for (uint32_t i = 0; i < s.order.size(); ++i)
     s.order[i] = static_cast<uint32_t>(s.keys[i]);
 }
 
-// The intersection records of tetrahedra order[begin, end) in the tile's
-// block pixels that are not yet opaque, evaluated into effects.
-void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
-  size_t begin, size_t end, Scratch& s) const
+// Set up tetrahedra order[begin, end) of the tile, in that order.
+void CpuBackend::setupChunk(
+  const FrameData& fd, const TileRect& rect, size_t begin, size_t end, Scratch& s) const
+{
+  const bool constant = fd.mesh->cellScalars != nullptr;
+  s.setups.resize(end - begin);
+  s.setupIds.clear();
+  size_t n = 0;
+  for (size_t k = begin; k < end; ++k)
+  {
+    const uint32_t i = s.order[k];
+    const ProjectedVertex* v = &s.verts[4 * static_cast<size_t>(i)];
+    if (setupTetrahedron(v, fd.frame.dm, constant, constant ? s.cells[i] : 0.0f, s.setups[n]) !=
+      SetupOk)
+    {
+      const TileRect r = pixelBox(v, fd.frame.width, fd.frame.height);
+      s.degenerate += (r.x0 >= rect.x0 && r.x0 <= rect.x1 && r.y0 >= rect.y0 && r.y0 <= rect.y1);
+      continue;
+    }
+    s.setupIds.push_back(s.ids[i]);
+    ++n;
+  }
+  s.setups.resize(n);
+}
+
+// The intersection records of the chunk's set-ups in the tile's block pixels
+// that are not yet opaque, evaluated into effects.
+void CpuBackend::extractChunk(
+  const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s) const
 {
   const int S = fd.blockSide;
   const int tw = rect.x1 - rect.x0 + 1;
@@ -464,10 +500,10 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
   region.lx1 = latticeFloor(rect.x1, block.x, S) + 1;
   region.ly0 = latticeCeil(rect.y0, block.y, S);
   region.ly1 = latticeFloor(rect.y1, block.y, S) + 1;
-  for (size_t k = begin; k < end; ++k)
+  for (size_t k = 0; k < s.setups.size(); ++k)
   {
-    const TetSetup& t = s.setups[s.order[k]];
-    const uint32_t id = s.ids[s.order[k]];
+    const TetSetup& t = s.setups[k];
+    const uint32_t id = s.setupIds[k];
     auto emit = [&](int x, int y, uint32_t) {
       const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
       if (s.done[p])
@@ -593,7 +629,7 @@ int CpuBackend::compositeChunk(
 void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect,
   const BlockOffset& block, Scratch& s, Image& image) const
 {
-  setupTile(fd, tile, rect, s);
+  orderTile(fd, tile, rect, s);
   const int S = fd.blockSide;
   const int tw = rect.x1 - rect.x0 + 1;
   const int np = tw * (rect.y1 - rect.y0 + 1);
@@ -622,7 +658,8 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
     const size_t end = std::min(n, c + chunk);
     const double boundary =
       end < n ? s.nearest[s.order[end]] : std::numeric_limits<double>::infinity();
-    extractChunk(fd, rect, block, c, end, s);
+    setupChunk(fd, rect, c, end, s);
+    extractChunk(fd, rect, block, s);
     live -= compositeChunk(fd, rect, boundary, s);
   }
   for (int p = 0; p < np; ++p)
@@ -656,9 +693,9 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   const double fixedBase = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0 +
     (fd.normals.size() + fd.vertexGrads.size()) * 4.0;
   // One tile's working set: effects in flight (and their carry, list entry
-  // and key), the set-ups of the tetrahedra overlapping it (a tetrahedron of
-  // bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2 tiles of side t),
-  // and per-pixel state.
+  // and key), the vertices and order of the tetrahedra overlapping it (a
+  // tetrahedron of bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2
+  // tiles of side t), one chunk's set-ups, and per-pixel state.
   const double perRecord = 2 * sizeof(Item) + 4 + 8 +
     (fd.vectorRecords ? 2 * sizeof(Rgba) + RecordBatch::bytesPerRecord : 0);
   const double tets = static_cast<double>(fd.tileStart.empty() ? 0 : fd.mesh->numTetrahedra);
@@ -676,8 +713,9 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
     // Twice the estimate: vectors grow by doubling.
     return 2.0 *
-      (t * t * depth / (side * side) * perRecord + overlapping * (sizeof(TetSetup) + 12.0) +
-        t * t * 25.0) <=
+      (t * t * depth / (side * side) * perRecord +
+        overlapping * (4 * sizeof(ProjectedVertex) + 24.0) +
+        (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0) <=
       perThread;
   };
   while (!fits() && (tile > 16 || (plan.sideMayGrow && side < 8) || threads > 1))

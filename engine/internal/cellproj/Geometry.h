@@ -436,11 +436,18 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double p
   return s;
 }
 
-// Relative depth (as Segment::dIn) of a tetrahedron's nearest vertex: no
-// record of it starts closer.
-CP_INLINE double nearestRelativeDepth(const TetSetup& t, const DepthMap& dm)
+// Relative depth (as Segment::dIn) of a tetrahedron's nearest vertex, from
+// its projected vertices, before it is set up: no record of it starts
+// closer. The w range is rounded as setupTetrahedron stores it (zmax).
+CP_INLINE double nearestRelativeDepth(const ProjectedVertex v[4], const DepthMap& dm)
 {
-  return relativeDepth(dm, static_cast<double>(t.v[0].z) + t.zmax);
+  double zmax = 0.0;
+  for (int i = 0; i < 4; ++i)
+  {
+    const double dz = static_cast<double>(v[i].z) - v[0].z;
+    zmax = dz > zmax ? dz : zmax;
+  }
+  return relativeDepth(dm, static_cast<double>(v[0].z) + static_cast<float>(zmax));
 }
 
 // Clip a segment to relative depths [nearDepth, farDepth] (as Segment::dIn);
