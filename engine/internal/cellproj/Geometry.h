@@ -299,23 +299,34 @@ enum SetupResult
   SetupDegenerate = 1 // zero volume (or a sliver below float precision)
 };
 
+// Vertex i relative to vertex 0, in double (as every set-up step uses it).
+CP_INLINE void relativeVertices(const ProjectedVertex in[4], double P[4][3])
+{
+  for (int i = 0; i < 4; ++i)
+  {
+    P[i][0] = in[i].x - static_cast<double>(in[0].x);
+    P[i][1] = in[i].y - static_cast<double>(in[0].y);
+    P[i][2] = static_cast<double>(in[i].z) - in[0].z;
+  }
+}
+
+// The first part of the set-up: what coverage needs (which faces cover) and
+// the scalar's gradient, or SetupDegenerate. The face planes follow in
+// setupPlanes, which a backend may leave until the tetrahedron has a record.
 // s~ is the scalar times depthRatio (perspective) or the scalar (parallel):
 // linear in u-space. cellScalar is used when constant is set.
-CP_INLINE int setupTetrahedron(
+CP_INLINE int setupCoverage(
   const ProjectedVertex in[4], const DepthMap& dm, int constant, float cellScalar, TetSetup& t)
 {
   for (int i = 0; i < 4; ++i)
     t.v[i] = in[i];
   t.constant = static_cast<uint8_t>(constant);
   t.cellScalar = cellScalar;
-  const double ox = in[0].x, oy = in[0].y, oz = in[0].z;
   double P[4][3], st[4];
+  relativeVertices(in, P);
   double zmin = 0.0, zmax = 0.0;
   for (int i = 0; i < 4; ++i)
   {
-    P[i][0] = in[i].x - ox;
-    P[i][1] = in[i].y - oy;
-    P[i][2] = static_cast<double>(in[i].z) - oz;
     st[i] = static_cast<double>(in[i].s) * depthRatio(dm, in[i].z);
     zmin = P[i][2] < zmin ? P[i][2] : zmin;
     zmax = P[i][2] > zmax ? P[i][2] : zmax;
@@ -355,6 +366,20 @@ CP_INLINE int setupTetrahedron(
     faceVertices(f, fv);
     if (triangleArea2(in[fv[0]], in[fv[1]], in[fv[2]]) > 0.0)
       t.cover = static_cast<uint8_t>(t.cover | (1u << f));
+  }
+  return SetupOk;
+}
+
+// The rest of the set-up, after setupCoverage: each face's plane in u-space
+// and whether the ray enters or leaves through it (what evaluateRecord reads).
+CP_INLINE void setupPlanes(TetSetup& t)
+{
+  double P[4][3];
+  relativeVertices(t.v, P);
+  for (int f = 0; f < 4; ++f)
+  {
+    int fv[3];
+    faceVertices(f, fv);
     const double* p0 = P[fv[0]];
     const double* p1 = P[fv[1]];
     const double* p2 = P[fv[2]];
@@ -380,7 +405,16 @@ CP_INLINE int setupTetrahedron(
     const double at = pa * P[f][0] + pb * P[f][1] + pc;
     t.kind[f] = static_cast<uint8_t>(P[f][2] < at ? 1 : 2);
   }
-  return SetupOk;
+}
+
+// The whole set-up: setupCoverage, then setupPlanes.
+CP_INLINE int setupTetrahedron(
+  const ProjectedVertex in[4], const DepthMap& dm, int constant, float cellScalar, TetSetup& t)
+{
+  const int r = setupCoverage(in, dm, constant, cellScalar, t);
+  if (r == SetupOk)
+    setupPlanes(t);
+  return r;
 }
 
 // The intersection effect's geometry: where the pixel's ray enters the
