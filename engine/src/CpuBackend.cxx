@@ -19,7 +19,6 @@
 #include "cellproj/Plan.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -40,6 +39,15 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0)
 {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+inline void prefetch(const void* p)
+{
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(p);
+#else
+  (void)p;
+#endif
 }
 
 // Sort key of an intersection effect: entry depth above the effect's index
@@ -183,6 +191,7 @@ struct CpuBackend::FrameData
   } gradientsOf;
   NormalSource normalSource;
   std::vector<uint32_t> tileStart, tileTets;
+  std::vector<uint64_t> tileRange; // per id: its tiles (binTetrahedra), kept between its passes
   ColorMapIndex cmIndex;
   // Composite records take recordColors (OpenMP, CpuRecords::Vector).
   bool vectorRecords = false;
@@ -344,72 +353,89 @@ void CpuBackend::prepareNormals(FrameData& fd, Gradient gradient, int threads)
   gradientToEye(fd.frame, ns.toEye);
 }
 
-// Bin every tetrahedron to the tiles its bounding box touches.
+// Bin every tetrahedron to the tiles its bounding box touches. The ids are
+// cut into one contiguous range per thread; a range's entries go to each
+// tile after those of the ranges before it, so every tile's list is in id
+// order (which makes the composite order, and so the image, the same on
+// every run) with no locks and no sort.
 void CpuBackend::binTetrahedra(FrameData& fd, int threads)
 {
   const int nTiles = fd.tilesX * fd.tilesY;
   const uint32_t total = static_cast<uint32_t>(fd.mesh->numTetrahedra + fd.extraScalar.size());
-  std::vector<std::atomic<uint32_t>> count(nTiles + 1);
-  for (auto& c : count)
-    c.store(0, std::memory_order_relaxed);
-  // 0: not drawn, 1: transparent (skipped), 2: in the tiles below.
-  auto tiles = [&](uint32_t id, int& tx0, int& ty0, int& tx1, int& ty1, TileRect& r) {
-    ProjectedVertex v[4];
-    float cell;
-    if (!gather(fd, id, v, cell))
-      return 0;
-    if (transparent(fd, v, cell))
-      return 1;
-    r = pixelBox(v, fd.frame.width, fd.frame.height);
-    if (r.x1 < r.x0 || r.y1 < r.y0)
-      return 0;
-    tx0 = r.x0 / fd.tileSize;
-    tx1 = r.x1 / fd.tileSize;
-    ty0 = r.y0 / fd.tileSize;
-    ty1 = r.y1 / fd.tileSize;
-    return 2;
+  const int ranges = std::max(1, threads);
+  auto rangeBegin = [&](int r) {
+    return static_cast<uint32_t>(static_cast<uint64_t>(total) * r / ranges);
   };
+  // A tetrahedron's tiles, packed (16 bits for each of tx0, ty0, tx1, ty1);
+  // NotDrawn and Transparent otherwise.
+  constexpr uint64_t NotDrawn = ~uint64_t(0), Transparent = ~uint64_t(0) - 1;
+  fd.tileRange.resize(total);
+  std::vector<uint32_t> count(static_cast<size_t>(ranges) * nTiles, 0);
   double area = 0;
   int64_t transparentCount = 0;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : area, transparentCount)
-  for (int64_t id = 0; id < static_cast<int64_t>(total); ++id)
+#pragma omp parallel for num_threads(threads) schedule(static, 1) reduction(+ : area, transparentCount)
+  for (int r = 0; r < ranges; ++r)
   {
-    int tx0, ty0, tx1, ty1;
-    TileRect r;
-    const int where = tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r);
-    transparentCount += where == 1;
-    if (where == 2)
+    uint32_t* c = &count[static_cast<size_t>(r) * nTiles];
+    for (uint32_t id = rangeBegin(r); id < rangeBegin(r + 1); ++id)
     {
-      area += (r.x1 - r.x0 + 1.0) * (r.y1 - r.y0 + 1.0);
-      for (int ty = ty0; ty <= ty1; ++ty)
-        for (int tx = tx0; tx <= tx1; ++tx)
-          count[ty * fd.tilesX + tx].fetch_add(1, std::memory_order_relaxed);
+      uint64_t& range = fd.tileRange[id];
+      range = NotDrawn;
+      ProjectedVertex v[4];
+      float cell;
+      if (!gather(fd, id, v, cell))
+        continue;
+      if (transparent(fd, v, cell))
+      {
+        range = Transparent;
+        ++transparentCount;
+        continue;
+      }
+      const TileRect b = pixelBox(v, fd.frame.width, fd.frame.height);
+      if (b.x1 < b.x0 || b.y1 < b.y0)
+        continue;
+      area += (b.x1 - b.x0 + 1.0) * (b.y1 - b.y0 + 1.0);
+      const uint64_t tx0 = b.x0 / fd.tileSize, tx1 = b.x1 / fd.tileSize;
+      const uint64_t ty0 = b.y0 / fd.tileSize, ty1 = b.y1 / fd.tileSize;
+      range = tx0 | ty0 << 16 | tx1 << 32 | ty1 << 48;
+      for (uint64_t ty = ty0; ty <= ty1; ++ty)
+        for (uint64_t tx = tx0; tx <= tx1; ++tx)
+          ++c[ty * fd.tilesX + tx];
     }
   }
   fd.bboxPixels = area;
   fd.transparent = transparentCount;
+  // Each range's first slot in each tile.
   fd.tileStart.assign(nTiles + 1, 0);
-  for (int i = 0; i < nTiles; ++i)
-    fd.tileStart[i + 1] = fd.tileStart[i] + count[i].load(std::memory_order_relaxed);
-  for (int i = 0; i < nTiles; ++i)
-    count[i].store(fd.tileStart[i], std::memory_order_relaxed);
-  fd.tileTets.resize(fd.tileStart[nTiles]);
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (int64_t id = 0; id < static_cast<int64_t>(total); ++id)
-  {
-    int tx0, ty0, tx1, ty1;
-    TileRect r;
-    if (tiles(static_cast<uint32_t>(id), tx0, ty0, tx1, ty1, r) == 2)
-      for (int ty = ty0; ty <= ty1; ++ty)
-        for (int tx = tx0; tx <= tx1; ++tx)
-          fd.tileTets[count[ty * fd.tilesX + tx].fetch_add(1, std::memory_order_relaxed)] =
-            static_cast<uint32_t>(id);
-  }
-  // The parallel fill leaves each list in any order; id order makes the
-  // composite order (and so the image) the same on every run.
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 4)
+  uint32_t next = 0;
   for (int t = 0; t < nTiles; ++t)
-    std::sort(fd.tileTets.begin() + fd.tileStart[t], fd.tileTets.begin() + fd.tileStart[t + 1]);
+  {
+    fd.tileStart[t] = next;
+    for (int r = 0; r < ranges; ++r)
+    {
+      const uint32_t n = count[static_cast<size_t>(r) * nTiles + t];
+      count[static_cast<size_t>(r) * nTiles + t] = next;
+      next += n;
+    }
+  }
+  fd.tileStart[nTiles] = next;
+  fd.tileTets.resize(next);
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int r = 0; r < ranges; ++r)
+  {
+    uint32_t* c = &count[static_cast<size_t>(r) * nTiles];
+    for (uint32_t id = rangeBegin(r); id < rangeBegin(r + 1); ++id)
+    {
+      const uint64_t range = fd.tileRange[id];
+      if (range >= Transparent)
+        continue;
+      const uint64_t tx0 = range & 0xffff, ty0 = range >> 16 & 0xffff;
+      const uint64_t tx1 = range >> 32 & 0xffff, ty1 = range >> 48;
+      for (uint64_t ty = ty0; ty <= ty1; ++ty)
+        for (uint64_t tx = tx0; tx <= tx1; ++tx)
+          fd.tileTets[c[ty * fd.tilesX + tx]++] = id;
+    }
+  }
 }
 
 // Order the tile's tetrahedra front to back by their nearest vertex (ties by
@@ -456,7 +482,10 @@ void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, 
     s.order[i] = static_cast<uint32_t>(s.keys[i]);
 }
 
-// Set up tetrahedra order[begin, end) of the tile, in that order.
+// Set up tetrahedra order[begin, end) of the tile, in that order, as far as
+// coverage needs: the planes follow with a tetrahedron's first record (most
+// tetrahedra of a far view have none).
+constexpr size_t SetupPrefetch = 16;
 void CpuBackend::setupChunk(
   const FrameData& fd, const TileRect& rect, size_t begin, size_t end, Scratch& s) const
 {
@@ -466,9 +495,17 @@ void CpuBackend::setupChunk(
   size_t n = 0;
   for (size_t k = begin; k < end; ++k)
   {
+    // The vertices are read in depth order, all over the tile's list: ask
+    // for them ahead, so that the misses overlap.
+    if (k + SetupPrefetch < end)
+    {
+      const ProjectedVertex* ahead = &s.verts[4 * static_cast<size_t>(s.order[k + SetupPrefetch])];
+      prefetch(ahead);
+      prefetch(ahead + 3);
+    }
     const uint32_t i = s.order[k];
     const ProjectedVertex* v = &s.verts[4 * static_cast<size_t>(i)];
-    if (setupTetrahedron(v, fd.frame.dm, constant, constant ? s.cells[i] : 0.0f, s.setups[n]) !=
+    if (setupCoverage(v, fd.frame.dm, constant, constant ? s.cells[i] : 0.0f, s.setups[n]) !=
       SetupOk)
     {
       const TileRect r = pixelBox(v, fd.frame.width, fd.frame.height);
@@ -502,12 +539,15 @@ void CpuBackend::extractChunk(
   region.ly1 = latticeFloor(rect.y1, block.y, S) + 1;
   for (size_t k = 0; k < s.setups.size(); ++k)
   {
-    const TetSetup& t = s.setups[k];
+    TetSetup& t = s.setups[k];
     const uint32_t id = s.setupIds[k];
+    bool planes = false;
     auto emit = [&](int x, int y, uint32_t) {
       const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
       if (s.done[p])
         return;
+      if (!planes)
+        setupPlanes(t), planes = true;
       // Written in place (a copy from the stack stalls on store forwarding).
       Item& item = s.items.emplace_back();
       item.pixel = p;
@@ -691,7 +731,7 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   // The frame's own arrays; the tile lists grow as tiles shrink (a
   // tetrahedron lands in more of them).
   const double fixedBase = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0 +
-    (fd.normals.size() + fd.vertexGrads.size()) * 4.0;
+    (fd.normals.size() + fd.vertexGrads.size()) * 4.0 + fd.tileRange.size() * 8.0;
   // One tile's working set: effects in flight (and their carry, list entry
   // and key), the vertices and order of the tetrahedra overlapping it (a
   // tetrahedron of bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2
@@ -778,6 +818,14 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   if (mesh.numTetrahedra >= (int64_t(1) << 31))
   {
     error = "more than 2^31 tetrahedra";
+    return false;
+  }
+  // binTetrahedra packs tile columns and rows in 16 bits, with tiles of at
+  // least 8 pixels.
+  constexpr int MaxSide = 8 * 0xffff;
+  if (view.width > MaxSide || view.height > MaxSide)
+  {
+    error = "an image side above " + std::to_string(MaxSide) + " pixels";
     return false;
   }
   BackendCaps caps;
@@ -879,7 +927,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
 
   size_t work = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
     (fd.normals.capacity() + fd.vertexGrads.capacity()) * 4 + fd.tileTets.capacity() * 4 +
-    fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
+    fd.tileRange.capacity() * 8 + fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
   for (const auto& sc : Scratches)
   {
     stats.records += sc.records;
