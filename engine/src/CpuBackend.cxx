@@ -748,7 +748,7 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     const double listed = tets * (meanSide + t) * (meanSide + t) / (t * t);
     const double fixed = fixedBase +
       4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) +
-      4.0 * (pixels / (t * t) + 2);
+      4.0 * (pixels / (t * t) + 2) * (threads + 1); // tile starts, each id range's offsets
     perThread = (static_cast<double>(budget) - fixed) / threads;
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
     // Twice the estimate: vectors grow by doubling.
