@@ -5,7 +5,7 @@ in a process of its own, so that a change's cost or gain is a ratio from one
 run on one machine rather than two runs compared.
 
   /usr/bin/python3 bench/compare_builds.py --a /tmp/old-build --b build \
-      [--scenes wavelet24,brain3mm] [--size 512] [--frames 4] [--rounds 3]
+      [--scenes wavelet24,wavelet32-far,brain3mm] [--size 512] [--frames 4] [--rounds 3]
 
 Prints a Markdown table: per scene, the median engine time of the rotated
 frames (LastEngineTime) of each build, the fastest of the rounds, and B / A.
@@ -28,6 +28,9 @@ spec = importlib.util.spec_from_file_location("cellproj_scene", sys.argv[1])
 scene = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(scene)
 name, size, frames, backend = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
+# Camera variants as bench_mappers.py names them: -close (zoom 2.5), -far (0.3).
+zooms = {"close": 2.5, "far": 0.3}
+name, _, view = name.partition("-")
 if name.startswith("wavelet"):
     e = int(name[len("wavelet"):])
     src = vtk.vtkRTAnalyticSource()
@@ -41,6 +44,8 @@ if name.startswith("wavelet"):
 else:
     grid = scene.load_grid(scene.DEFAULT_DATA)
     values = scene.BRAIN_SCENE
+if view:
+    values = dict(values, zoom=values["zoom"] * zooms[view])
 window, renderer, mapper, camera = scene.scene_window(grid, values, backend, (size, size))
 window.Render()
 times = []
