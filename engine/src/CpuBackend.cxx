@@ -438,6 +438,13 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   }
 }
 
+// Count each degenerate tetrahedron once: in the tile of its first pixel.
+void countDegenerate(const Frame& f, const TileRect& rect, const ProjectedVertex v[4], Scratch& s)
+{
+  const TileRect r = pixelBox(v, f.width, f.height);
+  s.degenerate += (r.x0 >= rect.x0 && r.x0 <= rect.x1 && r.y0 >= rect.y0 && r.y0 <= rect.y1);
+}
+
 // Order the tile's tetrahedra front to back by their nearest vertex (ties by
 // id, so every run is the same). They are set up later, a chunk at a time
 // (setupChunk), so that the set-ups the extraction reads are still in cache
@@ -459,10 +466,8 @@ void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, 
     const double nearest = nearestRelativeDepth(v, fd.frame.dm);
     if (!std::isfinite(nearest))
     {
-      // Not finite: degenerate (setupTetrahedron says so too). Counted
-      // once, in the tile of its first pixel.
-      const TileRect r = pixelBox(v, fd.frame.width, fd.frame.height);
-      s.degenerate += (r.x0 >= rect.x0 && r.x0 <= rect.x1 && r.y0 >= rect.y0 && r.y0 <= rect.y1);
+      // Not finite: degenerate (setupTetrahedron says so too).
+      countDegenerate(fd.frame, rect, v, s);
       continue;
     }
     if (constant)
@@ -508,8 +513,7 @@ void CpuBackend::setupChunk(
     if (setupCoverage(v, fd.frame.dm, constant, constant ? s.cells[i] : 0.0f, s.setups[n]) !=
       SetupOk)
     {
-      const TileRect r = pixelBox(v, fd.frame.width, fd.frame.height);
-      s.degenerate += (r.x0 >= rect.x0 && r.x0 <= rect.x1 && r.y0 >= rect.y0 && r.y0 <= rect.y1);
+      countDegenerate(fd.frame, rect, v, s);
       continue;
     }
     s.setupIds.push_back(s.ids[i]);
@@ -693,7 +697,8 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
   }
   const size_t n = s.order.size();
   const size_t chunk = std::max<size_t>(128, (n + 31) / 32);
-  for (size_t c = 0; c < n && live > 0; c += chunk)
+  size_t c = 0;
+  for (; c < n && live > 0; c += chunk)
   {
     const size_t end = std::min(n, c + chunk);
     const double boundary =
@@ -702,6 +707,9 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
     extractChunk(fd, rect, block, s);
     live -= compositeChunk(fd, rect, boundary, s);
   }
+  // A tile that turned opaque early still counts its degenerate tetrahedra.
+  if (c < n)
+    setupChunk(fd, rect, c, n, s);
   for (int p = 0; p < np; ++p)
   {
     const int x = rect.x0 + p % tw, y = rect.y0 + p / tw;
