@@ -520,45 +520,67 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     if (!tie)
       d += segs[i].length;
   }
-  auto composite = [&](std::vector<uint32_t> order, float opaque, Tally& t) {
+  // The kernel of the frame's kind (compositeKind), or the General one,
+  // which must give the same pixel.
+  auto compositeAs = [&](auto kind, const std::vector<uint32_t>& order, float opaque, int exact,
+                       Tally& t) {
     std::vector<uint32_t> keys(n, 0u);
+    std::vector<uint32_t> values = order;
     const uint32_t first = 0, last = n;
     Pixel4 px;
     cellproj::BlendParams bp;
     bp.opaque = opaque;
-    CompositeItem c{
-      f, r, cm, bp, keys.data(), order.data(), segs.data(), nullptr, {}, &first, &last, &px};
+    bp.exact = exact;
+    CompositeItem<decltype(kind)::value> c{
+      f, r, cm, bp, keys.data(), values.data(), segs.data(), nullptr, {}, &first, &last, &px};
     c(0, t);
     return px;
   };
-  std::vector<uint32_t> sorted(n);
-  std::iota(sorted.begin(), sorted.end(), 0u);
-  for (float opaque : {0.999f, 0.5f})
-  {
-    Tally ts;
-    const Pixel4 want = composite(sorted, opaque, ts);
-    EXPECT_EQ(ts.b, 0u);
-    EXPECT_GT(want.a, 0.1f);
-    std::vector<uint32_t> near = sorted;
-    const uint32_t w = static_cast<uint32_t>(WindowSize); // moves the window repairs
-    for (uint32_t i = 0; i + w < n; i += w)
-      std::reverse(near.begin() + i, near.begin() + i + w);
-    std::vector<uint32_t> shuffled = sorted;
-    std::shuffle(shuffled.begin(), shuffled.end(), rng);
-    std::vector<uint32_t> reversed(sorted.rbegin(), sorted.rend());
-    std::vector<uint32_t> late = sorted; // one record 20 places late: past the window
-    std::rotate(late.begin() + 10, late.begin() + 11, late.begin() + 31);
-    const std::vector<uint32_t>* cases[] = {&near, &shuffled, &reversed, &late};
-    for (int k = 0; k < 4; ++k)
+  using General = std::integral_constant<CompositeKind, CompositeKind::General>;
+  for (const int exact : {1, 0})
+    for (float opaque : {0.999f, 0.5f})
     {
-      Tally t;
-      const Pixel4 got = composite(*cases[k], opaque, t);
-      EXPECT_EQ(got.r, want.r) << "case " << k;
-      EXPECT_EQ(got.g, want.g) << "case " << k;
-      EXPECT_EQ(got.b, want.b) << "case " << k;
-      EXPECT_EQ(got.a, want.a) << "case " << k;
-      EXPECT_EQ(t.a, ts.a) << "case " << k << ": records composited";
-      EXPECT_EQ(t.b, k == 0 ? 0u : 1u) << "case " << k << ": pixels sorted again";
+      cellproj::BlendParams frame;
+      frame.exact = exact;
+      ASSERT_EQ(compositeKind(frame), exact ? CompositeKind::Exact : CompositeKind::Sampled);
+      auto composite = [&](const std::vector<uint32_t>& order, float o, Tally& t) {
+        return exact ? compositeAs(std::integral_constant<CompositeKind, CompositeKind::Exact>(),
+                         order, o, exact, t)
+                     : compositeAs(std::integral_constant<CompositeKind, CompositeKind::Sampled>(),
+                         order, o, exact, t);
+      };
+      std::vector<uint32_t> sorted(n);
+      std::iota(sorted.begin(), sorted.end(), 0u);
+      Tally ts, tg;
+      const Pixel4 want = composite(sorted, opaque, ts);
+      EXPECT_EQ(ts.b, 0u);
+      EXPECT_GT(want.a, 0.1f);
+      const Pixel4 general = compositeAs(General(), sorted, opaque, exact, tg);
+      EXPECT_EQ(general.r, want.r);
+      EXPECT_EQ(general.g, want.g);
+      EXPECT_EQ(general.b, want.b);
+      EXPECT_EQ(general.a, want.a);
+      EXPECT_EQ(tg.a, ts.a);
+      std::vector<uint32_t> near = sorted;
+      const uint32_t w = static_cast<uint32_t>(WindowSize); // moves the window repairs
+      for (uint32_t i = 0; i + w < n; i += w)
+        std::reverse(near.begin() + i, near.begin() + i + w);
+      std::vector<uint32_t> shuffled = sorted;
+      std::shuffle(shuffled.begin(), shuffled.end(), rng);
+      std::vector<uint32_t> reversed(sorted.rbegin(), sorted.rend());
+      std::vector<uint32_t> late = sorted; // one record 20 places late: past the window
+      std::rotate(late.begin() + 10, late.begin() + 11, late.begin() + 31);
+      const std::vector<uint32_t>* cases[] = {&near, &shuffled, &reversed, &late};
+      for (int k = 0; k < 4; ++k)
+      {
+        Tally t;
+        const Pixel4 got = composite(*cases[k], opaque, t);
+        EXPECT_EQ(got.r, want.r) << "case " << k;
+        EXPECT_EQ(got.g, want.g) << "case " << k;
+        EXPECT_EQ(got.b, want.b) << "case " << k;
+        EXPECT_EQ(got.a, want.a) << "case " << k;
+        EXPECT_EQ(t.a, ts.a) << "case " << k << ": records composited";
+        EXPECT_EQ(t.b, k == 0 ? 0u : 1u) << "case " << k << ": pixels sorted again";
+      }
     }
-  }
 }

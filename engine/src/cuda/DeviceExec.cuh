@@ -65,14 +65,14 @@ struct MinBlocks<EmitItem>
 {
   static constexpr int value = 2;
 };
-template <>
-struct MinBlocks<CompositeItem>
+template <CompositeKind K>
+struct MinBlocks<CompositeItem<K>>
 {
   static constexpr int value =
     CompositePolicy::MinBlocksPerSM * ThreadsPerBlock / CompositePolicy::ThreadsPerBlock;
 };
-template <>
-struct BlockThreads<CompositeItem>
+template <CompositeKind K>
+struct BlockThreads<CompositeItem<K>>
 {
   static constexpr int value = CompositePolicy::ThreadsPerBlock;
 };

@@ -28,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <deque>
 #include <stdexcept>
 #include <string>
@@ -359,10 +360,24 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.zero(First.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data()}, n, nullptr);
-  Ex.forEach(
-    CompositeItem{f, r, cm, blend, keys[current], values[current], Segments.data(), recordTets,
-      normals ? *normals : NormalSource(), First.data(), Last.data(), ImageBuf.data()},
-    CompositeItem::items(r), Tallies.data() + TallyComposite);
+  auto composite = [&](auto kind) {
+    using Item = CompositeItem<decltype(kind)::value>;
+    Ex.forEach(Item{f, r, cm, blend, keys[current], values[current], Segments.data(), recordTets,
+                 normals ? *normals : NormalSource(), First.data(), Last.data(), ImageBuf.data()},
+      Item::items(r), Tallies.data() + TallyComposite);
+  };
+  switch (compositeKind(blend))
+  {
+    case CompositeKind::Exact:
+      composite(std::integral_constant<CompositeKind, CompositeKind::Exact>());
+      break;
+    case CompositeKind::Sampled:
+      composite(std::integral_constant<CompositeKind, CompositeKind::Sampled>());
+      break;
+    case CompositeKind::General:
+      composite(std::integral_constant<CompositeKind, CompositeKind::General>());
+      break;
+  }
   Ex.end(Stage::Composite);
 }
 

@@ -530,13 +530,33 @@ CP_INLINE void sortRange(uint32_t* k, uint32_t* v, uint32_t n)
 // Records the composite holds back to put in order (Tuning.cuh).
 constexpr int WindowSize = CompositePolicy::WindowSize;
 
+// What the composite kernel is compiled for. Nearly every frame composites
+// unshaded records, exactly or sampled: those kernels call the integration
+// alone. Every blend mode and shading reads the lights' and isovalues'
+// arrays, which the compiler keeps in each thread's stack (2.3 kB on sm_90,
+// with spills), so only the General kernel carries them.
+enum class CompositeKind
+{
+  Exact,
+  Sampled,
+  General
+};
+
+inline CompositeKind compositeKind(const BlendParams& bp)
+{
+  if (bp.mode != static_cast<int>(BlendMode::Composite) || bp.shade.on)
+    return CompositeKind::General;
+  return bp.exact ? CompositeKind::Exact : CompositeKind::Sampled;
+}
+
 // One pixel: its records front to back, with early termination. They come
 // in extraction order (DepthOrderItem), nearly sorted: a window of the
 // WindowSize nearest pending records releases the nearest each time it is
 // full, which is the exact order unless a record arrives behind one already
 // released; then the pixel sorts its range in place (depth keys over its
 // pixel keys, which nothing reads after this) and starts again. Tally a:
-// records composited; b: pixels that had to sort.
+// records composited; b: pixels that had to sort. Kind: compositeKind of bp.
+template <CompositeKind Kind>
 struct CompositeItem
 {
   Frame f;
@@ -561,9 +581,17 @@ struct CompositeItem
   CP_HD bool integrate(uint32_t slot, const Ray& ray, Rgba& acc, Tally& tally) const
   {
     const Seg4 s = segments[slot];
-    const RecordShading rs = {
-      &f, &normals, ray.px, ray.py, recordTets ? recordTets[slot] : 0u, s.dIn, s.length};
-    accumulateRecord(bp, cm, s.sIn, s.sOut, s.length * ray.scale, bp.shade.on ? &rs : nullptr, acc);
+    const double length = s.length * ray.scale;
+    if constexpr (Kind == CompositeKind::Exact)
+      integrateExact(cm, s.sIn, s.sOut, length, bp.opaque, acc);
+    else if constexpr (Kind == CompositeKind::Sampled)
+      integrateSampled(cm, s.sIn, s.sOut, length, bp.samples, bp.opaque, acc);
+    else
+    {
+      const RecordShading rs = {
+        &f, &normals, ray.px, ray.py, recordTets ? recordTets[slot] : 0u, s.dIn, s.length};
+      accumulateRecord(bp, cm, s.sIn, s.sOut, length, bp.shade.on ? &rs : nullptr, acc);
+    }
     tally.a += 1;
     return acc.a >= bp.opaque;
   }
@@ -683,7 +711,7 @@ struct CompositeItem
             break;
       }
     }
-    const Rgba c = resolvePixel(bp, cm, acc);
+    const Rgba c = Kind == CompositeKind::General ? resolvePixel(bp, cm, acc) : acc;
     image[static_cast<size_t>(y) * f.width + x] = Pixel4{c.r, c.g, c.b, c.a};
   }
 };
