@@ -144,7 +144,8 @@ private:
   bool gather(const FrameData& fd, uint32_t id, ProjectedVertex v[4], float& cell) const;
   bool transparent(const FrameData& fd, const ProjectedVertex v[4], float cell) const;
   void projectVertices(FrameData& fd, int threads);
-  void clipNearTetrahedra(FrameData& fd);
+  void clipNearTetrahedra(FrameData& fd, int threads);
+  void clipNearTetrahedron(FrameData& fd, uint32_t t);
   void computeNormals(FrameData& fd, int threads);
   void prepareNormals(FrameData& fd, Gradient gradient, int threads);
   void binTetrahedra(FrameData& fd, int threads);
@@ -264,8 +265,9 @@ void CpuBackend::projectVertices(FrameData& fd, int threads)
 }
 
 // Tetrahedra with a vertex at or behind the near plane: clip them (rare; only
-// when the camera is inside or next to the mesh).
-void CpuBackend::clipNearTetrahedra(FrameData& fd)
+// when the camera is inside or next to the mesh). Found in parallel, each
+// thread over one range of ids, so that the pieces follow the ids.
+void CpuBackend::clipNearTetrahedra(FrameData& fd, int threads)
 {
   fd.extra.clear();
   fd.extraScalar.clear();
@@ -273,32 +275,50 @@ void CpuBackend::clipNearTetrahedra(FrameData& fd)
   const Mesh& m = *fd.mesh;
   if (!fd.frame.perspective)
     return;
-  for (int64_t t = 0; t < m.numTetrahedra; ++t)
+  const int ranges = std::max(1, threads);
+  std::vector<std::vector<uint32_t>> found(static_cast<size_t>(ranges));
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int r = 0; r < ranges; ++r)
   {
-    const Tetrahedron& tet = m.tetrahedra[t];
-    bool inRange = true, allFront = true;
-    for (int i = 0; i < 4; ++i)
+    const int64_t n = m.numTetrahedra;
+    std::vector<uint32_t>& mine = found[static_cast<size_t>(r)];
+    for (int64_t t = n * r / ranges; t < n * (r + 1) / ranges; ++t)
     {
-      inRange = inRange && tet.v[i] >= 0 && tet.v[i] < m.numVertices;
-      allFront = allFront && inRange && fd.inFront[tet.v[i]];
+      const Tetrahedron& tet = m.tetrahedra[t];
+      bool inRange = true, allFront = true;
+      for (int i = 0; i < 4; ++i)
+      {
+        inRange = inRange && tet.v[i] >= 0 && tet.v[i] < m.numVertices;
+        allFront = allFront && inRange && fd.inFront[tet.v[i]];
+      }
+      if (inRange && !allFront)
+        mine.push_back(static_cast<uint32_t>(t));
     }
-    if (!inRange || allFront)
-      continue;
-    double eye[4][3];
-    float s[4];
-    for (int i = 0; i < 4; ++i)
-    {
-      toEye(fd.frame, m.vertices[tet.v[i]], eye[i]);
-      s[i] = m.cellScalars ? m.cellScalars[t] : m.vertices[tet.v[i]].s;
-    }
-    ProjectedVertex out[3][4];
-    const int n = clipTetrahedronNear(fd.frame, eye, s, out);
-    for (int k = 0; k < n; ++k)
-    {
-      fd.extra.insert(fd.extra.end(), out[k], out[k] + 4);
-      fd.extraScalar.push_back(m.cellScalars ? m.cellScalars[t] : 0.0f);
-      fd.extraParent.push_back(static_cast<uint32_t>(t));
-    }
+  }
+  for (const std::vector<uint32_t>& ids : found)
+    for (const uint32_t t : ids)
+      clipNearTetrahedron(fd, t);
+}
+
+// Tetrahedron t's pieces in front of the near plane.
+void CpuBackend::clipNearTetrahedron(FrameData& fd, uint32_t t)
+{
+  const Mesh& m = *fd.mesh;
+  const Tetrahedron& tet = m.tetrahedra[t];
+  double eye[4][3];
+  float s[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    toEye(fd.frame, m.vertices[tet.v[i]], eye[i]);
+    s[i] = m.cellScalars ? m.cellScalars[t] : m.vertices[tet.v[i]].s;
+  }
+  ProjectedVertex out[3][4];
+  const int n = clipTetrahedronNear(fd.frame, eye, s, out);
+  for (int k = 0; k < n; ++k)
+  {
+    fd.extra.insert(fd.extra.end(), out[k], out[k] + 4);
+    fd.extraScalar.push_back(m.cellScalars ? m.cellScalars[t] : 0.0f);
+    fd.extraParent.push_back(t);
   }
 }
 
@@ -866,7 +886,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   fd.tilesY = (view.height + fd.tileSize - 1) / fd.tileSize;
 
   projectVertices(fd, threads);
-  clipNearTetrahedra(fd);
+  clipNearTetrahedra(fd, threads);
   prepareNormals(fd, options.shading.gradient, threads);
   stats.projectSeconds = since(t0);
   const auto t1 = Clock::now();
