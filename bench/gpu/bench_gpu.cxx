@@ -44,9 +44,14 @@ struct Wavelet
 {
   std::vector<Vertex> vertices;
   std::vector<Tetrahedron> tetrahedra;
+  int extent = 0;
+  // With its bounds, as the mapper gives them (a frame would scan the
+  // vertices for them otherwise).
   Mesh view() const
   {
     Mesh m;
+    for (int i = 0; i < 3; ++i)
+      m.bounds[2 * i] = -extent, m.bounds[2 * i + 1] = extent;
     m.vertices = vertices.data();
     m.numVertices = static_cast<int64_t>(vertices.size());
     m.tetrahedra = tetrahedra.data();
@@ -70,6 +75,7 @@ double rtAnalytic(int i, int j, int k, int e)
 Wavelet makeWavelet(int e)
 {
   Wavelet w;
+  w.extent = e;
   const int p = 2 * e + 1;
   w.vertices.reserve(static_cast<size_t>(p) * p * p);
   for (int k = -e; k <= e; ++k)
@@ -162,6 +168,7 @@ struct Row
   bool bytes = false;
   double wall = 0, project = 0, extract = 0, effect = 0, sort = 0, composite = 0, transfer = 0;
   double records = 0, composited = 0, resorted = 0, passes = 0, deviceMiB = 0, cpu = 0, diff = -1;
+  double bin = 0, tiles = 0; // the CPU backend's stages (--main openmp)
   int frames = 0, cpuFramesRun = 0;
 };
 
@@ -207,7 +214,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   opt.memoryBudget = budgetMiB << 20;
   opt.bytes = bytes;
   row.bytes = bytes;
-  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, rsp, pa, dev;
+  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, rsp, pa, dev, bi, ti;
   Image img, first;
   std::string error;
   for (int f = -2; f < frames; ++f)
@@ -241,6 +248,8 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     so.push_back(s.sortSeconds);
     co.push_back(s.compositeSeconds);
     tr.push_back(s.transferSeconds);
+    bi.push_back(s.binSeconds);
+    ti.push_back(s.tileSeconds);
     rec.push_back(static_cast<double>(s.records));
     comp.push_back(static_cast<double>(s.recordsComposited));
     rsp.push_back(static_cast<double>(s.pixelsResorted));
@@ -255,6 +264,8 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   row.sort = median(so);
   row.composite = median(co);
   row.transfer = median(tr);
+  row.bin = median(bi);
+  row.tiles = median(ti);
   row.records = median(rec);
   row.composited = median(comp);
   row.resorted = median(rsp);
@@ -306,6 +317,22 @@ std::string markdown(const std::vector<Row>& rows)
       r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
       r.cpuFramesRun ? std::to_string(r.cpu / r.wall).substr(0, 6).c_str() : "-",
       r.diff >= 0 ? std::to_string(r.diff).substr(0, 8).c_str() : "-");
+    o << buf;
+  }
+  return o.str();
+}
+
+// The CPU backend's own stages: projection (and near clipping), binning
+// into tiles, the tiles.
+std::string cpuStages(const std::vector<Row>& rows)
+{
+  std::ostringstream o;
+  o << "| tets | image | wall ms | project | bin | tiles |\n|---|---|---|---|---|---|\n";
+  char buf[256];
+  for (const Row& r : rows)
+  {
+    std::snprintf(buf, sizeof buf, "| %.2fM | %d^2 | %.2f | %.2f | %.2f | %.2f |\n", r.tets / 1e6,
+      r.res, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.bin, 1e3 * r.tiles);
     o << buf;
   }
   return o.str();
@@ -385,7 +412,9 @@ int main(int argc, char** argv)
       std::cerr << markdown({rows.back()});
     }
   }
-  const std::string table = markdown(rows);
+  std::string table = markdown(rows);
+  if (o.main == "openmp")
+    table += "\n" + cpuStages(rows);
   std::cout << table;
   if (!o.out.empty())
   {
