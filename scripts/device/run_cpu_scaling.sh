@@ -7,7 +7,7 @@
 # writes $OUT/cpu-scaling.md (frame times, speed-up and efficiency against
 # one thread) and $OUT/cpu-scaling.log.
 #   THREADS: thread counts (default "1 4 16"); EXTENTS (default "32 66");
-#   RES (default 512); FRAMES (default 1, after bench_gpu's two warm-ups).
+#   RES (default 512); FRAMES (default 3, after bench_gpu's two warm-ups).
 set -uo pipefail
 OUT=${OUT:-/tmp/cellproj-out}
 mkdir -p "$OUT"
@@ -24,24 +24,29 @@ fi
 threads=${THREADS:-1 4 16}
 md="$OUT/cpu-scaling.md"
 {
-  echo "OpenMP backend, bench_gpu --main openmp, ${RES:-512}^2, median of ${FRAMES:-1} frame(s)"
+  echo "OpenMP backend, bench_gpu --main openmp, ${RES:-512}^2, median of ${FRAMES:-3} frame(s)"
   echo "after two warm-ups; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
   echo
-  echo "| tets | threads | ms | speed-up vs 1 | efficiency |"
-  echo "|---|---:|---:|---:|---:|"
+  echo "| tets | threads | ms | speed-up vs 1 | efficiency | project ms | bin ms | tiles ms |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|"
 } >"$md"
 for e in ${EXTENTS:-32 66}; do
   one=
   for t in $threads; do
     row=$(OMP_NUM_THREADS=$t OMP_PROC_BIND=close OMP_PLACES=cores "$build/bin/bench_gpu" \
-      --main openmp --extents "$e" --res "${RES:-512}" --frames "${FRAMES:-1}" --cpu-frames 0 \
-      --budgets 0 --hires 0 --bytes 0 2>>"$OUT/cpu-scaling.log" | grep -m1 '^| [0-9]')
+      --main openmp --extents "$e" --res "${RES:-512}" --frames "${FRAMES:-3}" --cpu-frames 0 \
+      --budgets 0 --hires 0 --bytes 0 2>>"$OUT/cpu-scaling.log")
     echo "E=$e threads=$t: $row" >>"$OUT/cpu-scaling.log"
-    tets=$(echo "$row" | cut -d'|' -f2 | tr -d ' ')
-    ms=$(echo "$row" | cut -d'|' -f9 | tr -d ' ')
+    # The main table's row, then the CPU stages' row (bench_gpu's second table).
+    main=$(echo "$row" | grep -m1 '^| [0-9]')
+    stages=$(echo "$row" | grep '^| [0-9]' | tail -1)
+    tets=$(echo "$main" | cut -d'|' -f2 | tr -d ' ')
+    ms=$(echo "$main" | cut -d'|' -f9 | tr -d ' ')
     [ -z "$one" ] && one=$ms
-    awk -v tets="$tets" -v t="$t" -v ms="$ms" -v one="$one" 'BEGIN {
-      s = one / ms; printf "| %s | %d | %.0f | %.2f | %.0f%% |\n", tets, t, ms, s, 100 * s / t }' >>"$md"
+    awk -v tets="$tets" -v t="$t" -v ms="$ms" -v one="$one" -v st="$stages" 'BEGIN {
+      split(st, f, "|"); s = one / ms
+      printf "| %s | %d | %.0f | %.2f | %.0f%% | %.1f | %.1f | %.1f |\n", tets, t, ms, s, 100 * s / t,
+        f[5], f[6], f[7] }' >>"$md"
   done
 done
 cat "$md"
