@@ -520,8 +520,8 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     if (!tie)
       d += segs[i].length;
   }
-  // The kernel of the frame's kind (compositeKind), or the General one,
-  // which must give the same pixel.
+  // The kernel of the frame's kind (compositeKind), or the blend modes' and
+  // the shaded one, which must give the same pixel.
   auto compositeAs = [&](auto kind, const std::vector<uint32_t>& order, float opaque, int exact,
                        Tally& t) {
     std::vector<uint32_t> keys(n, 0u);
@@ -536,7 +536,8 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
     c(0, t);
     return px;
   };
-  using General = std::integral_constant<CompositeKind, CompositeKind::General>;
+  using Unshaded = std::integral_constant<CompositeKind, CompositeKind::Unshaded>;
+  using Shaded = std::integral_constant<CompositeKind, CompositeKind::Shaded>;
   for (const int exact : {1, 0})
     for (float opaque : {0.999f, 0.5f})
     {
@@ -551,16 +552,21 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
       };
       std::vector<uint32_t> sorted(n);
       std::iota(sorted.begin(), sorted.end(), 0u);
-      Tally ts, tg;
+      Tally ts, tu, tsh;
       const Pixel4 want = composite(sorted, opaque, ts);
       EXPECT_EQ(ts.b, 0u);
       EXPECT_GT(want.a, 0.1f);
-      const Pixel4 general = compositeAs(General(), sorted, opaque, exact, tg);
-      EXPECT_EQ(general.r, want.r);
-      EXPECT_EQ(general.g, want.g);
-      EXPECT_EQ(general.b, want.b);
-      EXPECT_EQ(general.a, want.a);
-      EXPECT_EQ(tg.a, ts.a);
+      const Pixel4 general[2] = {compositeAs(Unshaded(), sorted, opaque, exact, tu),
+        compositeAs(Shaded(), sorted, opaque, exact, tsh)};
+      for (const Pixel4& g : general)
+      {
+        EXPECT_EQ(g.r, want.r);
+        EXPECT_EQ(g.g, want.g);
+        EXPECT_EQ(g.b, want.b);
+        EXPECT_EQ(g.a, want.a);
+      }
+      EXPECT_EQ(tu.a, ts.a);
+      EXPECT_EQ(tsh.a, ts.a);
       std::vector<uint32_t> near = sorted;
       const uint32_t w = static_cast<uint32_t>(WindowSize); // moves the window repairs
       for (uint32_t i = 0; i + w < n; i += w)

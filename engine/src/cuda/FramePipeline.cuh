@@ -374,8 +374,11 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
     case CompositeKind::Sampled:
       composite(std::integral_constant<CompositeKind, CompositeKind::Sampled>());
       break;
-    case CompositeKind::General:
-      composite(std::integral_constant<CompositeKind, CompositeKind::General>());
+    case CompositeKind::Unshaded:
+      composite(std::integral_constant<CompositeKind, CompositeKind::Unshaded>());
+      break;
+    case CompositeKind::Shaded:
+      composite(std::integral_constant<CompositeKind, CompositeKind::Shaded>());
       break;
   }
   Ex.end(Stage::Composite);

@@ -532,20 +532,24 @@ constexpr int WindowSize = CompositePolicy::WindowSize;
 
 // What the composite kernel is compiled for. Nearly every frame composites
 // unshaded records, exactly or sampled: those kernels call the integration
-// alone. Every blend mode and shading reads the lights' and isovalues'
-// arrays, which the compiler keeps in each thread's stack (2.3 kB on sm_90,
-// with spills), so only the General kernel carries them.
+// alone. The other blend modes read the isovalues too, and shading takes the
+// frame's and the normals' addresses, which puts the whole item in each
+// thread's stack (2.3 kB on sm_90, with spills): only the Shaded kernel
+// carries that.
 enum class CompositeKind
 {
   Exact,
   Sampled,
-  General
+  Unshaded,
+  Shaded
 };
 
 inline CompositeKind compositeKind(const BlendParams& bp)
 {
-  if (bp.mode != static_cast<int>(BlendMode::Composite) || bp.shade.on)
-    return CompositeKind::General;
+  if (bp.shade.on)
+    return CompositeKind::Shaded;
+  if (bp.mode != static_cast<int>(BlendMode::Composite))
+    return CompositeKind::Unshaded;
   return bp.exact ? CompositeKind::Exact : CompositeKind::Sampled;
 }
 
@@ -586,6 +590,8 @@ struct CompositeItem
       integrateExact(cm, s.sIn, s.sOut, length, bp.opaque, acc);
     else if constexpr (Kind == CompositeKind::Sampled)
       integrateSampled(cm, s.sIn, s.sOut, length, bp.samples, bp.opaque, acc);
+    else if constexpr (Kind == CompositeKind::Unshaded)
+      accumulateRecord(bp, cm, s.sIn, s.sOut, length, nullptr, acc);
     else
     {
       const RecordShading rs = {
@@ -711,7 +717,8 @@ struct CompositeItem
             break;
       }
     }
-    const Rgba c = Kind == CompositeKind::General ? resolvePixel(bp, cm, acc) : acc;
+    const bool plain = Kind == CompositeKind::Exact || Kind == CompositeKind::Sampled;
+    const Rgba c = plain ? acc : resolvePixel(bp, cm, acc);
     image[static_cast<size_t>(y) * f.width + x] = Pixel4{c.r, c.g, c.b, c.a};
   }
 };
