@@ -65,6 +65,10 @@ timeout "$(left 200)" "$tests" --gtest_color=no >"$OUT/tests.log" 2>&1
 rc=$?
 note "engine tests rc=$rc in $(( $(date +%s) - start )) s: $(grep -E '^\[  (PASSED|FAILED) ' "$OUT/tests.log" | tr '\n' ' ')"
 grep -E '^\[  FAILED  \]' "$OUT/tests.log" | tee -a "$summary"
+# The CUDA cases by name (tests.log may not come back: at most 8 files do).
+note "CUDA cases passed: $(grep -cE '^\[       OK \] .*cuda' "$OUT/tests.log"), skipped: $(grep -cE '^\[  SKIPPED \] .*cuda' "$OUT/tests.log")"
+grep -E '^\[       OK \] .*(Invariance|Soak|BlendMode|Shading|ClipPlane).*cuda' "$OUT/tests.log" |
+  sed 's/^/   /' | tee -a "$summary"
 note "largest CUDA-vs-Serial difference: $(grep -o '^\[cuda\] max |diff| [0-9.e+-]*' "$OUT/tests.log" | awk '{print $4}' | sort -g | tail -1)"
 for t in "$bin"/CellProjectionMemoryTests; do
   [ -x "$t" ] && timeout "$(left 60)" "$t" --gtest_color=no >>"$OUT/tests.log" 2>&1
