@@ -4,6 +4,7 @@ set(sources
   src/Backend.cxx
   src/CpuBackend.cxx
   src/cpu/RecordColors.cxx
+  src/cpu/SortKeys.cxx
   src/Frame.cxx
   src/MeshCheck.cxx
   src/Plan.cxx)
@@ -27,11 +28,13 @@ if(CELLPROJ_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)
   target_link_libraries(CellProjectionEngine PUBLIC OpenMP::OpenMP_CXX)
 endif()
-# Highway: the CPU's vector kernels (src/cpu), one binary for every x86
-# instruction set, chosen at run time. Without it they are scalar.
+# Highway: the CPU's vector kernels (src/cpu) and its sort (hwy_contrib's
+# VQSort), one binary for every x86 instruction set, chosen at run time.
+# Without it they are scalar.
 find_package(hwy QUIET)
 if(hwy_FOUND)
-  target_link_libraries(CellProjectionEngine PRIVATE $<BUILD_INTERFACE:hwy::hwy>)
+  target_link_libraries(CellProjectionEngine PRIVATE $<BUILD_INTERFACE:hwy::hwy>
+    $<BUILD_INTERFACE:hwy::hwy_contrib>)
   target_compile_definitions(CellProjectionEngine PRIVATE CELLPROJ_HAVE_HWY=1)
   message(STATUS "CellProjection: CPU vector kernels with Highway ${hwy_VERSION}")
 else()

@@ -9,6 +9,7 @@
 // pixel front to back.
 #include "CpuBackend.h"
 #include "cpu/RecordColors.h"
+#include "cpu/SortKeys.h"
 
 #include "cellproj/Coverage.h"
 #include "cellproj/Frame.h"
@@ -501,7 +502,7 @@ void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, 
   s.keys.resize(s.ids.size());
   for (uint32_t i = 0; i < s.keys.size(); ++i)
     s.keys[i] = (static_cast<uint64_t>(orderedBits(s.nearest[i])) << 32) | i;
-  std::sort(s.keys.begin(), s.keys.end());
+  sortKeys(s.keys.data(), s.keys.size());
   s.order.resize(s.ids.size());
   for (uint32_t i = 0; i < s.order.size(); ++i)
     s.order[i] = static_cast<uint32_t>(s.keys[i]);
@@ -634,7 +635,7 @@ int CpuBackend::compositeChunk(
     for (uint32_t r = begin; r < end; ++r)
       s.keys.push_back(effectKey(s.items[s.lists[r]].seg.dIn, s.lists[r]));
     begin = end;
-    std::sort(s.keys.begin(), s.keys.end());
+    sortKeys(s.keys.data(), s.keys.size());
     // The pixel's centre and ray scale, where the records need them (the
     // vector path has its lengths scaled already).
     const bool scalar = !fd.vectorRecords;
