@@ -107,6 +107,13 @@ struct Scratch
 // A tile's inclusive pixel bounds.
 using TileRect = PixelBox;
 
+// The first id of range r of `ranges` equal ranges of [0, total): each
+// thread takes one, so that what it finds follows the ids.
+uint64_t rangeBegin(uint64_t total, int r, int ranges)
+{
+  return total * static_cast<uint64_t>(r) / static_cast<uint64_t>(ranges);
+}
+
 int threadCount(bool parallel, int requested)
 {
 #ifdef _OPENMP
@@ -281,9 +288,9 @@ void CpuBackend::clipNearTetrahedra(FrameData& fd, int threads)
 #pragma omp parallel for num_threads(threads) schedule(static, 1)
   for (int r = 0; r < ranges; ++r)
   {
-    const int64_t n = m.numTetrahedra;
+    const uint64_t n = static_cast<uint64_t>(m.numTetrahedra);
     std::vector<uint32_t>& mine = found[static_cast<size_t>(r)];
-    for (int64_t t = n * r / ranges; t < n * (r + 1) / ranges; ++t)
+    for (uint64_t t = rangeBegin(n, r, ranges); t < rangeBegin(n, r + 1, ranges); ++t)
     {
       const Tetrahedron& tet = m.tetrahedra[t];
       bool inRange = true, allFront = true;
@@ -384,9 +391,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   const int nTiles = fd.tilesX * fd.tilesY;
   const uint32_t total = static_cast<uint32_t>(fd.mesh->numTetrahedra + fd.extraScalar.size());
   const int ranges = std::max(1, threads);
-  auto rangeBegin = [&](int r) {
-    return static_cast<uint32_t>(static_cast<uint64_t>(total) * r / ranges);
-  };
+  auto firstId = [&](int r) { return static_cast<uint32_t>(rangeBegin(total, r, ranges)); };
   // A tetrahedron's tiles, packed (16 bits for each of tx0, ty0, tx1, ty1);
   // NotDrawn and Transparent otherwise.
   constexpr uint64_t NotDrawn = ~uint64_t(0), Transparent = ~uint64_t(0) - 1;
@@ -398,7 +403,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   for (int r = 0; r < ranges; ++r)
   {
     uint32_t* c = &count[static_cast<size_t>(r) * nTiles];
-    for (uint32_t id = rangeBegin(r); id < rangeBegin(r + 1); ++id)
+    for (uint32_t id = firstId(r); id < firstId(r + 1); ++id)
     {
       uint64_t& range = fd.tileRange[id];
       range = NotDrawn;
@@ -445,7 +450,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   for (int r = 0; r < ranges; ++r)
   {
     uint32_t* c = &count[static_cast<size_t>(r) * nTiles];
-    for (uint32_t id = rangeBegin(r); id < rangeBegin(r + 1); ++id)
+    for (uint32_t id = firstId(r); id < firstId(r + 1); ++id)
     {
       const uint64_t range = fd.tileRange[id];
       if (range >= Transparent)
