@@ -137,6 +137,44 @@ TEST(RecordColors, ThinRecordsAcrossADenseMap)
             << ", |kernel - reference| = " << worst.reference << "\n";
 }
 
+// A dense map's batch is evaluated grouped by the intervals its records
+// span (recordColors): each colour is the one the record gets alone, bit
+// for bit, exact and sampled, on every target.
+TEST(RecordColors, GroupingRecordsKeepsEachColour)
+{
+  const cellproj::ColorMap cm = scenes::denseColorMap(256);
+  cellproj::IntervalTable table;
+  table.build(viewOf(cm));
+  for (const std::string& target : cellproj::recordColorTargets())
+  {
+    ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    cellproj::RecordBatch batch;
+    for (int i = 0; i < 500; ++i)
+    {
+      const double s0 = 20 + 260 * u(rng), s1 = s0 + (u(rng) - 0.5) * (i % 7 == 0 ? 300 : 6);
+      batch.push(static_cast<float>(s0), static_cast<float>(s1),
+        i % 31 == 4 ? 0.0f : static_cast<float>(2.0 * u(rng)));
+    }
+    for (int samples : {0, 8})
+    {
+      cellproj::recordColors(table, batch, samples);
+      size_t differ = 0;
+      for (size_t i = 0; i < batch.size(); ++i)
+      {
+        cellproj::RecordBatch one;
+        one.push(batch.sIn[i], batch.sOut[i], batch.length[i]);
+        cellproj::recordColors(table, one, samples);
+        const cellproj::Rgba a = batch.color(i), b = one.color(0);
+        differ += !(a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a);
+      }
+      EXPECT_EQ(differ, 0u) << target << ", samples " << samples;
+    }
+  }
+  cellproj::useRecordColorTarget("");
+}
+
 // A map whose opacity is zero over some ranges (below the first node with
 // clamping on, in the middle, at the top), with nodes zeroed where `zero`
 // says so.

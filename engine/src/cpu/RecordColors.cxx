@@ -433,6 +433,7 @@ HWY_AFTER_NAMESPACE();
 #if !CELLPROJ_HAVE_HWY || HWY_ONCE
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace cellproj
 {
@@ -491,12 +492,87 @@ void IntervalTable::build(const ColorMapView& cm)
     }
     k = end + 1;
   }
+  // The rough index: 4 buckets a node, at least 64.
+  const int buckets = std::max(64, 4 * count);
+  const float lo = nodeS[0], hi = count > 0 ? nodeS[count - 1] : lo;
+  roughFrom = lo;
+  roughScale = hi > lo ? static_cast<float>(buckets) / (hi - lo) : 0.0f;
+  rough.resize(buckets);
+  for (int b = 0; b < buckets; ++b)
+    rough[b] =
+      count > 0 ? colorMapInterval(cm, lo + (hi - lo) * (static_cast<double>(b) / buckets)) : 0;
 }
 
 #if CELLPROJ_HAVE_HWY
 HWY_EXPORT(RecordColors);
 HWY_EXPORT(SampledColors);
 #endif
+
+namespace
+{
+// The lanes of a vector walk their records' pieces together until the
+// longest is done, so records that cross very different numbers of nodes
+// leave most lanes idle: on a dense map a vector of 8 records ran 2.5 times
+// the pieces they hold. Above `Nodes` nodes a batch is therefore evaluated
+// in the order of how many intervals each record spans (a counting sort in
+// `Classes` classes) and the colours are put back in place. Each colour
+// depends on its own record alone, so they are the same in any order.
+struct GroupByCrossings
+{
+  static constexpr int Nodes = 16;
+  static constexpr int Classes = 32;
+  static constexpr size_t MinRecords = 64;
+};
+
+#if CELLPROJ_HAVE_HWY
+void evaluate(const IntervalTable& table, int samples, size_t n, const float* sIn,
+  const float* sOut, const float* length, float* const* out)
+{
+  if (samples > 0)
+    HWY_DYNAMIC_DISPATCH(SampledColors)(table, samples, n, sIn, sOut, length, out);
+  else
+    HWY_DYNAMIC_DISPATCH(RecordColors)(table, n, sIn, sOut, length, out);
+}
+
+// evaluate, on the batch's n records (padded to `padded`), grouped.
+void evaluateGrouped(
+  const IntervalTable& table, int samples, size_t n, size_t padded, RecordBatch& batch)
+{
+  constexpr int C = GroupByCrossings::Classes;
+  uint32_t next[C + 1] = {};
+  batch.group.resize(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int span =
+      std::abs(table.roughInterval(batch.sOut[i]) - table.roughInterval(batch.sIn[i]));
+    batch.group[i] = static_cast<uint8_t>(std::min(span, C - 1));
+    ++next[batch.group[i] + 1];
+  }
+  for (int c = 0; c < C; ++c)
+    next[c + 1] += next[c];
+  batch.order.resize(n);
+  std::vector<float>* g = batch.grouped;
+  for (int c = 0; c < 7; ++c)
+    g[c].assign(padded, 0.0f);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const uint32_t j = next[batch.group[i]]++;
+    batch.order[j] = static_cast<uint32_t>(i);
+    g[0][j] = batch.sIn[i];
+    g[1][j] = batch.sOut[i];
+    g[2][j] = batch.length[i];
+  }
+  float* out[4] = {g[3].data(), g[4].data(), g[5].data(), g[6].data()};
+  evaluate(table, samples, padded, g[0].data(), g[1].data(), g[2].data(), out);
+  for (size_t j = 0; j < n; ++j)
+  {
+    const uint32_t i = batch.order[j];
+    for (int c = 0; c < 4; ++c)
+      batch.out[c][i] = out[c][j];
+  }
+}
+#endif
+} // namespace
 
 void recordColors(const IntervalTable& table, RecordBatch& batch, int samples)
 {
@@ -509,13 +585,15 @@ void recordColors(const IntervalTable& table, RecordBatch& batch, int samples)
   if (table.count > 0)
   {
 #if CELLPROJ_HAVE_HWY
-    float* out[4] = {
-      batch.out[0].data(), batch.out[1].data(), batch.out[2].data(), batch.out[3].data()};
-    if (samples > 0)
-      HWY_DYNAMIC_DISPATCH(SampledColors)
-    (table, samples, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
-    else HWY_DYNAMIC_DISPATCH(RecordColors)(
-      table, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
+    if (table.count > GroupByCrossings::Nodes && n >= GroupByCrossings::MinRecords)
+      evaluateGrouped(table, samples, n, padded, batch);
+    else
+    {
+      float* out[4] = {
+        batch.out[0].data(), batch.out[1].data(), batch.out[2].data(), batch.out[3].data()};
+      evaluate(
+        table, samples, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
+    }
 #else
     for (size_t i = 0; i < n; ++i)
     {

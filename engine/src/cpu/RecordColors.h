@@ -11,6 +11,7 @@
 #include "cellproj/Integration.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,18 @@ struct IntervalTable
   std::vector<float> exits;
   size_t downAt = 0; // where the down half starts
   bool runs = false;
+  // The interval of a scalar, or one a little below it (that of the start
+  // of its bucket): for ordering the work only.
+  std::vector<int32_t> rough;
+  float roughFrom = 0.0f, roughScale = 0.0f;
+  int roughInterval(float s) const
+  {
+    const float b = (s - roughFrom) * roughScale;
+    if (!(b >= 0.0f))
+      return 0;
+    const int last = static_cast<int>(rough.size()) - 1;
+    return b < static_cast<float>(last) ? rough[static_cast<int>(b)] : rough[last];
+  }
   float exitUp(int k) const { return exits[k]; }
   float exitDown(int k) const { return exits[downAt + k]; }
   void build(const ColorMapView& cm);
@@ -47,8 +60,14 @@ struct RecordBatch
 {
   std::vector<float> sIn, sOut, length; // length in the colour map's units
   std::vector<float> out[4];            // r, g, b, a (premultiplied)
+  // Where the records of a dense map are evaluated grouped by the intervals
+  // they span: each one's group, the order, and the inputs and colours in
+  // that order.
+  std::vector<uint8_t> group;
+  std::vector<uint32_t> order;
+  std::vector<float> grouped[7];
   // Bytes a record takes here, for the memory budget.
-  static constexpr size_t bytesPerRecord = 7 * sizeof(float);
+  static constexpr size_t bytesPerRecord = 14 * sizeof(float) + sizeof(uint32_t) + 1;
 
   size_t size() const { return length.size(); }
   void resize(size_t n) { sIn.resize(n), sOut.resize(n), length.resize(n); }
@@ -62,7 +81,9 @@ struct RecordBatch
     size_t n = sIn.capacity() + sOut.capacity() + length.capacity();
     for (int c = 0; c < 4; ++c)
       n += out[c].capacity();
-    return n * sizeof(float);
+    for (const auto& g : grouped)
+      n += g.capacity();
+    return (n + order.capacity()) * sizeof(float) + group.capacity();
   }
 };
 
