@@ -35,13 +35,15 @@ struct Region
 };
 
 // Smallest l >= 0 with b + l s >= v, and largest l with b + l s <= v.
+// (Side 1, the plain image, skips the integer division: it is slow, and a
+// face's box takes four.)
 CP_INLINE int latticeCeil(int v, int b, int s)
 {
-  return v <= b ? 0 : (v - b + s - 1) / s;
+  return v <= b ? 0 : s == 1 ? v - b : (v - b + s - 1) / s;
 }
 CP_INLINE int latticeFloor(int v, int b, int s)
 {
-  return v < b ? -1 : (v - b) / s;
+  return v < b ? -1 : s == 1 ? v - b : (v - b) / s;
 }
 
 CP_INLINE float min3(float a, float b, float c)
@@ -182,7 +184,7 @@ CP_INLINE bool rowSpan(
     }
   }
   // Pixel centre px = bx + l side + 0.5.
-  const double inv = 1.0 / side, off = 0.5 + bx;
+  const double inv = side == 1 ? 1.0 : 1.0 / side, off = 0.5 + bx;
   s.lo = clampedCeil((candLo - off) * inv, L, R + 1);
   s.hi = clampedFloor((candHi - off) * inv, L - 1, R);
   s.coreLo = clampedCeil((coreLo - off) * inv, s.lo, R + 1);
