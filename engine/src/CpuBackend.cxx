@@ -160,8 +160,8 @@ private:
   void orderTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
   void setupChunk(
     const FrameData& fd, const TileRect& rect, size_t begin, size_t end, Scratch& s) const;
-  void extractChunk(
-    const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s) const;
+  void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
+    bool someOpaque, Scratch& s) const;
   int compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const;
   void processTile(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
     Scratch& s, Image& image) const;
@@ -513,6 +513,25 @@ void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, 
     s.order[i] = static_cast<uint32_t>(s.keys[i]);
 }
 
+// Whether every pixel of the tile that box b reaches is done (opaque, or not
+// in this hash block): the tetrahedron adds nothing there, so its coverage
+// is not worked out. In a deep view with opaque parts, about half the pixels
+// the tetrahedra cover are behind opaque ones.
+bool boxDone(const PixelBox& b, const TileRect& rect, const std::vector<uint8_t>& done)
+{
+  const int x0 = std::max(b.x0, rect.x0), x1 = std::min(b.x1, rect.x1);
+  const int y0 = std::max(b.y0, rect.y0), y1 = std::min(b.y1, rect.y1);
+  const int tw = rect.x1 - rect.x0 + 1;
+  for (int y = y0; y <= y1; ++y)
+  {
+    const uint8_t* row = &done[static_cast<size_t>(y - rect.y0) * tw];
+    for (int x = x0; x <= x1; ++x)
+      if (!row[x - rect.x0])
+        return false;
+  }
+  return true;
+}
+
 // Set up tetrahedra order[begin, end) of the tile, in that order, as far as
 // coverage needs: the planes follow with a tetrahedron's first record (most
 // tetrahedra of a far view have none).
@@ -550,8 +569,8 @@ void CpuBackend::setupChunk(
 
 // The intersection records of the chunk's set-ups in the tile's block pixels
 // that are not yet opaque, evaluated into effects.
-void CpuBackend::extractChunk(
-  const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s) const
+void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
+  bool someOpaque, Scratch& s) const
 {
   const int S = fd.blockSide;
   const int tw = rect.x1 - rect.x0 + 1;
@@ -570,6 +589,8 @@ void CpuBackend::extractChunk(
   for (size_t k = 0; k < s.setups.size(); ++k)
   {
     TetSetup& t = s.setups[k];
+    if (someOpaque && boxDone(pixelBox(t.v, f.width, f.height), rect, s.done))
+      continue;
     const uint32_t id = s.setupIds[k];
     bool planes = false;
     auto emit = [&](int x, int y, uint32_t) {
@@ -712,6 +733,7 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
     if ((x - block.x) % S == 0 && (y - block.y) % S == 0)
       s.done[p] = 0, ++live;
   }
+  const int blockPixels = live;
   s.items.clear();
   s.own.clear();
   if (fd.vectorRecords)
@@ -730,7 +752,7 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
     const double boundary =
       end < n ? s.nearest[s.order[end]] : std::numeric_limits<double>::infinity();
     setupChunk(fd, rect, c, end, s);
-    extractChunk(fd, rect, block, s);
+    extractChunk(fd, rect, block, live < blockPixels, s);
     live -= compositeChunk(fd, rect, boundary, s);
   }
   // A tile that turned opaque early still counts its degenerate tetrahedra
