@@ -539,22 +539,35 @@ void evaluateGrouped(
   const IntervalTable& table, int samples, size_t n, size_t padded, RecordBatch& batch)
 {
   constexpr int C = GroupByCrossings::Classes;
-  uint32_t next[C + 1] = {};
   batch.group.resize(n);
   for (size_t i = 0; i < n; ++i)
   {
     const int span =
       std::abs(table.roughInterval(batch.sOut[i]) - table.roughInterval(batch.sIn[i]));
     batch.group[i] = static_cast<uint8_t>(std::min(span, C - 1));
-    ++next[batch.group[i] + 1];
   }
-  for (int c = 0; c < C; ++c)
-    next[c + 1] += next[c];
+  // Counted in four histograms: most records fall in a few classes, and one
+  // counter taking them all waits on its own last store.
+  uint32_t counts[4][C] = {};
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int h = 0; h < 4; ++h)
+      ++counts[h][batch.group[i + h]];
+  for (; i < n; ++i)
+    ++counts[0][batch.group[i]];
+  uint32_t next[C];
+  for (int c = 0, at = 0; c < C; ++c)
+  {
+    next[c] = at;
+    at += counts[0][c] + counts[1][c] + counts[2][c] + counts[3][c];
+  }
   batch.order.resize(n);
   std::vector<float>* g = batch.grouped;
   for (int c = 0; c < 7; ++c)
-    g[c].assign(padded, 0.0f);
-  for (size_t i = 0; i < n; ++i)
+    g[c].resize(padded);
+  for (int c = 0; c < 3; ++c) // the padding: empty records
+    std::fill(g[c].begin() + n, g[c].end(), 0.0f);
+  for (i = 0; i < n; ++i)
   {
     const uint32_t j = next[batch.group[i]]++;
     batch.order[j] = static_cast<uint32_t>(i);
