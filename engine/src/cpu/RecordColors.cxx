@@ -100,15 +100,29 @@ HWY_INLINE VF psiLessOne(DF d, VF A, VF B)
   return r;
 }
 
-// 1 - exp(-x), x >= 0: its series (degree 8) below 1/4, where 1 - exp in
-// float would lose the small alphas of thin pieces.
+// 1 - exp(-x), x >= 0, each lane by its own x (so that a record's colour
+// does not depend on the records beside it): below 1/32 its series to
+// degree 4 (the terms past it are under 1e-8 of the sum), below 1/4 to
+// degree 8, where 1 - exp in float would lose the small alphas of thin
+// pieces, and above that 1 - exp.
+template <int Degree>
+HWY_INLINE VF opacitySeries(DF d, VF x)
+{
+  VF s = hn::Set(d, kSeries.e[Degree]);
+  HWY_UNROLL(8)
+  for (int n = Degree - 1; n >= 1; --n)
+    s = hn::MulAdd(s, x, hn::Set(d, kSeries.e[n]));
+  return hn::Mul(s, x);
+}
+
 HWY_INLINE VF opacity(DF d, VF x)
 {
-  VF s = hn::Set(d, kSeries.e[8]);
-  HWY_UNROLL(8)
-  for (int n = 7; n >= 1; --n)
-    s = hn::MulAdd(s, x, hn::Set(d, kSeries.e[n]));
-  s = hn::Mul(s, x);
+  const MF tiny = hn::Lt(x, hn::Set(d, 1.0f / 32));
+  if (hn::AllTrue(d, tiny))
+    return opacitySeries<4>(d, x);
+  VF s = opacitySeries<8>(d, x);
+  if (!hn::AllFalse(d, tiny))
+    s = hn::IfThenElse(tiny, opacitySeries<4>(d, x), s);
   const MF small = hn::Lt(x, hn::Set(d, 0.25f));
   if (hn::AllTrue(d, small))
     return s;
@@ -374,18 +388,23 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
     const MF use = hn::Gt(len, zero);
     const auto up = hn::RebindMask(di, hn::Ge(s1, s0));
     const VF l = hn::Mul(len, perSample), step = hn::Mul(hn::Sub(s1, s0), perSample);
-    // k from the interval of the sample before (stepInterval).
-    auto stepTo = [&](VI k, VF s) {
+    // The common vector: every lane a record with finite scalars, where the
+    // samples need no NaN guard and no mask.
+    const bool plain =
+      hn::AllTrue(d, use) && hn::AllTrue(d, hn::And(hn::IsFinite(s0), hn::IsFinite(step)));
+    // k from the interval of the sample before (stepInterval); ahead is the
+    // scalar of the node k meets next (read again only when k moves).
+    VI node;
+    auto stepTo = [&](VI k, VF s, VF& ahead) {
       for (;;) // up: past the nodes at or below s; down: back below those above it
       {
-        VI node;
-        const VF nodeS = lines.nodeAhead(d, k, up, node);
-        const auto le = hn::RebindMask(di, hn::Le(nodeS, s));
+        const auto le = hn::RebindMask(di, hn::Le(ahead, s));
         const auto rise = hn::And(up, hn::And(hn::Lt(k, count), le));
         const auto fall = hn::AndNot(up, hn::AndNot(le, hn::Gt(k, iZero)));
         if (hn::AllFalse(di, hn::Or(rise, fall)))
           return k;
         k = hn::Add(k, hn::IfThenElse(rise, iOne, hn::IfThenElseZero(fall, hn::Neg(iOne))));
+        ahead = lines.nodeAhead(d, k, up, node);
       }
     };
     auto sampleAt = [&](int j) { return hn::MulAdd(step, hn::Set(d, static_cast<float>(j)), s0); };
@@ -396,13 +415,15 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
     lines.at(d, k, at, o, slope);
     // Every lane's samples in one interval (the last one's is the first's):
     // no stepping from sample to sample.
-    const bool oneInterval = hn::AllTrue(di, hn::Eq(stepTo(k, sampleAt(samples - 1)), k));
+    VF ahead = lines.nodeAhead(d, k, up, node), lastAhead = ahead;
+    const bool oneInterval =
+      hn::AllTrue(di, hn::Eq(stepTo(k, sampleAt(samples - 1), lastAhead), k));
     for (int j = 0; j < samples; ++j)
     {
       const VF s = sampleAt(j);
       if (!oneInterval)
       {
-        k = stepTo(k, s);
+        k = stepTo(k, s, ahead);
         if (!hn::AllTrue(di, hn::Eq(k, lineOf)))
         {
           lines.at(d, k, at, o, slope);
@@ -410,15 +431,22 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
         }
       }
       VF w = hn::Sub(s, at);
-      w = hn::IfThenElseZero(hn::Eq(w, w), w); // NaN: the interval's offset alone
+      if (!plain)
+        w = hn::IfThenElseZero(hn::Eq(w, w), w); // NaN: the interval's offset alone
       VF v[4];
       for (int c = 0; c < 4; ++c)
         v[c] = hn::MulAdd(w, slope[c], o[c]);
       const VF alpha = opacity(d, hn::ZeroIfNegative(hn::Mul(v[3], l)));
-      VF rgb[3];
+      // Under acc: what is left times alpha, then the colour; the same
+      // arithmetic in either kind of vector, masked where not plain.
+      const VF weight = hn::Mul(hn::Sub(hn::Set(d, 1.0f), acc[3]), alpha);
       for (int c = 0; c < 3; ++c)
-        rgb[c] = hn::Mul(alpha, v[c]);
-      compositeLanes(d, use, rgb, alpha, acc);
+      {
+        const VF a = hn::MulAdd(weight, v[c], acc[c]);
+        acc[c] = plain ? a : hn::IfThenElse(use, a, acc[c]);
+      }
+      const VF a = hn::Add(acc[3], weight);
+      acc[3] = plain ? a : hn::IfThenElse(use, a, acc[3]);
     }
     for (int c = 0; c < 4; ++c)
       hn::StoreU(acc[c], d, out[c] + i);
