@@ -794,7 +794,7 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   // tetrahedron of bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2
   // tiles of side t), one chunk's set-ups, and per-pixel state.
   const double perRecord = 2 * sizeof(Item) + 4 + 8 +
-    (fd.vectorRecords ? 2 * sizeof(Rgba) + RecordBatch::bytesPerRecord : 0);
+    (fd.vectorRecords ? 2 * sizeof(Rgba) + RecordBatch::bytesPerRecord(fd.intervals) : 0);
   const double tets = static_cast<double>(fd.tileStart.empty() ? 0 : fd.mesh->numTetrahedra);
   const double meanSide = tets > 0 ? std::sqrt(fd.bboxPixels / tets) : 0;
   int side = plan.hashSide;

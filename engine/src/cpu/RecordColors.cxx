@@ -100,29 +100,15 @@ HWY_INLINE VF psiLessOne(DF d, VF A, VF B)
   return r;
 }
 
-// 1 - exp(-x), x >= 0, each lane by its own x (so that a record's colour
-// does not depend on the records beside it): below 1/32 its series to
-// degree 4 (the terms past it are under 1e-8 of the sum), below 1/4 to
-// degree 8, where 1 - exp in float would lose the small alphas of thin
-// pieces, and above that 1 - exp.
-template <int Degree>
-HWY_INLINE VF opacitySeries(DF d, VF x)
-{
-  VF s = hn::Set(d, kSeries.e[Degree]);
-  HWY_UNROLL(8)
-  for (int n = Degree - 1; n >= 1; --n)
-    s = hn::MulAdd(s, x, hn::Set(d, kSeries.e[n]));
-  return hn::Mul(s, x);
-}
-
+// 1 - exp(-x), x >= 0: its series (degree 8) below 1/4, where 1 - exp in
+// float would lose the small alphas of thin pieces.
 HWY_INLINE VF opacity(DF d, VF x)
 {
-  const MF tiny = hn::Lt(x, hn::Set(d, 1.0f / 32));
-  if (hn::AllTrue(d, tiny))
-    return opacitySeries<4>(d, x);
-  VF s = opacitySeries<8>(d, x);
-  if (!hn::AllFalse(d, tiny))
-    s = hn::IfThenElse(tiny, opacitySeries<4>(d, x), s);
+  VF s = hn::Set(d, kSeries.e[8]);
+  HWY_UNROLL(8)
+  for (int n = 7; n >= 1; --n)
+    s = hn::MulAdd(s, x, hn::Set(d, kSeries.e[n]));
+  s = hn::Mul(s, x);
   const MF small = hn::Lt(x, hn::Set(d, 0.25f));
   if (hn::AllTrue(d, small))
     return s;
@@ -538,19 +524,6 @@ HWY_EXPORT(SampledColors);
 
 namespace
 {
-// The lanes of a vector walk their records' pieces together until the
-// longest is done, so records that cross very different numbers of nodes
-// leave most lanes idle: on a dense map a vector of 8 records ran 2.5 times
-// the pieces they hold. Above `Nodes` nodes a batch is therefore evaluated
-// in the order of how many intervals each record spans (a counting sort in
-// `Classes` classes) and the colours are put back in place. Each colour
-// depends on its own record alone, so they are the same in any order.
-struct GroupByCrossings
-{
-  static constexpr int Nodes = 16;
-  static constexpr int Classes = 32;
-  static constexpr size_t MinRecords = 64;
-};
 
 #if CELLPROJ_HAVE_HWY
 void evaluate(const IntervalTable& table, int samples, size_t n, const float* sIn,
@@ -560,6 +533,22 @@ void evaluate(const IntervalTable& table, int samples, size_t n, const float* sI
     HWY_DYNAMIC_DISPATCH(SampledColors)(table, samples, n, sIn, sOut, length, out);
   else
     HWY_DYNAMIC_DISPATCH(RecordColors)(table, n, sIn, sOut, length, out);
+}
+
+// Whether the batch's n records span enough intervals for grouping to pay
+// (GroupByCrossings), from a sample spread over them.
+bool worthGrouping(const IntervalTable& table, const RecordBatch& batch, size_t n)
+{
+  constexpr size_t m = GroupByCrossings::Sample;
+  if (!table.grouped() || n < GroupByCrossings::MinRecords)
+    return false;
+  int spans = 0;
+  for (size_t k = 0; k < m; ++k)
+  {
+    const size_t i = k * n / m;
+    spans += std::abs(table.roughInterval(batch.sOut[i]) - table.roughInterval(batch.sIn[i]));
+  }
+  return spans >= GroupByCrossings::MinMeanSpan * m;
 }
 
 // evaluate, on the batch's n records (padded to `padded`), grouped.
@@ -626,7 +615,7 @@ void recordColors(const IntervalTable& table, RecordBatch& batch, int samples)
   if (table.count > 0)
   {
 #if CELLPROJ_HAVE_HWY
-    if (table.count > GroupByCrossings::Nodes && n >= GroupByCrossings::MinRecords)
+    if (worthGrouping(table, batch, n))
       evaluateGrouped(table, samples, n, padded, batch);
     else
     {

@@ -18,6 +18,26 @@
 namespace cellproj
 {
 
+// The lanes of a vector walk their records' pieces together until the
+// longest is done, so records that cross very different numbers of nodes
+// leave most lanes idle: on a dense map a vector of 8 records ran 2.5 times
+// the pieces they hold. Above `Nodes` nodes (IntervalTable::grouped) a
+// batch is therefore evaluated in the order of how many intervals each
+// record spans (a counting sort in `Classes` classes) and the colours are
+// put back in place. Each colour depends on its own record alone, so they
+// are the same in any order. Where the records cross few nodes (a map of
+// many nodes over a field that varies little in a cell) the reordering
+// costs more than it saves: a batch is grouped only where `Sample` of its
+// records, spread over it, span `MinMeanSpan` intervals or more on average.
+struct GroupByCrossings
+{
+  static constexpr int Nodes = 16;
+  static constexpr int Classes = 32;
+  static constexpr size_t MinRecords = 64;
+  static constexpr size_t Sample = 64;
+  static constexpr double MinMeanSpan = 1.5;
+};
+
 // The colour map as the kernel reads it: per interval k (0 .. count, as
 // colorMapInterval numbers them) colour and tau as o + (s - s0) d, and the
 // nodes' scalars; float, in arrays the vector lanes gather from.
@@ -50,6 +70,7 @@ struct IntervalTable
     const int last = static_cast<int>(rough.size()) - 1;
     return b < static_cast<float>(last) ? rough[static_cast<int>(b)] : rough[last];
   }
+  bool grouped() const { return count > GroupByCrossings::Nodes; }
   float exitUp(int k) const { return exits[k]; }
   float exitDown(int k) const { return exits[downAt + k]; }
   void build(const ColorMapView& cm);
@@ -66,8 +87,12 @@ struct RecordBatch
   std::vector<uint8_t> group;
   std::vector<uint32_t> order;
   std::vector<float> grouped[7];
-  // Bytes a record takes here, for the memory budget.
-  static constexpr size_t bytesPerRecord = 14 * sizeof(float) + sizeof(uint32_t) + 1;
+  // Bytes a record takes here, for the memory budget: more where the
+  // table's records are evaluated grouped.
+  static size_t bytesPerRecord(const IntervalTable& t)
+  {
+    return 7 * sizeof(float) + (t.grouped() ? 7 * sizeof(float) + sizeof(uint32_t) + 1 : 0);
+  }
 
   size_t size() const { return length.size(); }
   void resize(size_t n) { sIn.resize(n), sOut.resize(n), length.resize(n); }
