@@ -12,30 +12,13 @@
 # $OUT/vtk-images.tar (per-test logs stay in /tmp/cellproj-vtk-tmp there).
 set -uo pipefail
 OUT=${OUT:-/tmp/cellproj-out}
-rt=/tmp/cellproj-rt
-mkdir -p "$OUT" "$rt"
+mkdir -p "$OUT"
 log="$OUT/vtk-tests.log"
 summary="$OUT/vtk-summary.txt"
 : >"$log"
 : >"$summary"
-if [ -f .gpuvtk/b.tar.xz ]; then
-  tar -C "$rt" -xJf .gpuvtk/b.tar.xz || { echo "cannot unpack part b" | tee -a "$summary"; exit 1; }
-fi
-if ! ls "$rt"/lib/libLLVM* >/dev/null 2>&1 || [ ! -x "$rt/bin/vtkCellProjectionMapperCxxTests" ]; then
-  echo "runtime incomplete in $rt (part a: $(ls "$rt"/lib/libLLVM* 2>/dev/null | wc -l) LLVM, part b: $(ls "$rt"/bin 2>/dev/null | wc -l) programs); the machine may have been replaced since part a came" | tee -a "$summary"
-  exit 2
-fi
-export LD_LIBRARY_PATH="$rt/lib"
-export LIBGL_DRIVERS_PATH="$rt/dri"
-# Xvfb's GLX loads its software renderer from its compiled-in directory and
-# runs xkbcomp from /usr/bin: put them there only where the image has none.
-mkdir -p /usr/lib/x86_64-linux-gnu/dri
-[ -e /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so ] || cp "$rt/dri/swrast_dri.so" /usr/lib/x86_64-linux-gnu/dri/
-[ -e /usr/bin/xkbcomp ] || cp "$rt/bin/xkbcomp" /usr/bin/
-"$rt/bin/Xvfb" :77 -screen 0 1280x1024x24 -nolisten tcp -noreset -xkbdir "$rt/xkb" >"$OUT/xvfb.log" 2>&1 &
-xvfb=$!
-for _ in $(seq 50); do [ -e /tmp/.X11-unix/X77 ] && break; sleep 0.1; done
-export DISPLAY=:77
+# shellcheck source=scripts/device/vtk_runtime.sh
+. scripts/device/vtk_runtime.sh || exit $?
 export CELLPROJ_TEST_BACKEND=${VTK_TEST_BACKEND:-CUDA}
 tests="$rt/bin/vtkCellProjectionMapperCxxTests"
 tmp=/tmp/cellproj-vtk-tmp
@@ -95,9 +78,8 @@ if [ -z "${SKIP_VTK_BENCH:-}" ] && [ -x "$rt/bin/cellproj_bench_vtk" ]; then
   # (NVIDIA's GLX vendor library beside the carried Xvfb), as a user with
   # this GPU would have it; llvmpipe above is what the tests use.
   if [ -n "${VTK_BENCH_NVIDIA_GLX:-}" ]; then
-    nvglx=$(ldconfig -p | awk '/libGLX_nvidia.so.0/ {print $NF; exit}')
-    if [ -n "$nvglx" ]; then
-      LD_LIBRARY_PATH="$rt/lib:$(dirname "$nvglx")" __GLX_VENDOR_LIBRARY_NAME=nvidia LIMIT=150 \
+    if [ -n "$nvidia_glx" ]; then
+      LD_LIBRARY_PATH="$rt/lib:$nvidia_glx" __GLX_VENDOR_LIBRARY_NAME=nvidia LIMIT=150 \
         bench 32 32-nvidia-glx >>"$OUT/vtk-bench.log" 2>&1 ||
         echo "bench with NVIDIA's GLX failed (vtk-bench.log)" >>"$summary"
     else

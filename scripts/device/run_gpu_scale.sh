@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# Run on the GPU machine, from the repository root (issue 18, item 3): how
+# the CUDA backend's frame time and device memory grow with the number of
+# tetrahedra (the benchmark's wavelet at extents SCALE_EXTENTS, 1024^2) and
+# with the image size (the 1.31M mesh at SCALE_SIZES), with the bench_gpu
+# that scripts/device/prepare_peers.sh carries in .gpupeers/bin. Device
+# memory: bench_gpu's own count and the card's peak in use (nvidia-smi,
+# sampled every 100 ms), the mesh included.
+# When .gpuvtk/a.tar.xz comes along it is unpacked into /tmp/cellproj-rt
+# first, for a following call of run_gpu_peers.sh on the same machine.
+# Files in $OUT: gpu.txt, scale.md, scale.log, scale-summary.txt.
+#   DEADLINE: seconds the whole script may take (default 480)
+set -uo pipefail
+t0=$(date +%s)
+deadline=${DEADLINE:-480}
+left() { local l=$((deadline - ($(date +%s) - t0))); [ "$l" -lt "$1" ] && echo "$l" || echo "$1"; }
+OUT=${OUT:-/tmp/cellproj-out}
+mkdir -p "$OUT"
+summary="$OUT/scale-summary.txt"
+: >"$summary"
+note() { echo "== $*" | tee -a "$summary"; }
+if [ -f .gpuvtk/a.tar.xz ]; then
+  mkdir -p /tmp/cellproj-rt && tar -C /tmp/cellproj-rt -xJf .gpuvtk/a.tar.xz &&
+    note "VTK runtime part a unpacked into /tmp/cellproj-rt"
+fi
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >"$OUT/gpu.txt" 2>&1
+note "GPU: $(sed -n 2p "$OUT/gpu.txt")"
+bin=/tmp/cellproj-scale
+mkdir -p "$bin"
+xz -dc .gpupeers/bin/bench_gpu.xz >"$bin/bench_gpu" && chmod +x "$bin/bench_gpu" ||
+  { note "no bench_gpu in .gpupeers/bin (scripts/device/prepare_peers.sh)"; exit 1; }
+export LD_LIBRARY_PATH="$PWD/.gpupeers/bin/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+md="$OUT/scale.md"
+: >"$md"
+# one LABEL ARGS...: a bench_gpu run within what is left of the deadline,
+# its table and the card's peak memory in use appended to scale.md.
+one() {
+  local label=$1 t
+  shift
+  t=$(left 240)
+  [ "$t" -lt 20 ] && { note "$label: skipped, deadline"; return; }
+  nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits -lms 100 >"$bin/mem" 2>/dev/null &
+  local smi=$! start
+  start=$(date +%s)
+  timeout "$t" "$bin/bench_gpu" --cpu-frames 0 --budgets 0 --hires 0 --out "$bin/table.md" "$@" \
+    >>"$OUT/scale.log" 2>&1
+  local rc=$?
+  kill "$smi" 2>/dev/null
+  wait "$smi" 2>/dev/null
+  local peak
+  peak=$(sort -n "$bin/mem" | tail -1)
+  note "$label: rc=$rc in $(($(date +%s) - start)) s, card's peak memory in use ${peak:-?} MiB"
+  { echo "### $label (rc $rc, card's peak memory in use ${peak:-?} MiB)"; echo
+    [ "$rc" -eq 0 ] && sed -n '3,$p' "$bin/table.md"; echo; } >>"$md"
+}
+for e in ${SCALE_EXTENTS:-32 64 128 200}; do
+  one "extent $e, 1024^2" --extents "$e" --res 1024 --frames 5 --bytes 1
+done
+for r in ${SCALE_SIZES:-512 2048 4096}; do
+  one "extent 32, ${r}^2" --extents 32 --res "$r" --frames 5
+done
+# The billion-tetrahedron mesh last (extent 292: 995.8M), while time is left.
+[ -n "${SCALE_BILLION:-}" ] && one "extent 292, 1024^2" --extents 292 --res 1024 --frames 3 --bytes 1
+note "done in $(($(date +%s) - t0)) s"
