@@ -506,6 +506,9 @@ void IntervalTable::build(const ColorMapView& cm)
     }
     k = end + 1;
   }
+  rough.clear();
+  if (!grouped())
+    return;
   // The rough index: 4 buckets a node, at least 64.
   const int buckets = std::max(64, 4 * count);
   const float lo = nodeS[0], hi = count > 0 ? nodeS[count - 1] : lo;
@@ -546,7 +549,7 @@ bool worthGrouping(const IntervalTable& table, const RecordBatch& batch, size_t 
   for (size_t k = 0; k < m; ++k)
   {
     const size_t i = k * n / m;
-    spans += std::abs(table.roughInterval(batch.sOut[i]) - table.roughInterval(batch.sIn[i]));
+    spans += table.roughSpan(batch.sIn[i], batch.sOut[i]);
   }
   return spans >= GroupByCrossings::MinMeanSpan * m;
 }
@@ -559,9 +562,8 @@ void evaluateGrouped(
   batch.group.resize(n);
   for (size_t i = 0; i < n; ++i)
   {
-    const int span =
-      std::abs(table.roughInterval(batch.sOut[i]) - table.roughInterval(batch.sIn[i]));
-    batch.group[i] = static_cast<uint8_t>(std::min(span, C - 1));
+    batch.group[i] =
+      static_cast<uint8_t>(std::min(table.roughSpan(batch.sIn[i], batch.sOut[i]), C - 1));
   }
   // Counted in four histograms: most records fall in a few classes, and one
   // counter taking them all waits on its own last store.

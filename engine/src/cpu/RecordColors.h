@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -59,16 +60,22 @@ struct IntervalTable
   size_t downAt = 0; // where the down half starts
   bool runs = false;
   // The interval of a scalar, or one a little below it (that of the start
-  // of its bucket): for ordering the work only.
+  // of its bucket): for ordering the work only, so built for grouped maps
+  // alone (empty otherwise).
   std::vector<int32_t> rough;
   float roughFrom = 0.0f, roughScale = 0.0f;
   int roughInterval(float s) const
   {
     const float b = (s - roughFrom) * roughScale;
-    if (!(b >= 0.0f))
+    if (!(b >= 0.0f) || rough.empty())
       return 0;
     const int last = static_cast<int>(rough.size()) - 1;
     return b < static_cast<float>(last) ? rough[static_cast<int>(b)] : rough[last];
+  }
+  // How many intervals, roughly, a record from sIn to sOut crosses.
+  int roughSpan(float sIn, float sOut) const
+  {
+    return std::abs(roughInterval(sOut) - roughInterval(sIn));
   }
   bool grouped() const { return count > GroupByCrossings::Nodes; }
   float exitUp(int k) const { return exits[k]; }
