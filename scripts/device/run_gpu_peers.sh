@@ -14,6 +14,9 @@
 # Needs the VTK runtime (scripts/device/prepare_vtk.sh: part a unpacked by an
 # earlier call on the same machine, e.g. run_gpu_scale.sh; part b carried by
 # this one) and .gpupeers/whl (scripts/device/prepare_peers.sh).
+# BARNEY_ONLY=1: Barney alone, on the scenes prepare_peers.sh --scenes
+# exported here and packed in .gpupeers/carry (with this mapper's image of
+# an earlier card run as ours.png where it was copied in); no VTK runtime.
 # Files in $OUT: peers-summary.txt, peers.md, peers.log, xvfb.log and
 # peers-SCENE.tar (the images and barney.json of each scene).
 #   DEADLINE: seconds the whole script may take (default 540)
@@ -26,10 +29,16 @@ mkdir -p "$OUT"
 summary="$OUT/peers-summary.txt"
 : >"$summary"
 note() { echo "== $*" | tee -a "$summary"; }
-# shellcheck source=scripts/device/vtk_runtime.sh
-. scripts/device/vtk_runtime.sh || exit $?
+if [ -z "${BARNEY_ONLY:-}" ]; then
+  # shellcheck source=scripts/device/vtk_runtime.sh
+  . scripts/device/vtk_runtime.sh || exit $?
+fi
 note "GPU: $(nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2>&1)"
-if [ -n "$nvidia_glx" ]; then
+# Barney's GPU back end needs the driver's OptiX library.
+note "driver's OptiX: $(ldconfig -p | awk '/libnvoptix.so.1/ {print $NF; exit}')"
+if [ -n "${BARNEY_ONLY:-}" ]; then
+  :
+elif [ -n "$nvidia_glx" ]; then
   export LD_LIBRARY_PATH="$rt/lib:$nvidia_glx" __GLX_VENDOR_LIBRARY_NAME=nvidia
 else
   note "no libGLX_nvidia.so.0: the projected-tetrahedra mapper draws with llvmpipe, not the card"
@@ -52,11 +61,17 @@ for scene in ${PEER_SCENES:-wavelet32 brain wavelet66}; do
   t=$(left 200)
   [ "$t" -lt 30 ] && { note "$scene: skipped, deadline"; continue; }
   start=$(date +%s)
-  timeout "$t" "$rt/bin/cellproj_bench_vtk" "${args[@]}" --size 1024 --backends CUDA \
-    --peers projected --export "$dir" --out "$dir/vtk.md" >>"$OUT/peers.log" 2>&1
-  note "$scene: cellproj_bench_vtk rc=$? in $(($(date +%s) - start)) s"
-  { echo "## $scene"; echo; cat "$dir/vtk.md" 2>/dev/null; echo; } >>"$md"
-  t=$(left 240)
+  if [ -n "${BARNEY_ONLY:-}" ]; then
+    python3 scripts/device/scene_transport.py unpack ".gpupeers/carry/$scene" "$dir" >>"$OUT/peers.log" 2>&1
+    note "$scene: unpacked rc=$? in $(($(date +%s) - start)) s"
+    echo "## $scene" >>"$md"
+  else
+    timeout "$t" "$rt/bin/cellproj_bench_vtk" "${args[@]}" --size 1024 --backends CUDA \
+      --peers projected --export "$dir" --out "$dir/vtk.md" >>"$OUT/peers.log" 2>&1
+    note "$scene: cellproj_bench_vtk rc=$? in $(($(date +%s) - start)) s"
+    { echo "## $scene"; echo; cat "$dir/vtk.md" 2>/dev/null; echo; } >>"$md"
+  fi
+  t=$(left ${BARNEY_SECONDS:-240})
   if [ -f "$dir/scene.json" ] && [ "$t" -ge 30 ]; then
     start=$(date +%s)
     PYTHONPATH=$site PYTHONUNBUFFERED=1 timeout "$t" python3 bench/gpu/peers/barney_peer.py "$dir" \
@@ -66,5 +81,5 @@ for scene in ${PEER_SCENES:-wavelet32 brain wavelet66}; do
   fi
   (cd "$dir" && tar -cf "$OUT/peers-$scene.tar" ./*.png ./*.json ./*.md 2>/dev/null)
 done
-kill "$xvfb" 2>/dev/null
+[ -n "${xvfb:-}" ] && kill "$xvfb" 2>/dev/null
 note "done in $(($(date +%s) - t0)) s"

@@ -307,9 +307,30 @@ def read_image(frame, width, height):
     return np.round(255.0 * np.clip(rgb, 0.0, 1.0)).astype(np.uint8)
 
 
+def device_synchronizer():
+    """A function that waits for all work on the GPU, and its name.
+
+    pynari's render() asks ANARI to wait for the frame, but on Barney's CUDA
+    back end (1.3.2) an image read straight after it came back torn: rows of
+    the previous view above rows of the new one. So the timings also wait for
+    the whole device (CuPy, where it is installed: it shares the process's
+    primary CUDA context with Barney)."""
+    try:
+        import cupy
+
+        cupy.cuda.runtime.getDeviceCount()
+        return cupy.cuda.runtime.deviceSynchronize, "cudaDeviceSynchronize (CuPy)"
+    except Exception:
+        return (lambda: None), "none (no CuPy or no GPU): render() alone"
+
+
+SYNC, SYNC_NAME = device_synchronizer()
+
+
 def timed_render(frame):
     start = time.perf_counter()
-    frame.render()  # pynari waits for the frame to be ready
+    frame.render()
+    SYNC()
     return 1000.0 * (time.perf_counter() - start)
 
 
@@ -441,11 +462,27 @@ class Session:
     def image(self):
         return read_image(self.frame, self.scene["width"], self.scene["height"])
 
+    def settled_image(self):
+        """The frame's image once two reads agree (see device_synchronizer),
+        and how many reads differed from the next."""
+        SYNC()
+        image, changed = self.image(), 0
+        for _ in range(SETTLE_READS):
+            time.sleep(0.02)
+            SYNC()
+            again = self.image()
+            if np.array_equal(again, image):
+                break
+            image, changed = again, changed + 1
+        return image, changed
+
 
 # Samples per pixel of the render that --ambient auto calibrates on, and the
 # bounds of the radiance it may pick.
 CALIBRATION_SPP = 16
 AMBIENT_BOUNDS = (1.0, 1000.0)
+# Reads of a compared image, at most, until two agree.
+SETTLE_READS = 4
 
 
 def calibrate_ambient(s, ours):
@@ -456,7 +493,7 @@ def calibrate_ambient(s, ours):
     measures the lighting model's shape and the noise."""
     s.fresh(s.scene["cameras"][0], CALIBRATION_SPP)
     s.frame.render()
-    ratio = mean_ratio(s.image(), ours, s.scene["background"])
+    ratio = mean_ratio(s.settled_image()[0], ours, s.scene["background"])
     if not ratio or not math.isfinite(ratio) or ratio <= 0:
         return 1.0, ratio
     return min(max(1.0 / ratio, AMBIENT_BOUNDS[0]), AMBIENT_BOUNDS[1]), ratio
@@ -476,10 +513,11 @@ def time_spp(s, views, spp, deadline):
         d = frame_duration_ms(s.frame)
         if d is not None:
             durations.append(d)
-        # Reading the image needs the finished frame: a long read would mean render() returned early.
+        # What reading the image adds: the frame with its image in host memory,
+        # as our benchmark's wall time has it.
         start = time.perf_counter()
         s.image()
-        reads.append(1000.0 * (time.perf_counter() - start))
+        reads.append(times[-1] + 1000.0 * (time.perf_counter() - start))
     return times, durations, reads
 
 
@@ -492,7 +530,7 @@ def render_converged(s, view, total, deadline):
         # Nothing is committed between these renders, so Barney keeps accumulating.
         s.frame.render()
         done += chunk
-    return s.image(), done
+    return s.settled_image()[0], done
 
 
 def save_png(path, image):
@@ -516,12 +554,12 @@ def run_benchmark(s, args, ours, results, deadline):
         row["times_ms"] = times
         row["median_ms"] = statistics.median(times) if times else None
         row["duration_ms"] = statistics.median(durations) if durations else None
-        row["read_ms"] = statistics.median(reads)
+        row["with_read_ms"] = statistics.median(reads)
         if deadline.expired():
             break
         s.fresh(reference_view)
         s.frame.render()
-        images[spp] = s.image()
+        images[spp], row["reads_changed"] = s.settled_image()
         save_png(os.path.join(args.dir, f"barney-spp{spp}.png"), images[spp])
         if ours is not None:
             row["vs_ours"] = image_errors(images[spp], ours)
@@ -577,13 +615,13 @@ def markdown(r):
         f"{r['tetrahedra']} tetrahedra, {r['points']} points, {r['width']}x{r['height']} image; "
         f"times over {r.get('timed_frames', 0)} rotated camera(s), errors at camera 0 in 8-bit levels.",
         "",
-        "| spp | median ms | duration ms | RMSE vs ours | mean abs | pixels > 8 levels | RMSE vs own converged |",
+        "| spp | median ms | with the image read, ms | RMSE vs ours | mean abs | pixels > 8 levels | RMSE vs own converged |",
         "|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for row in r["rows"]:
         e = row.get("vs_ours") or {}
         lines.append(
-            f"| {row['spp']} | {fmt(row.get('median_ms'), '.2f')} | {fmt(row.get('duration_ms'), '.2f')} | "
+            f"| {row['spp']} | {fmt(row.get('median_ms'), '.2f')} | {fmt(row.get('with_read_ms'), '.2f')} | "
             f"{fmt(e.get('rmse'), '.2f')} | {fmt(e.get('mean_abs'), '.2f')} | {percent(e.get('frac_over'))} | "
             f"{fmt(row.get('rmse_vs_converged'), '.2f')} |")
     c = r.get("converged")
@@ -616,10 +654,10 @@ def markdown(r):
             f"({'linear' if probe['linear'] else 'NOT linear'} in opacity)")
     lines += [
         f"- tetrahedra reoriented for Barney: {r['flipped']} of {r['tetrahedra']} ({r['degenerate']} degenerate)",
-        "- 'duration ms' is ANARI's frame 'duration' property; n/a where pynari does not expose it",
-        "- reading the image back after a timed render (not in 'median ms'): "
-        + (", ".join(f"{row['spp']} spp {row['read_ms']:.2f} ms" for row in r["rows"]) or "n/a")
-        + "; a read much longer than a copy of the image would mean render() returned before the frame was done",
+        f"- median ms: render() and then waiting for the device ({SYNC_NAME}); with the image read: "
+        "and the float RGBA image copied to host memory, as our benchmark's wall time has its image",
+        "- compared images were read until two reads agreed; reads that changed: "
+        + (", ".join(f"{row['spp']} spp {row.get('reads_changed', 'n/a')}" for row in r["rows"]) or "n/a"),
         "- RMSE vs own converged is the noise part of the error; the converged image's RMSE vs ours is what "
         "more samples do not remove (Barney's scattering-medium lighting vs our emission-absorption integral)",
     ]
