@@ -9,3 +9,12 @@ target_link_libraries(cellproj_bench_vtk PRIVATE CellProjection::vtkCellProjecti
   VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle)
 vtk_module_autoinit(TARGETS cellproj_bench_vtk MODULES VTK::RenderingOpenGL2
   VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle)
+
+# Its export for the GPU peers (bench/gpu/peers) is what their reader takes.
+if(BUILD_TESTING AND Python3_EXECUTABLE)
+  add_test(NAME CellProjection-BenchVtk-Export
+    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_SOURCE_DIR}/Testing/Python/TestBenchExport.py"
+      "$<TARGET_FILE:cellproj_bench_vtk>" "${CMAKE_SOURCE_DIR}" "${CMAKE_BINARY_DIR}/Testing/Temporary")
+  set_tests_properties(CellProjection-BenchVtk-Export PROPERTIES
+    LABELS "CellProjection;python" TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASSED")
+endif()

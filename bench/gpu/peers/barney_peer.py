@@ -46,7 +46,6 @@ import sys
 import time
 
 import numpy as np
-from PIL import Image
 
 VTK_TETRA = 10
 # Pixels whose worst channel differs by more than this many 8-bit levels count as "differing".
@@ -170,6 +169,8 @@ def load_png(path, width, height):
     """Returns an 8-bit RGB array (row 0 = top), or None if the file is absent or another size."""
     if not os.path.exists(path):
         return None
+    from PIL import Image  # here, so that the scene reader needs numpy alone
+
     img = np.asarray(Image.open(path).convert("RGB"))
     if img.shape[:2] != (height, width):
         log(f"warning: {path} is {img.shape[1]}x{img.shape[0]}, not {width}x{height}; not compared")
@@ -534,6 +535,8 @@ def render_converged(s, view, total, deadline):
 
 
 def save_png(path, image):
+    from PIL import Image
+
     Image.fromarray(image, "RGB").save(path)
     log(f"wrote {path}")
 
