@@ -21,14 +21,10 @@
 # peers-SCENE.tar (the images and barney.json of each scene).
 #   DEADLINE: seconds the whole script may take (default 540)
 set -uo pipefail
-t0=$(date +%s)
 deadline=${DEADLINE:-540}
-left() { local l=$((deadline - ($(date +%s) - t0))); [ "$l" -lt "$1" ] && echo "$l" || echo "$1"; }
-OUT=${OUT:-/tmp/cellproj-out}
-mkdir -p "$OUT"
-summary="$OUT/peers-summary.txt"
-: >"$summary"
-note() { echo "== $*" | tee -a "$summary"; }
+summary_name=peers-summary.txt
+# shellcheck source=scripts/device/steps.sh
+. scripts/device/steps.sh
 if [ -z "${BARNEY_ONLY:-}" ]; then
   # shellcheck source=scripts/device/vtk_runtime.sh
   . scripts/device/vtk_runtime.sh || exit $?

@@ -12,14 +12,10 @@
 # Files in $OUT: gpu.txt, scale.md, scale.log, scale-summary.txt.
 #   DEADLINE: seconds the whole script may take (default 480)
 set -uo pipefail
-t0=$(date +%s)
 deadline=${DEADLINE:-480}
-left() { local l=$((deadline - ($(date +%s) - t0))); [ "$l" -lt "$1" ] && echo "$l" || echo "$1"; }
-OUT=${OUT:-/tmp/cellproj-out}
-mkdir -p "$OUT"
-summary="$OUT/scale-summary.txt"
-: >"$summary"
-note() { echo "== $*" | tee -a "$summary"; }
+summary_name=scale-summary.txt
+# shellcheck source=scripts/device/steps.sh
+. scripts/device/steps.sh
 if [ -f .gpuvtk/a.tar.xz ]; then
   mkdir -p /tmp/cellproj-rt && tar -C /tmp/cellproj-rt -xJf .gpuvtk/a.tar.xz &&
     note "VTK runtime part a unpacked into /tmp/cellproj-rt"

@@ -19,14 +19,10 @@
 #   .gpuvtk/a.tar.xz carried (scripts/device/prepare_vtk.sh): unpacked into
 #   /tmp/cellproj-rt for a following call of scripts/device/run_vtk_tests.sh
 set -uo pipefail
-t0=$(date +%s)
 deadline=${DEADLINE:-560}
-left() { local l=$(( deadline - ($(date +%s) - t0) )); [ "$l" -lt "$1" ] && echo "$l" || echo "$1"; }
-OUT=${OUT:-/tmp/cellproj-out}
-mkdir -p "$OUT"
-summary="$OUT/summary.txt"
-: >"$summary"
-note() { echo "== $*" | tee -a "$summary"; }
+summary_name=summary.txt
+# shellcheck source=scripts/device/steps.sh
+. scripts/device/steps.sh
 export PATH="$PATH:/usr/local/cuda/bin"
 
 if [ -f .gpuvtk/a.tar.xz ]; then
