@@ -43,9 +43,11 @@ public:
     bool ok = false;
     if (answerTrivialFrame(mesh, colorMap, view, options, image, error, ok))
       return ok;
-    if (mesh.numTetrahedra >= (int64_t(1) << 31) || mesh.numVertices >= (int64_t(1) << 31))
+    // Tetrahedra past 2^31 stream (MeshResidency); their vertex indices
+    // are 32-bit.
+    if (mesh.numVertices >= (int64_t(1) << 31))
     {
-      error = "more than 2^31 tetrahedra or vertices";
+      error = "CUDA backend: more than 2^31 vertices";
       return false;
     }
     try

@@ -4,6 +4,7 @@
 #include "cellproj/HashBlocks.h"
 
 #include <algorithm>
+#include <string>
 
 namespace cellproj
 {
@@ -11,6 +12,41 @@ namespace cellproj
 uint64_t cudaDefaultBudget(uint64_t freeBytes, uint64_t totalBytes)
 {
   return std::max<uint64_t>(uint64_t(1) << 30, std::min<uint64_t>(totalBytes / 4, freeBytes / 2));
+}
+
+uint64_t deviceBytesPerTetrahedron(bool cellScalars)
+{
+  return 16 + (cellScalars ? 4 : 0) + 4 + 2 * 4 + 2 * 4;
+}
+
+MeshResidency planMeshResidency(
+  int64_t numVertices, int64_t numTetrahedra, bool cellScalars, uint64_t meshBudget)
+{
+  MeshResidency plan;
+  const uint64_t nv = static_cast<uint64_t>(std::max<int64_t>(0, numVertices));
+  const uint64_t nt = static_cast<uint64_t>(std::max<int64_t>(0, numTetrahedra));
+  const uint64_t perTet = deviceBytesPerTetrahedron(cellScalars);
+  const uint64_t vertexBytes = nv * DeviceBytesPerVertex;
+  if (nt <= MaxResidentTetrahedra && vertexBytes + nt * perTet <= meshBudget)
+    return plan;
+  plan.streamed = true;
+  const uint64_t least = vertexBytes + std::min(nt, MinChunkTetrahedra) * perTet;
+  if (meshBudget < least)
+  {
+    plan.problem = "the mesh's " + std::to_string(nv) +
+      " vertices and a chunk of its tetrahedra need " + std::to_string(least) +
+      " bytes of device memory; the mesh budget is " + std::to_string(meshBudget);
+    return plan;
+  }
+  plan.chunkTetrahedra =
+    std::min(std::min(nt, MaxChunkTetrahedra), (meshBudget - vertexBytes) / perTet);
+  return plan;
+}
+
+uint64_t cudaDefaultMeshBudget(uint64_t freeBytes, uint64_t heldBytes, uint64_t workBudget)
+{
+  const uint64_t usable = freeBytes + heldBytes;
+  return usable > workBudget ? (usable - workBudget) / 10 * 9 : 0;
 }
 
 bool validHashBlocks(int blocks)

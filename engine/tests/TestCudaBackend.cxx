@@ -9,6 +9,7 @@
 #include "cellproj/Backend.h"
 #include "cellproj/HashBlocks.h"
 #include "cellproj/ImageBytes.h"
+#include "cellproj/Plan.h"
 
 #include <gtest/gtest.h>
 
@@ -283,6 +284,113 @@ TEST_P(CudaBackendTest, SmallBudgetForcesPasses)
   expectMatchesSerial(m.view(), cm, v, o, &s);
   EXPECT_GT(s.passes, 3);
   EXPECT_EQ(s.blocksRendered, 3);
+}
+
+// Most tetrahedra of a fine mesh in a small image cover no pixel centre:
+// after the whole image's count only those with records are ordered, and
+// every pass counts and emits those alone (issue 18, item 4).
+TEST_P(CudaBackendTest, SubPixelTetrahedraDropOutAfterTheFirstCount)
+{
+  const auto m = smoothGrid(20, 0.25, 5);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 2.0f);
+  const auto v = scenes::makeView(16, 15, Eye, Origin, true, 40.0);
+  for (uint64_t budget : {uint64_t(0), uint64_t(1)})
+  {
+    auto o = baseOptions();
+    o.memoryBudget = budget; // 1: passes of the smallest size
+    RenderStats s;
+    expectMatchesSerial(m.view(), cm, v, o, &s);
+    EXPECT_GT(s.tetrahedraWithRecords, 0u);
+    EXPECT_LE(s.tetrahedraWithRecords, s.records);
+    EXPECT_LT(s.tetrahedraWithRecords, m.tetrahedra.size() / 2);
+    if (budget)
+      EXPECT_GT(s.passes, 1);
+    std::cout << "[" << GetParam() << "] " << s.tetrahedraWithRecords << " of "
+              << m.tetrahedra.size() << " tetrahedra have records, " << s.passes << " passes\n";
+  }
+}
+
+// A mesh budget below the mesh (issue 18, item 3): the vertices stay on the
+// device and the tetrahedra go through it in chunks, once to plan and once
+// a pass, and every kind of frame still matches Serial.
+TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
+{
+  auto m = smoothGrid(20, 0.25, 5);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 2.0f);
+  const uint64_t vertexBytes = cellproj::DeviceBytesPerVertex * m.vertices.size();
+  const uint64_t chunk = 5000; // ten chunks
+  auto streamed = [&](const cellproj::Mesh& mesh) {
+    auto o = baseOptions();
+    o.meshBudget = vertexBytes + chunk * cellproj::deviceBytesPerTetrahedron(mesh.cellScalars);
+    return o;
+  };
+  const double eye[3] = {2.2, 1.5, 2.9};
+  const auto v = scenes::makeView(96, 90, eye, Origin, true, 40.0);
+  const cellproj::Mesh mesh = m.view();
+  const uint64_t tetBytes = m.tetrahedra.size() * sizeof(cellproj::Tetrahedron);
+
+  RenderStats s;
+  auto o = streamed(mesh);
+  expectMatchesSerial(mesh, cm, v, o, &s);
+  EXPECT_EQ(s.meshSweeps, 2); // plan, and one pass
+  EXPECT_GE(s.meshUploadBytes, tetBytes);
+  // What stays on the device: the vertices, one chunk and the colour map.
+  EXPECT_LT(s.deviceBytes - s.peakWorkBytes, vertexBytes + tetBytes / 4);
+  // Sent again next frame: nothing of the tetrahedra stays, and the device
+  // memory is what the first frame took.
+  const uint64_t firstBytes = s.deviceBytes;
+  expectMatchesSerial(mesh, cm, v, o, &s);
+  EXPECT_GE(s.meshUploadBytes, tetBytes);
+  EXPECT_EQ(s.deviceBytes, firstBytes);
+
+  // Passes, each a sweep of the chunks.
+  o.memoryBudget = 1;
+  expectMatchesSerial(mesh, cm, v, o, &s);
+  EXPECT_GT(s.passes, 2);
+  EXPECT_GE(s.meshSweeps, s.passes + 1);
+  // Hash blocks watched one by one, and the frame stopped after three.
+  o = streamed(mesh);
+  o.hashBlocks = 4;
+  o.blocksToRender = 3;
+  expectMatchesSerial(mesh, cm, v, o, &s);
+  EXPECT_EQ(s.blocksRendered, 3);
+  // Parallel, sampled, opaque geometry.
+  o = streamed(mesh);
+  expectMatchesSerial(mesh, cm, scenes::makeView(64, 70, eye, Origin, false, 1.9), o);
+  o.integration = cellproj::Integration::Sampled;
+  o.samplesPerCell = 5;
+  expectMatchesSerial(mesh, cm, v, o);
+  cellproj::View opaque = v;
+  std::vector<float> depth(size_t(v.width) * v.height);
+  for (size_t i = 0; i < depth.size(); ++i)
+    depth[i] = i % 3 ? std::numeric_limits<float>::infinity() : 3.2f + 0.002f * (i % 700);
+  opaque.maxDepth = depth.data();
+  expectMatchesSerial(mesh, cm, opaque, streamed(mesh));
+  // The camera inside: each chunk clips its own pieces; and cell scalars.
+  const double inside[3] = {0.12, 0.07, 0.31}, target[3] = {-0.3, 0.1, -1.0};
+  const auto near = scenes::makeView(64, 64, inside, target, true, 70.0, 0.05, 10.0);
+  expectMatchesSerial(mesh, cm, near, streamed(mesh), &s);
+  EXPECT_EQ(s.meshSweeps, 2);
+  scenes::addRandomCellScalars(m, 5, -0.5f, 1.6f);
+  expectMatchesSerial(m.view(), cm, near, streamed(m.view()), &s);
+  EXPECT_EQ(s.meshSweeps, 2);
+
+  // Shading needs the mesh on the device: a clear error, then frames go on.
+  o = streamed(mesh);
+  o.shading.enabled = true;
+  o.shading.lights.push_back(cellproj::Light());
+  Image img;
+  std::string error;
+  EXPECT_FALSE(Backend->render(mesh, cm, v, o, img, s, error));
+  EXPECT_NE(error.find("shading"), std::string::npos) << error;
+  // Not even the vertices fit: a clear error too.
+  o = baseOptions();
+  o.meshBudget = vertexBytes / 2;
+  EXPECT_FALSE(Backend->render(mesh, cm, v, o, img, s, error));
+  EXPECT_NE(error.find("vertices"), std::string::npos) << error;
+  // Resident again when the budget allows.
+  expectMatchesSerial(mesh, cm, v, baseOptions(), &s);
+  EXPECT_EQ(s.meshSweeps, 0);
 }
 
 TEST_P(CudaBackendTest, OnBlockCanStop)

@@ -88,3 +88,52 @@ TEST(Plan, OnlyTheDocumentedBlockCounts)
     EXPECT_NE(cellproj::planFrame(o, gpu()).problem.find("is not one of"), std::string::npos) << n;
   }
 }
+
+// Issue 18's billion on an 80 GB card stays resident; four billion stream in
+// chunks that fill what the vertices leave; a budget below the vertices is a
+// problem to report, not a frame to try.
+TEST(Plan, MeshResidency)
+{
+  const uint64_t GiB = uint64_t(1) << 30;
+  const int64_t billion = 1000000000;
+  const uint64_t perTet = cellproj::deviceBytesPerTetrahedron(false);
+  EXPECT_EQ(perTet, 36u);
+  EXPECT_EQ(cellproj::deviceBytesPerTetrahedron(true), 40u);
+  const uint64_t card = cellproj::cudaDefaultMeshBudget(76 * GiB, 0, 19 * GiB);
+  EXPECT_EQ(card, (57 * GiB) / 10 * 9);
+  // What this renderer holds already counts as free.
+  EXPECT_EQ(cellproj::cudaDefaultMeshBudget(70 * GiB, 6 * GiB, 19 * GiB), card);
+  EXPECT_EQ(cellproj::cudaDefaultMeshBudget(GiB, 0, 2 * GiB), 0u);
+
+  auto one = cellproj::planMeshResidency(billion / 5, billion, false, card);
+  EXPECT_FALSE(one.streamed);
+  EXPECT_TRUE(one.problem.empty());
+  // Past 32-bit names: streamed whatever the budget, in chunks of 2^29.
+  auto named = cellproj::planMeshResidency(billion / 2, 3 * billion, false, uint64_t(1) << 50);
+  EXPECT_TRUE(named.streamed);
+  EXPECT_EQ(named.chunkTetrahedra, cellproj::MaxChunkTetrahedra);
+
+  auto four = cellproj::planMeshResidency(4 * billion / 5, 4 * billion, false, card);
+  EXPECT_TRUE(four.streamed);
+  EXPECT_TRUE(four.problem.empty());
+  const uint64_t vertexBytes = cellproj::DeviceBytesPerVertex * uint64_t(4 * billion / 5);
+  EXPECT_EQ(four.chunkTetrahedra, cellproj::MaxChunkTetrahedra); // what names allow
+  // A tighter budget: chunks as large as what the vertices leave.
+  const uint64_t tighter = vertexBytes + 10 * GiB;
+  EXPECT_EQ(
+    cellproj::planMeshResidency(4 * billion / 5, 4 * billion, false, tighter).chunkTetrahedra,
+    10 * GiB / perTet);
+  EXPECT_LE(vertexBytes + four.chunkTetrahedra * perTet, card);
+
+  auto tight = cellproj::planMeshResidency(1000, 100000, true, 1000 * 32 + 10);
+  EXPECT_TRUE(tight.streamed);
+  EXPECT_NE(tight.problem.find("vertices"), std::string::npos) << tight.problem;
+  // Chunks as large as the budget allows, and never below the smallest.
+  auto small = cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 4999 * perTet);
+  EXPECT_TRUE(small.streamed);
+  EXPECT_EQ(small.chunkTetrahedra, 4999u);
+  EXPECT_FALSE(cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 5000 * perTet).streamed);
+  auto least = cellproj::planMeshResidency(
+    10, 5000, false, 10 * 32 + cellproj::MinChunkTetrahedra * perTet - 1);
+  EXPECT_FALSE(least.problem.empty());
+}

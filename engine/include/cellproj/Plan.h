@@ -35,6 +35,42 @@ constexpr uint64_t CpuDefaultBudget = uint64_t(1) << 30;
 // at least 1 GiB, at most half of what is free now.
 uint64_t cudaDefaultBudget(uint64_t freeBytes, uint64_t totalBytes);
 
+// Where a device keeps the mesh (the CUDA backend). Resident: uploaded once
+// and kept between frames. Streamed, when the mesh and the arrays a frame
+// keeps for each tetrahedron do not fit the mesh budget: the vertices stay
+// (the tetrahedra of every region reach any of them), and the tetrahedra go
+// through the device in chunks, once to plan the passes and once in each
+// pass (the paper's passes, applied to the mesh as well as the image).
+struct MeshResidency
+{
+  bool streamed = false;
+  uint64_t chunkTetrahedra = 0; // streamed: tetrahedra a chunk holds
+  std::string problem;          // non-empty: even the vertices do not fit
+};
+
+// Device bytes of a resident mesh per vertex (the vertex and its
+// projection) and per tetrahedron (its indices, a cell scalar, and the
+// frame's count, depth keys and order, double-buffered); a streamed chunk
+// costs the same per tetrahedron.
+constexpr uint64_t DeviceBytesPerVertex = 32;
+uint64_t deviceBytesPerTetrahedron(bool cellScalars);
+
+// The smallest chunk worth a sweep's launches.
+constexpr uint64_t MinChunkTetrahedra = uint64_t(1) << 10;
+// The device names tetrahedra, and the near plane's pieces after them (up
+// to three a tetrahedron), with 32 bits: a resident mesh has fewer than
+// 2^31 tetrahedra, a larger one streams in chunks of at most 2^29.
+constexpr uint64_t MaxResidentTetrahedra = (uint64_t(1) << 31) - 1;
+constexpr uint64_t MaxChunkTetrahedra = uint64_t(1) << 29;
+
+MeshResidency planMeshResidency(
+  int64_t numVertices, int64_t numTetrahedra, bool cellScalars, uint64_t meshBudget);
+
+// The mesh budget with CUDA when none is given: what is free on the card
+// with what this renderer holds already (it is reused), less the working
+// budget, less a tenth for the driver and other users.
+uint64_t cudaDefaultMeshBudget(uint64_t freeBytes, uint64_t heldBytes, uint64_t workBudget);
+
 struct FramePlan
 {
   uint64_t budget = 0;      // working memory for the frame

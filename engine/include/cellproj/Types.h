@@ -266,6 +266,12 @@ struct RenderOptions
   // Working memory the backend may use beyond the mesh (bytes; 0: 1 GiB on
   // the CPU, a quarter of the card's memory, at least 1 GiB, on CUDA).
   uint64_t memoryBudget = 0;
+  // Device memory the mesh may take with the arrays a frame keeps for each
+  // of its tetrahedra and vertices (bytes; 0: what the card has free beyond
+  // memoryBudget, less a tenth). A mesh that needs more is streamed through
+  // the device in chunks every frame, its vertices staying (see
+  // MeshResidency in Plan.h); shaded frames need it resident. CUDA only.
+  uint64_t meshBudget = 0;
   // CUDA device ordinal (the mapper picks one per MPI rank); -1: device 0.
   int device = -1;
   // Fill Image::rgba8 too. The CUDA backend then converts on the device and
@@ -286,7 +292,10 @@ struct RenderStats
   uint64_t records = 0;           // intersection records extracted
   uint64_t recordsComposited = 0; // records integrated before termination
   uint64_t pixelsResorted = 0;    // GPU: pixels whose records came too far out of depth order
-  int64_t skippedTetrahedra = 0;  // degenerate / culled
+  // GPU: tetrahedra (and near-clipped pieces) with records in the frame:
+  // the ones its passes count and emit again.
+  uint64_t tetrahedraWithRecords = 0;
+  int64_t skippedTetrahedra = 0; // degenerate / culled
   uint64_t peakWorkBytes = 0;
   int64_t transparentTetrahedra = 0; // all scalars where extinction is zero: skipped
   int hashBlocks = 1, blocksRendered = 1, passes = 1;
@@ -297,6 +306,9 @@ struct RenderStats
   uint64_t deviceBytes = 0;
   // Mesh bytes sent to the device this frame (0 while it stays resident).
   uint64_t meshUploadBytes = 0;
+  // GPU: times this frame sent the tetrahedra through the device (0: they
+  // are resident; else 1 to plan the passes and 1 per pass).
+  int meshSweeps = 0;
 };
 
 } // namespace cellproj

@@ -207,6 +207,13 @@ public:
     }
     return DefaultBudget;
   }
+  // What the card has free now (the mesh budget's default is planned from it).
+  uint64_t freeBytes()
+  {
+    size_t free = 0, total = 0;
+    check(cudaMemGetInfo(&free, &total), "cudaMemGetInfo");
+    return free;
+  }
   size_t peakBytes() const { return Peak; }
   size_t scratchBytes() const { return bytes(Temp); }
 

@@ -5,15 +5,22 @@
 // against the CPU backend also where there is no GPU.
 //
 // Per frame: upload what changed (mesh, colour map) and the view's depth
-// buffer; project vertices; clip the tetrahedra the near plane cuts; sort
-// the tetrahedra by depth (the order records are extracted in); count every
-// tetrahedron's records once for the whole image (the total and a per-row
-// estimate plan the passes). Per pass: count the pass's records per
-// tetrahedron, exclusive scan, emit (key = pixel in pass; value = slot;
-// clipped segment beside), one stable radix sort on the pixel bits, per-pixel
-// segment bounds, and a composite with one thread per pixel that puts the
+// buffer; project vertices; clip the tetrahedra the near plane cuts;
+// count every tetrahedron's records once for the whole image (the total and
+// a per-row estimate plan the passes); keep those with records and sort
+// them by depth (the order records are extracted in). Per pass: count the
+// pass's records per kept tetrahedron, exclusive scan, emit (key = pixel in
+// pass; value = slot; clipped segment beside), one stable radix sort on the
+// pixel bits, per-pixel segment bounds, and a composite with one thread per pixel that puts the
 // nearly sorted records of its pixel in depth order. The host only
 // orchestrates; what it reads back are a few counters and the image.
+//
+// A mesh too large for the device (MeshResidency, Plan.h) keeps only its
+// vertices there: its tetrahedra are sent in chunks (StreamedMesh.cuh), each
+// chunk counted, ordered and emitted as above into the same pass, once to
+// plan the passes and once per pass. A pixel's records then come in one
+// depth-ordered run per chunk, chunks front to back; the composite repairs
+// what that leaves.
 #pragma once
 
 #include "Items.cuh"
@@ -87,6 +94,7 @@ public:
     GradsOf = MeshKey();
     releaseWork();
     Resident = MeshKey();
+    Residency = MeshResidency();
     NodesHost.clear();
     NodesValid = false;
   }
@@ -141,18 +149,22 @@ private:
     return Ex.bytes(Vertices) + Ex.bytes(Tets) + Ex.bytes(CellScalars) + Ex.bytes(Nodes) +
       Ex.bytes(VertexGrads);
   }
-  void uploadMesh(const Mesh& mesh, RenderStats& stats);
+  void uploadMesh(const Mesh& mesh, uint64_t meshBudget, uint64_t workBudget, RenderStats& stats);
   void uploadColorMap(const ColorMap& colorMap);
   uint32_t clipNear(const Frame& f, MeshView& mv);
-  const uint32_t* depthOrder(const Frame& f, const MeshView& mv, uint32_t ids);
-  void renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm, const Region& r,
-    int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity, bool maxDepth,
-    const BlendParams& blend, const NormalSource* normals);
 
   // render()'s steps, over one frame's state.
   struct FrameState;
+  void countIds(FrameState& st, const Region& r, unsigned long long* rowRecords, int slot);
+  void orderLive(FrameState& st, uint32_t* front = nullptr);
+  void reserveRecords(uint64_t n, double slack, uint64_t capacity, bool shading);
+  void emitRecords(const FrameState& st, const Region& r, uint32_t base, bool maxDepth);
+  void compositePass(const FrameState& st, const Region& r, uint32_t n);
+  void loadChunk(FrameState& st, uint64_t chunk);
+  void planStreamed(FrameState& st);
+  bool sweepPass(FrameState& st, const Region& r, bool maxDepth, uint64_t& total);
   void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
-    const FramePlan& layout, FrameState& st, RenderStats& stats);
+    const FramePlan& layout, uint64_t meshBudget, FrameState& st, RenderStats& stats);
   uint64_t passCapacity(uint64_t budget, size_t pixels, uint64_t records, bool shading);
   void prepareNormals(const Mesh& mesh, Gradient gradient, FrameState& st);
   void runPasses(FrameState& st, const View& view, const RenderOptions& options,
@@ -173,6 +185,8 @@ private:
   Array<float> CellScalars;
   Array<ColorMapNode> Nodes;
   MeshKey Resident;
+  MeshResidency Residency;                    // of the resident mesh
+  uint64_t ResidentMeshBudget = 0;            // RenderOptions::meshBudget it was planned with
   MeshBounds Bounds = {{0, 0, 0}, {0, 0, 0}}; // of the resident mesh
   std::vector<ColorMapNode> NodesHost;
   uint64_t NodesVersion = 0;
@@ -212,7 +226,8 @@ enum
 };
 
 template <class Exec>
-void FramePipeline<Exec>::uploadMesh(const Mesh& mesh, RenderStats& stats)
+void FramePipeline<Exec>::uploadMesh(
+  const Mesh& mesh, uint64_t meshBudget, uint64_t workBudget, RenderStats& stats)
 {
   MeshKey key;
   key.vertices = mesh.vertices;
@@ -221,23 +236,39 @@ void FramePipeline<Exec>::uploadMesh(const Mesh& mesh, RenderStats& stats)
   key.numVertices = mesh.numVertices;
   key.numTetrahedra = mesh.numTetrahedra;
   key.version = mesh.version;
-  if (key == Resident)
+  if (key == Resident && meshBudget == ResidentMeshBudget)
     return;
   Resident = MeshKey();
-  const size_t nv = static_cast<size_t>(mesh.numVertices),
-               nt = static_cast<size_t>(mesh.numTetrahedra);
+  // The old mesh's arrays go first, so that what is free counts them.
+  Ex.release(Tets);
+  Ex.release(CellScalars);
+  Ex.release(Vertices);
+  const uint64_t budget =
+    meshBudget ? meshBudget : cudaDefaultMeshBudget(Ex.freeBytes(), Ex.bytesInUse(), workBudget);
+  Residency =
+    planMeshResidency(mesh.numVertices, mesh.numTetrahedra, mesh.cellScalars != nullptr, budget);
+  if (!Residency.problem.empty())
+    throw std::runtime_error(Residency.problem);
+  const size_t nv = static_cast<size_t>(mesh.numVertices);
+  // Streamed, the tetrahedra arrays hold one chunk (loadChunk fills them).
+  const size_t nt = Residency.streamed ? static_cast<size_t>(Residency.chunkTetrahedra)
+                                       : static_cast<size_t>(mesh.numTetrahedra);
   Ex.reserveExact(Vertices, nv);
   Ex.reserveExact(Tets, nt);
   Ex.reserveExact(CellScalars, mesh.cellScalars ? nt : 0);
   Ex.upload(Vertices.data(), mesh.vertices, nv * sizeof(Vertex));
-  Ex.upload(Tets.data(), mesh.tetrahedra, nt * sizeof(Tetrahedron));
-  if (mesh.cellScalars)
-    Ex.upload(CellScalars.data(), mesh.cellScalars, nt * sizeof(float));
-  stats.meshUploadBytes =
-    nv * sizeof(Vertex) + nt * sizeof(Tetrahedron) + (mesh.cellScalars ? nt * sizeof(float) : 0);
+  stats.meshUploadBytes = nv * sizeof(Vertex);
+  if (!Residency.streamed)
+  {
+    Ex.upload(Tets.data(), mesh.tetrahedra, nt * sizeof(Tetrahedron));
+    if (mesh.cellScalars)
+      Ex.upload(CellScalars.data(), mesh.cellScalars, nt * sizeof(float));
+    stats.meshUploadBytes += nt * sizeof(Tetrahedron) + (mesh.cellScalars ? nt * sizeof(float) : 0);
+  }
   // With the upload, not every frame: without Mesh::bounds it reads every vertex.
   Bounds = meshBounds(mesh);
   Resident = key;
+  ResidentMeshBudget = meshBudget;
 }
 
 template <class Exec>
@@ -298,50 +329,129 @@ uint32_t FramePipeline<Exec>::clipNear(const Frame& f, MeshView& mv)
   return pieces;
 }
 
-// The tetrahedra (and clipped pieces) by mean vertex depth (DepthOrderItem).
+// What render()'s steps share: the frame, the device's view of the mesh,
+// the extraction order, the whole image's record counts and the pass plan.
 template <class Exec>
-const uint32_t* FramePipeline<Exec>::depthOrder(const Frame& f, const MeshView& mv, uint32_t ids)
+struct FramePipeline<Exec>::FrameState
 {
+  Frame f;
+  ColorMapView cm;
+  BlendParams blend;
+  MeshView mv;
+  uint32_t ids = 0;                // tetrahedra and clipped pieces
+  const uint32_t* order = nullptr; // those with records (live of them), by depth
+  uint32_t* counts = nullptr;      // records by position in order (live + 1 entries)
+  uint32_t live = 0;
+  int constant = 0;
+  // A streamed mesh (MeshResidency): its chunks with records in the whole
+  // image, front to back, and what the frame sent and swept.
+  const Mesh* mesh = nullptr;
+  bool streamed = false, clip = false;
+  struct ChunkAt
+  {
+    uint64_t index;
+    uint32_t front; // depth key of its nearest tetrahedron with records
+  };
+  std::vector<ChunkAt> chunks;
+  uint64_t liveTotal = 0, uploaded = 0;
+  int sweeps = 0;
+  NormalSource normals;     // shading
+  Tally plan;               // a: records of the whole image; b: degenerate tetrahedra
+  int side = 1, blocks = 1; // the hash window
+  int planned = 1;          // blocks to render, in progressive order
+  uint64_t capacity = 0;    // records a pass may hold
+  // Filled by runPasses.
+  uint64_t records = 0;
+  int passes = 0, done = 0;
+};
+
+// Counts[id] = the records of each of st.ids in region r, added to tally
+// `slot` (and to rowRecords by middle row, when given).
+template <class Exec>
+void FramePipeline<Exec>::countIds(
+  FrameState& st, const Region& r, unsigned long long* rowRecords, int slot)
+{
+  Ex.reserve(Counts, size_t(st.ids) + 1, 1.0);
+  Ex.forEach(
+    CountItem{st.f, st.mv, r, st.constant, rowRecords ? 1 : 0, nullptr, Counts.data(), rowRecords},
+    st.ids, Tallies.data() + slot);
+}
+
+// Keeps the tetrahedra (and clipped pieces) that Counts gives records,
+// sorted by mean vertex depth (DepthOrderItem), in st.order, and their
+// counts by position in st.counts; front, when given, gets the first's
+// depth key.
+template <class Exec>
+void FramePipeline<Exec>::orderLive(FrameState& st, uint32_t* front)
+{
+  const uint32_t ids = st.ids;
   for (int i = 0; i < 2; ++i)
   {
-    Ex.reserve(OrderKeys[i], ids, 1.0);
-    Ex.reserve(Order[i], ids, 1.0);
+    Ex.reserve(OrderKeys[i], size_t(ids) + 1, 1.0);
+    Ex.reserve(Order[i], size_t(ids) + 1, 1.0);
   }
-  Ex.forEach(DepthOrderItem{f, mv, OrderKeys[0].data(), Order[0].data()}, ids, nullptr);
+  uint32_t* flags = OrderKeys[0].data();
+  Ex.forEach(LiveFlagItem{Counts.data(), flags}, ids, nullptr);
+  Ex.zero(flags + ids, sizeof(uint32_t));
+  Ex.exclusiveScan(flags, size_t(ids) + 1);
+  uint32_t live = 0;
+  Ex.download(&live, flags + ids, sizeof(uint32_t));
+  Ex.forEach(CompactItem{flags, Order[0].data()}, ids, nullptr);
+  Ex.forEach(DepthOrderItem{st.f, st.mv, Order[0].data(), OrderKeys[0].data(), Order[0].data()},
+    live, nullptr);
   uint32_t* keys[2] = {OrderKeys[0].data(), OrderKeys[1].data()};
   uint32_t* values[2] = {Order[0].data(), Order[1].data()};
   int current = 0;
-  Ex.sortPairs(keys, values, ids, 32, current);
-  return values[current];
+  if (live > 1)
+    Ex.sortPairs(keys, values, live, 32, current);
+  st.order = values[current];
+  if (front && live)
+    Ex.download(front, keys[current], sizeof(uint32_t));
+  // The other half of the double buffer is free now.
+  st.counts = st.order == Order[0].data() ? Order[1].data() : Order[0].data();
+  Ex.forEach(GatherItem{Counts.data(), st.order, st.counts}, live, nullptr);
+  st.live = live;
 }
 
-// One pass whose `total` records fit: scan, emit, sort, bounds, composite.
+// Room for n records (a pass holds at most capacity).
 template <class Exec>
-void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const ColorMapView& cm,
-  const Region& r, int constant, const uint32_t* order, uint32_t ids, uint32_t n, uint64_t capacity,
-  bool maxDepth, const BlendParams& blend, const NormalSource* normals)
+void FramePipeline<Exec>::reserveRecords(uint64_t n, double slack, uint64_t capacity, bool shading)
 {
-  Ex.begin(Stage::Extract);
-  Ex.zero(Counts.data() + ids, sizeof(uint32_t));
-  Ex.exclusiveScan(Counts.data(), size_t(ids) + 1);
-  Ex.end(Stage::Extract);
-
   for (int i = 0; i < 2; ++i)
   {
-    Ex.reserve(Keys[i], n, 1.25, capacity);
-    Ex.reserve(Values[i], n, 1.25, capacity);
+    Ex.reserve(Keys[i], n, slack, capacity);
+    Ex.reserve(Values[i], n, slack, capacity);
   }
-  Ex.reserve(Segments, n, 1.25, capacity);
-  if (normals)
-    Ex.reserve(RecordTets, n, 1.25, capacity);
-  uint32_t* recordTets = normals ? RecordTets.data() : nullptr;
+  Ex.reserve(Segments, n, slack, capacity);
+  if (shading)
+    Ex.reserve(RecordTets, n, slack, capacity);
+}
 
+// Scan and emit: the records of st.order's tetrahedra in region r, at slots
+// from base on.
+template <class Exec>
+void FramePipeline<Exec>::emitRecords(
+  const FrameState& st, const Region& r, uint32_t base, bool maxDepth)
+{
+  Ex.begin(Stage::Extract);
+  Ex.zero(st.counts + st.live, sizeof(uint32_t));
+  Ex.exclusiveScan(st.counts, size_t(st.live) + 1);
+  Ex.end(Stage::Extract);
   Ex.begin(Stage::Effect);
-  Ex.forEach(
-    EmitItem{f, mv, r, constant, order, Counts.data(), maxDepth ? MaxDepth.data() : nullptr,
-      Keys[0].data(), Values[0].data(), Segments.data(), recordTets},
-    ids, nullptr);
+  Ex.forEach(EmitItem{st.f, st.mv, r, st.constant, st.order, st.counts, base,
+               maxDepth ? MaxDepth.data() : nullptr, Keys[0].data(), Values[0].data(),
+               Segments.data(), st.blend.shade.on ? RecordTets.data() : nullptr},
+    st.live, nullptr);
   Ex.end(Stage::Effect);
+}
+
+// One pass's n emitted records: sort, bounds, composite.
+template <class Exec>
+void FramePipeline<Exec>::compositePass(const FrameState& st, const Region& r, uint32_t n)
+{
+  const Frame& f = st.f;
+  const NormalSource* normals = st.blend.shade.on ? &st.normals : nullptr;
+  uint32_t* recordTets = normals ? RecordTets.data() : nullptr;
 
   Ex.begin(Stage::Sort);
   const uint32_t pixels = r.pixels();
@@ -362,11 +472,12 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data()}, n, nullptr);
   auto composite = [&](auto kind) {
     using Item = CompositeItem<decltype(kind)::value>;
-    Ex.forEach(Item{f, r, cm, blend, keys[current], values[current], Segments.data(), recordTets,
-                 normals ? *normals : NormalSource(), First.data(), Last.data(), ImageBuf.data()},
+    Ex.forEach(
+      Item{f, r, st.cm, st.blend, keys[current], values[current], Segments.data(), recordTets,
+        normals ? *normals : NormalSource(), First.data(), Last.data(), ImageBuf.data()},
       Item::items(r), Tallies.data() + TallyComposite);
   };
-  switch (compositeKind(blend))
+  switch (compositeKind(st.blend))
   {
     case CompositeKind::Exact:
       composite(std::integral_constant<CompositeKind, CompositeKind::Exact>());
@@ -384,33 +495,11 @@ void FramePipeline<Exec>::renderPass(const Frame& f, const MeshView& mv, const C
   Ex.end(Stage::Composite);
 }
 
-// What render()'s steps share: the frame, the device's view of the mesh,
-// the extraction order, the whole image's record counts and the pass plan.
-template <class Exec>
-struct FramePipeline<Exec>::FrameState
-{
-  Frame f;
-  ColorMapView cm;
-  BlendParams blend;
-  MeshView mv;
-  const uint32_t* order = nullptr;
-  uint32_t ids = 0;
-  int constant = 0;
-  NormalSource normals;     // shading
-  Tally plan;               // a: records of the whole image; b: degenerate tetrahedra
-  int side = 1, blocks = 1; // the hash window
-  int planned = 1;          // blocks to render, in progressive order
-  uint64_t capacity = 0;    // records a pass may hold
-  // Filled by runPasses.
-  uint64_t records = 0;
-  int passes = 0, done = 0;
-};
-
-// Uploads what changed, projects and clips, orders the tetrahedra by depth
-// and counts the whole image's records (which plan the passes).
+// Uploads what changed, projects and clips, counts the whole image's records
+// (which plan the passes) and orders the tetrahedra that have any by depth.
 template <class Exec>
 void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
-  const FramePlan& layout, FrameState& st, RenderStats& stats)
+  const FramePlan& layout, uint64_t meshBudget, FrameState& st, RenderStats& stats)
 {
   const int W = view.width, H = view.height;
   const size_t npix = static_cast<size_t>(W) * H;
@@ -419,7 +508,7 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
     releaseWork();
 
   Ex.begin(Stage::Transfer);
-  uploadMesh(mesh, stats);
+  uploadMesh(mesh, meshBudget, layout.budget, stats);
   uploadColorMap(colorMap);
   if (view.maxDepth)
   {
@@ -449,26 +538,30 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
   st.mv = {Vertices.data(), Tets.data(), mesh.cellScalars ? CellScalars.data() : nullptr,
     mesh.numVertices, mesh.numTetrahedra, Projected.data(), nullptr, nullptr, 0, nullptr};
   const Tally projected = readTally(TallyProject);
-  if (st.f.perspective && projected.a > 0)
+  st.clip = st.f.perspective && projected.a > 0;
+  st.mesh = &mesh;
+  st.streamed = Residency.streamed;
+  if (st.clip && !st.streamed)
     st.mv.numPieces = clipNear(st.f, st.mv);
   Ex.end(Stage::Project);
   st.ids = nt + st.mv.numPieces;
 
-  Ex.begin(Stage::Sort);
-  st.order = depthOrder(st.f, st.mv, st.ids);
-  Ex.end(Stage::Sort);
-
-  // Counts for the whole image: the total plans the passes.
-  Ex.begin(Stage::Extract);
-  Ex.reserve(Counts, size_t(st.ids) + 1, 1.0);
+  // Counts for the whole image, by id: the total plans the passes.
   Ex.reserve(RowRecords, static_cast<size_t>(H));
   Ex.zero(RowRecords.data(), static_cast<size_t>(H) * sizeof(unsigned long long));
-  const Region full = fullImageRegion(W, H);
-  Ex.forEach(
-    CountItem{st.f, st.mv, full, st.constant, 1, st.order, Counts.data(), RowRecords.data()},
-    st.ids, Tallies.data() + TallyPlan);
-  st.plan = readTally(TallyPlan);
-  Ex.end(Stage::Extract);
+  if (st.streamed)
+    planStreamed(st);
+  else
+  {
+    Ex.begin(Stage::Extract);
+    countIds(st, fullImageRegion(W, H), RowRecords.data(), TallyPlan);
+    st.plan = readTally(TallyPlan);
+    Ex.end(Stage::Extract);
+    Ex.begin(Stage::Sort);
+    orderLive(st);
+    Ex.end(Stage::Sort);
+    st.liveTotal = st.live;
+  }
   stats.skippedTetrahedra = static_cast<int64_t>(st.plan.b);
 }
 
@@ -545,19 +638,31 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     const Region r = queue.front();
     queue.pop_front();
     uint64_t total = st.plan.a;
+    bool fits = true;
     if (r.pixels() == 0)
       total = 0;
-    else if (!countsValid)
+    else if (st.streamed)
+      fits = sweepPass(st, r, view.maxDepth != nullptr, total);
+    else
     {
-      Ex.begin(Stage::Extract);
-      Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
-      Ex.forEach(CountItem{st.f, st.mv, r, st.constant, 0, st.order, Counts.data(), nullptr},
-        st.ids, Tallies.data() + TallyPass);
-      total = readTally(TallyPass).a;
-      Ex.end(Stage::Extract);
+      if (!countsValid)
+      {
+        Ex.begin(Stage::Extract);
+        Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
+        Ex.forEach(CountItem{st.f, st.mv, r, st.constant, 0, st.order, st.counts, nullptr}, st.live,
+          Tallies.data() + TallyPass);
+        total = readTally(TallyPass).a;
+        Ex.end(Stage::Extract);
+      }
+      fits = total <= st.capacity;
+      if (fits && total > 0)
+      {
+        reserveRecords(total, 1.25, st.capacity, st.blend.shade.on != 0);
+        emitRecords(st, r, 0, view.maxDepth != nullptr);
+      }
     }
     countsValid = false;
-    if (total > st.capacity)
+    if (!fits)
     {
       Region a, b;
       if (!splitRegion(r, a, b))
@@ -570,8 +675,7 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     ++st.passes;
     st.records += total;
     if (total > 0)
-      renderPass(st.f, st.mv, st.cm, r, st.constant, st.order, st.ids, static_cast<uint32_t>(total),
-        st.capacity, view.maxDepth != nullptr, st.blend, st.blend.shade.on ? &st.normals : nullptr);
+      compositePass(st, r, static_cast<uint32_t>(total));
 
     // A block is done when the next pass belongs to another one.
     const bool blockDone = queue.empty() || queue.front().bx != r.bx || queue.front().by != r.by;
@@ -622,6 +726,9 @@ void FramePipeline<Exec>::finishImage(const FrameState& st, const RenderOptions&
   stats.records = st.records;
   stats.recordsComposited = composited.a;
   stats.pixelsResorted = composited.b;
+  stats.tetrahedraWithRecords = st.liveTotal;
+  stats.meshSweeps = st.sweeps;
+  stats.meshUploadBytes += st.uploaded;
   stats.passes = st.passes;
   stats.hashBlocks = st.blocks;
   stats.blocksRendered = rendered;
@@ -645,8 +752,12 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
     throw std::invalid_argument(layout.problem);
 
   FrameState st;
-  prepareFrame(mesh, colorMap, view, layout, st, stats);
+  prepareFrame(mesh, colorMap, view, layout, options.meshBudget, st, stats);
   st.blend = makeBlendParams(options, colorMap);
+  if (st.blend.shade.on && st.streamed)
+    throw std::runtime_error("shading needs the whole mesh on the device, and it does not fit (" +
+      std::to_string(mesh.numTetrahedra) + " tetrahedra streamed in chunks of " +
+      std::to_string(Residency.chunkTetrahedra) + "; see RenderOptions::meshBudget)");
   if (st.blend.shade.on)
     prepareNormals(mesh, options.shading.gradient, st);
   // Hash blocks as planned; where the budget is short, the passes are cut
@@ -685,3 +796,5 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
 } // namespace gpu
 } // namespace cellproj
+
+#include "StreamedMesh.cuh"

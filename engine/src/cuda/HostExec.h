@@ -76,6 +76,9 @@ public:
   }
   size_t bytesInUse() const { return InUse; }
   uint64_t defaultBudget() const { return uint64_t(1) << 30; }
+  // A host stand-in has no card to fill: meshes stay resident unless a
+  // test's RenderOptions::meshBudget says otherwise.
+  uint64_t freeBytes() const { return uint64_t(1) << 40; }
   size_t peakBytes() const { return Peak; }
   size_t scratchBytes() const { return 0; }
 
@@ -135,8 +138,8 @@ public:
       uint32_t begin[32] = {}, end[32] = {};
       for (int lane = 0; lane < 32 && base + lane < n; ++lane)
       {
-        begin[lane] = e.offsets[base + lane];
-        end[lane] = e.offsets[base + lane + 1];
+        begin[lane] = e.base + e.offsets[base + lane];
+        end[lane] = e.base + e.offsets[base + lane + 1];
       }
       const uint32_t total =
         prepareWarp(e.f, e.m, e.r, e.constant, e.order, base, n, pbox, degenerate, begin, end);

@@ -261,15 +261,19 @@ struct NormalItem
 // pixel's records reach the composite nearly front to back, and it only has
 // to repair the few that are out of place (CompositeItem) instead of the
 // whole frame sorting on depth too (25 more key bits, three more radix
-// passes over every record).
+// passes over every record). Only the tetrahedra with records are ordered
+// (LiveFlagItem, CompactItem): at a billion tetrahedra most cover no pixel
+// centre, and every later step then costs what the records cost.
 struct DepthOrderItem
 {
   Frame f;
   MeshView m;
+  const uint32_t* live; // the k-th tetrahedron (or piece) to order
   uint32_t* keys;
-  uint32_t* ids;
-  CP_HD void operator()(uint32_t id, Tally&) const
+  uint32_t* ids; // may be live itself
+  CP_HD void operator()(uint32_t k, Tally&) const
   {
+    const uint32_t id = live[k];
     ProjectedVertex v[4];
     float cell;
     uint32_t key = ~0u; // unusable: last
@@ -280,9 +284,26 @@ struct DepthOrderItem
         d += static_cast<float>(relativeDepth(f.dm, v[i].z));
       key = orderedBits(0.25f * d);
     }
-    keys[id] = key;
-    ids[id] = id;
+    keys[k] = key;
+    ids[k] = id;
   }
+};
+
+// flags[i] = 1 where counts[i] > 0: the tetrahedra CompactItem keeps.
+struct LiveFlagItem
+{
+  const uint32_t* counts;
+  uint32_t* flags;
+  CP_HD void operator()(uint32_t i, Tally&) const { flags[i] = counts[i] ? 1u : 0u; }
+};
+
+// out[k] = in[index[k]].
+struct GatherItem
+{
+  const uint32_t* in;
+  const uint32_t* index;
+  uint32_t* out;
+  CP_HD void operator()(uint32_t k, Tally&) const { out[k] = in[index[k]]; }
 };
 
 // The tetrahedron (or clipped piece) at extraction position i.
@@ -398,7 +419,8 @@ struct EmitPixel
   }
 };
 
-// Writes the i-th tetrahedron's records at its scanned offset (emitRecord).
+// Writes the i-th tetrahedron's records at its scanned offset after base
+// (emitRecord).
 struct EmitItem
 {
   Frame f;
@@ -407,6 +429,7 @@ struct EmitItem
   int constant;
   const uint32_t* order;
   const uint32_t* offsets;
+  uint32_t base; // the slot of offset 0 (a streamed chunk's first record)
   const float* maxDepth;
   uint32_t* keys;
   uint32_t* values;
@@ -414,7 +437,7 @@ struct EmitItem
   uint32_t* recordTets; // nullptr: not shading
   CP_HD void operator()(uint32_t i, Tally&) const
   {
-    const uint32_t begin = offsets[i], end = offsets[i + 1];
+    const uint32_t begin = base + offsets[i], end = base + offsets[i + 1];
     if (begin == end)
       return;
     ProjectedVertex v[4];

@@ -172,8 +172,8 @@ __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e,
   uint32_t begin = 0, end = 0, work = 0;
   if (id < n)
   {
-    begin = e.offsets[id];
-    end = e.offsets[id + 1];
+    begin = e.base + e.offsets[id];
+    end = e.base + e.offsets[id + 1];
     PixelBox pbox;
     bool degenerate = false;
     if (end > begin)
