@@ -7,7 +7,7 @@
 //   bench_gpu [--extents 32,64] [--res 1024] [--frames 12] [--cpu-frames 3]
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
 //             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
-//             [--nodes N] [--sampled N] [--zoom Z]
+//             [--nodes N] [--sampled N] [--zoom Z] [--mesh-budgets 0,8192]
 //
 // --nodes N renders with an N-node colour map (a smooth preset's, see
 // scenes::denseColorMap) instead of the 5-node one: what the node count costs.
@@ -18,6 +18,11 @@
 // --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
 // mapper asks for them (RenderOptions::bytes: the device converts the image
 // to 8-bit RGBA and only that comes back; "bytes" beside the image size).
+// --mesh-budgets A,B,... renders each mesh at each RenderOptions::meshBudget
+// (MiB; 0: the default, what the card has free): below the mesh, its
+// tetrahedra stream through the device ("sweeps" of them a frame, "sent MiB"
+// of them). Each later budget's first image is compared with the first's
+// ("vs first").
 //
 // Extent E gives (2E)^3 cubes, each split into 5 tetrahedra (the split
 // alternates with the cube's parity so faces match): E = 32 -> 1,310,720
@@ -154,6 +159,7 @@ struct Options
 {
   std::vector<int> extents = {32, 64};
   std::vector<int> budgetsMiB = {0, 16384};
+  std::vector<int> meshBudgetsMiB = {0};
   int res = 1024, frames = 12, cpuFrames = 3, hires = 4096, bytes = 0, nodes = 0, sampled = 0;
   double zoom = 1.0;
   std::string out, image, main = "cuda";
@@ -164,8 +170,9 @@ struct Row
   std::string label;
   int64_t tets = 0;
   int res = 0;
-  uint64_t budgetMiB = 0;
+  uint64_t budgetMiB = 0, meshBudgetMiB = 0;
   bool bytes = false;
+  double sweeps = 0, sentMiB = 0, vsFirst = -1; // vsFirst: max diff against another budget's image
   double wall = 0, project = 0, extract = 0, effect = 0, sort = 0, composite = 0, transfer = 0;
   double records = 0, composited = 0, resorted = 0, passes = 0, deviceMiB = 0, cpu = 0, diff = -1;
   double bin = 0, tiles = 0; // the CPU backend's stages (--main openmp)
@@ -197,9 +204,10 @@ void writePpm(const std::string& path, const Image& img)
 // GPU frames (after two warm-ups) and, on the first of them, OpenMP frames.
 Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t budgetMiB,
   int frames, int cpuFrames, const Options& o, const std::string& imagePath = std::string(),
-  bool bytes = false)
+  bool bytes = false, uint64_t meshBudgetMiB = 0, Image* firstImage = nullptr)
 {
   Row row;
+  row.meshBudgetMiB = meshBudgetMiB;
   row.tets = static_cast<int64_t>(w.tetrahedra.size());
   row.res = res;
   row.budgetMiB = budgetMiB;
@@ -212,9 +220,10 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     opt.samplesPerCell = o.sampled;
   }
   opt.memoryBudget = budgetMiB << 20;
+  opt.meshBudget = meshBudgetMiB << 20;
   opt.bytes = bytes;
   row.bytes = bytes;
-  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, rsp, pa, dev, bi, ti;
+  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, rsp, pa, dev, bi, ti, sw, sent;
   Image img, first;
   std::string error;
   for (int f = -2; f < frames; ++f)
@@ -255,7 +264,11 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     rsp.push_back(static_cast<double>(s.pixelsResorted));
     pa.push_back(s.passes);
     dev.push_back(s.deviceBytes / 1048576.0);
+    sw.push_back(s.meshSweeps);
+    sent.push_back(s.meshUploadBytes / 1048576.0);
   }
+  if (firstImage)
+    *firstImage = first;
   row.frames = frames;
   row.wall = median(wall);
   row.project = median(pr);
@@ -270,6 +283,8 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   row.composited = median(comp);
   row.resorted = median(rsp);
   row.passes = median(pa);
+  row.sweeps = median(sw);
+  row.sentMiB = median(sent);
   row.deviceMiB = *std::max_element(dev.begin(), dev.end());
   if (cpu && cpuFrames > 0)
   {
@@ -298,25 +313,29 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
 std::string markdown(const std::vector<Row>& rows)
 {
   std::ostringstream o;
-  o << "| tets | image | budget MiB | passes | records (M) | composited (M) | pixels re-sorted | "
-       "GPU ms (wall) | project | "
+  o << "| tets | image | budget MiB | mesh budget MiB | sweeps | sent MiB | passes | records (M) | "
+       "composited (M) | pixels re-sorted | GPU ms (wall) | project | "
        "extract | effect | sort | composite | transfer | device MiB | OpenMP ms | speed-up | max "
-       "diff |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "diff | vs first |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+       "\n";
   char buf[512];
   for (const Row& r : rows)
   {
     std::snprintf(buf, sizeof buf,
-      "| %.2fM | %d^2%s | %s | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
+      "| %.2fM | %d^2%s | %s | %s | %.0f | %.0f | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | "
+      "%.2f | %.2f | %.2f "
       "| %.2f | "
-      "%.0f | %s | %s | %s |\n",
+      "%.0f | %s | %s | %s | %s |\n",
       r.tets / 1e6, r.res, r.bytes ? " bytes" : "",
-      r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default", r.passes, r.records / 1e6,
-      r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project, 1e3 * r.extract,
-      1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer, r.deviceMiB,
-      r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
+      r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default",
+      r.meshBudgetMiB ? std::to_string(r.meshBudgetMiB).c_str() : "default", r.sweeps, r.sentMiB,
+      r.passes, r.records / 1e6, r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project,
+      1e3 * r.extract, 1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer,
+      r.deviceMiB, r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
       r.cpuFramesRun ? std::to_string(r.cpu / r.wall).substr(0, 6).c_str() : "-",
-      r.diff >= 0 ? std::to_string(r.diff).substr(0, 8).c_str() : "-");
+      r.diff >= 0 ? std::to_string(r.diff).substr(0, 8).c_str() : "-",
+      r.vsFirst >= 0 ? std::to_string(r.vsFirst).substr(0, 8).c_str() : "-");
     o << buf;
   }
   return o.str();
@@ -370,6 +389,8 @@ int main(int argc, char** argv)
       o.nodes = std::atoi(b.c_str());
     else if (a == "--sampled")
       o.sampled = std::atoi(b.c_str());
+    else if (a == "--mesh-budgets")
+      o.meshBudgetsMiB = parseList(b);
     else if (a == "--zoom")
       o.zoom = std::max(1e-3, std::atof(b.c_str()));
   }
@@ -395,10 +416,20 @@ int main(int argc, char** argv)
     {
       // The OpenMP reference once per mesh (its time does not depend on the
       // GPU's budget).
-      rows.push_back(
-        run(*gpu, b == 0 ? cpu.get() : nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[b]),
-          o.frames, o.cpuFrames, o, (b == 0 && e == o.extents.front()) ? o.image : std::string()));
-      std::cerr << markdown({rows.back()});
+      Image firstOfMesh;
+      for (size_t m = 0; m < o.meshBudgetsMiB.size(); ++m)
+      {
+        Image img;
+        rows.push_back(run(*gpu, b == 0 && m == 0 ? cpu.get() : nullptr, w, e, o.res,
+          static_cast<uint64_t>(o.budgetsMiB[b]), o.frames, o.cpuFrames, o,
+          (b == 0 && m == 0 && e == o.extents.front()) ? o.image : std::string(), false,
+          static_cast<uint64_t>(o.meshBudgetsMiB[m]), &img));
+        if (m == 0)
+          firstOfMesh = std::move(img);
+        else
+          rows.back().vsFirst = maxDiff(firstOfMesh, img);
+        std::cerr << markdown({rows.back()});
+      }
     }
     if (o.bytes && !o.budgetsMiB.empty())
     {

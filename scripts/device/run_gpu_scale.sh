@@ -11,6 +11,12 @@
 # first, for a following call of run_gpu_peers.sh on the same machine.
 # Files in $OUT: gpu.txt, scale.md, scale.log, scale-summary.txt.
 #   DEADLINE: seconds the whole script may take (default 480)
+#   SCALE_BILLION=1: the billion-tetrahedron mesh too, last
+#   SCALE_STREAM=1: streaming (MeshResidency): the billion mesh resident and
+#   with an 8 GiB mesh budget (images compared), then 2.16 billion
+#   tetrahedra, past the device's 32-bit names and an 80 GB card's memory
+#   SCALE_EXTENTS="", SCALE_SIZES="": leave those runs out
+#   BENCH_GPU=program: that bench_gpu instead of .gpupeers/bin's
 set -uo pipefail
 deadline=${DEADLINE:-480}
 summary_name=scale-summary.txt
@@ -24,8 +30,15 @@ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >"$OUT/gpu.
 note "GPU: $(sed -n 2p "$OUT/gpu.txt")"
 bin=/tmp/cellproj-scale
 mkdir -p "$bin"
-xz -dc .gpupeers/bin/bench_gpu.xz >"$bin/bench_gpu" && chmod +x "$bin/bench_gpu" ||
-  { note "no bench_gpu in .gpupeers/bin (scripts/device/prepare_peers.sh)"; exit 1; }
+if [ -n "${BENCH_GPU:-}" ]; then
+  cp "$BENCH_GPU" "$bin/bench_gpu"
+  for d in "$PWD"/.device/hwy/lib/*/; do
+    [ -d "$d" ] && export LD_LIBRARY_PATH="${d%/}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  done
+else
+  xz -dc .gpupeers/bin/bench_gpu.xz >"$bin/bench_gpu" && chmod +x "$bin/bench_gpu" ||
+    { note "no bench_gpu in .gpupeers/bin (scripts/device/prepare_peers.sh)"; exit 1; }
+fi
 export LD_LIBRARY_PATH="$PWD/.gpupeers/bin/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 md="$OUT/scale.md"
 : >"$md"
@@ -34,7 +47,7 @@ md="$OUT/scale.md"
 one() {
   local label=$1 t
   shift
-  t=$(left 240)
+  t=$(left "${cap:-240}")
   [ "$t" -lt 20 ] && { note "$label: skipped, deadline"; return; }
   nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits -lms 100 >"$bin/mem" 2>/dev/null &
   local smi=$! start
@@ -50,12 +63,17 @@ one() {
   { echo "### $label (rc $rc, card's peak memory in use ${peak:-?} MiB)"; echo
     [ "$rc" -eq 0 ] && sed -n '3,$p' "$bin/table.md"; echo; } >>"$md"
 }
-for e in ${SCALE_EXTENTS:-32 64 128 200}; do
+for e in ${SCALE_EXTENTS-32 64 128 200}; do
   one "extent $e, 1024^2" --extents "$e" --res 1024 --frames 5 --bytes 1
 done
-for r in ${SCALE_SIZES:-512 2048 4096}; do
+for r in ${SCALE_SIZES-512 2048 4096}; do
   one "extent 32, ${r}^2" --extents 32 --res "$r" --frames 5
 done
 # The billion-tetrahedron mesh last (extent 292: 995.8M), while time is left.
 [ -n "${SCALE_BILLION:-}" ] && one "extent 292, 1024^2" --extents 292 --res 1024 --frames 3 --bytes 1
+if [ -n "${SCALE_STREAM:-}" ]; then
+  one "extent 292, 1024^2, mesh budget default and 8 GiB" --extents 292 --res 1024 --frames 3 \
+    --mesh-budgets 0,8192
+  cap=420 one "extent 378, 1024^2 (2.16B tetrahedra, streamed)" --extents 378 --res 1024 --frames 1
+fi
 note "done in $(($(date +%s) - t0)) s"

@@ -38,6 +38,10 @@ build=${BUILD_DIR:-/tmp/cellproj-build}
 bin="$build/bin"
 if [ -n "${PREBUILT:-}" ]; then
   bin=$PREBUILT
+  # Built on Debian: Highway's libraries come with .device/hwy.
+  for d in "$PWD"/.device/hwy/lib/*/; do
+    [ -d "$d" ] && export LD_LIBRARY_PATH="${d%/}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  done
   note "using carried programs in $bin"
 else
   gen=()
