@@ -13,8 +13,10 @@
 #   DEADLINE: seconds the whole script may take (default 480)
 #   SCALE_BILLION=1: the billion-tetrahedron mesh too, last
 #   SCALE_STREAM=1: streaming (MeshResidency): the billion mesh resident and
-#   with an 8 GiB mesh budget (images compared), then 2.16 billion
-#   tetrahedra, past the device's 32-bit names and an 80 GB card's memory
+#   with an 8 GiB mesh budget (images compared), then a mesh whose resident
+#   form (36 B a tetrahedron, 32 B a vertex) is larger than the card: 2.16
+#   billion tetrahedra (extent 378, 92 GB) on an 80 GB card, 3.48 billion
+#   (extent 443, 147 GB) on a larger one; STREAM_EXTENT picks another
 #   SCALE_EXTENTS="", SCALE_SIZES="": leave those runs out
 #   BENCH_GPU=program: that bench_gpu instead of .gpupeers/bin's
 set -uo pipefail
@@ -74,6 +76,8 @@ done
 if [ -n "${SCALE_STREAM:-}" ]; then
   one "extent 292, 1024^2, mesh budget default and 8 GiB" --extents 292 --res 1024 --frames 3 \
     --mesh-budgets 0,8192
-  cap=420 one "extent 378, 1024^2 (2.16B tetrahedra, streamed)" --extents 378 --res 1024 --frames 1
+  card=$(nvidia-smi --query-gpu=memory.total --format=csv,noheader,nounits | head -1)
+  e=${STREAM_EXTENT:-$([ "${card:-0}" -gt 100000 ] && echo 443 || echo 378)}
+  cap=450 one "extent $e, 1024^2 (streamed; card $card MiB)" --extents "$e" --res 1024 --frames 1
 fi
 note "done in $(($(date +%s) - t0)) s"

@@ -287,14 +287,6 @@ def make_frame(anari, device, size, renderer, camera, world):
     return frame
 
 
-def frame_duration_ms(frame):
-    """ANARI's frame property 'duration' in ms, where pynari exposes it (1.4.0 does not)."""
-    try:
-        return 1000.0 * float(frame.get("duration"))
-    except Exception:
-        return None
-
-
 def read_linear(frame, width, height):
     """The color channel as float RGB with row 0 at the top."""
     rgba = np.array(frame.get("channel.color"), dtype=np.float32).reshape(height, width, 4)
@@ -505,21 +497,18 @@ def time_spp(s, views, spp, deadline):
     # One untimed render so that buffer reallocation after the pixelSamples change is not timed.
     s.fresh(views[0], spp)
     s.frame.render()
-    times, durations, reads = [], [], []
+    times, reads = [], []
     for view in views:
         if deadline.expired():
             break
         s.fresh(view)
         times.append(timed_render(s.frame))
-        d = frame_duration_ms(s.frame)
-        if d is not None:
-            durations.append(d)
         # What reading the image adds: the frame with its image in host memory,
         # as our benchmark's wall time has it.
         start = time.perf_counter()
         s.image()
         reads.append(times[-1] + 1000.0 * (time.perf_counter() - start))
-    return times, durations, reads
+    return times, reads
 
 
 def render_converged(s, view, total, deadline):
@@ -549,14 +538,13 @@ def run_benchmark(s, args, ours, results, deadline):
     for spp in args.spp:
         if deadline.expired():
             break
-        times, durations, reads = time_spp(s, views, spp, deadline)
+        times, reads = time_spp(s, views, spp, deadline)
         if not times:
             break
         row = {"spp": spp}
         results["rows"].append(row)
         row["times_ms"] = times
         row["median_ms"] = statistics.median(times) if times else None
-        row["duration_ms"] = statistics.median(durations) if durations else None
         row["with_read_ms"] = statistics.median(reads)
         if deadline.expired():
             break
@@ -797,7 +785,6 @@ def main(argv=None):
         results["objects_ms"] = 1000.0 * (time.perf_counter() - t0)
         results["first_frame_ms"] = timed_render(session.frame)
         results["setup_ms"] = 1000.0 * (time.perf_counter() - t0)
-        results["first_frame_duration_ms"] = frame_duration_ms(session.frame)
         log(f"set-up {results['setup_ms']:.1f} ms (first frame {results['first_frame_ms']:.1f} ms)")
         if args.ambient == "auto" and ours is not None:
             radiance, ratio = calibrate_ambient(session, ours)
