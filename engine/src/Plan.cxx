@@ -19,8 +19,8 @@ uint64_t deviceBytesPerTetrahedron(bool cellScalars)
   return 16 + (cellScalars ? 4 : 0) + 4 + 2 * 4 + 2 * 4;
 }
 
-MeshResidency planMeshResidency(
-  int64_t numVertices, int64_t numTetrahedra, bool cellScalars, uint64_t meshBudget)
+MeshResidency planMeshResidency(int64_t numVertices, int64_t numTetrahedra, bool cellScalars,
+  uint64_t meshBudget, uint64_t workBudget)
 {
   MeshResidency plan;
   const uint64_t nv = static_cast<uint64_t>(std::max<int64_t>(0, numVertices));
@@ -38,8 +38,10 @@ MeshResidency planMeshResidency(
       " bytes of device memory; the mesh budget is " + std::to_string(meshBudget);
     return plan;
   }
-  plan.chunkTetrahedra =
-    std::min(std::min(nt, MaxChunkTetrahedra), (meshBudget - vertexBytes) / perTet);
+  const uint64_t byWork =
+    std::max(MinChunkTetrahedra, workBudget / ChunkShareOfWorkBudget / FrameBytesPerTetrahedron);
+  plan.chunkTetrahedra = std::min(
+    std::min(nt, MaxChunkTetrahedra), std::min((meshBudget - vertexBytes) / perTet, byWork));
   return plan;
 }
 

@@ -90,8 +90,8 @@ TEST(Plan, OnlyTheDocumentedBlockCounts)
 }
 
 // Issue 18's billion on an 80 GB card stays resident; four billion stream in
-// chunks that fill what the vertices leave; a budget below the vertices is a
-// problem to report, not a frame to try.
+// chunks whose frame arrays take a quarter of the working budget at most; a
+// budget below the vertices is a problem to report, not a frame to try.
 TEST(Plan, MeshResidency)
 {
   const uint64_t GiB = uint64_t(1) << 30;
@@ -99,41 +99,49 @@ TEST(Plan, MeshResidency)
   const uint64_t perTet = cellproj::deviceBytesPerTetrahedron(false);
   EXPECT_EQ(perTet, 36u);
   EXPECT_EQ(cellproj::deviceBytesPerTetrahedron(true), 40u);
-  const uint64_t card = cellproj::cudaDefaultMeshBudget(76 * GiB, 0, 19 * GiB);
+  const uint64_t work = 19 * GiB; // a quarter of the card
+  const uint64_t card = cellproj::cudaDefaultMeshBudget(76 * GiB, 0, work);
   EXPECT_EQ(card, (57 * GiB) / 10 * 9);
   // What this renderer holds already counts as free.
-  EXPECT_EQ(cellproj::cudaDefaultMeshBudget(70 * GiB, 6 * GiB, 19 * GiB), card);
+  EXPECT_EQ(cellproj::cudaDefaultMeshBudget(70 * GiB, 6 * GiB, work), card);
   EXPECT_EQ(cellproj::cudaDefaultMeshBudget(GiB, 0, 2 * GiB), 0u);
+  const uint64_t byWork = work / 4 / cellproj::FrameBytesPerTetrahedron;
 
-  auto one = cellproj::planMeshResidency(billion / 5, billion, false, card);
+  auto one = cellproj::planMeshResidency(billion / 5, billion, false, card, work);
   EXPECT_FALSE(one.streamed);
   EXPECT_TRUE(one.problem.empty());
-  // Past 32-bit names: streamed whatever the budget, in chunks of 2^29.
-  auto named = cellproj::planMeshResidency(billion / 2, 3 * billion, false, uint64_t(1) << 50);
+  // Past 32-bit names: streamed whatever the budget, in chunks of at most 2^29.
+  const uint64_t huge = uint64_t(1) << 50;
+  auto named = cellproj::planMeshResidency(billion / 2, 3 * billion, false, huge, huge);
   EXPECT_TRUE(named.streamed);
   EXPECT_EQ(named.chunkTetrahedra, cellproj::MaxChunkTetrahedra);
 
-  auto four = cellproj::planMeshResidency(4 * billion / 5, 4 * billion, false, card);
+  auto four = cellproj::planMeshResidency(4 * billion / 5, 4 * billion, false, card, work);
   EXPECT_TRUE(four.streamed);
   EXPECT_TRUE(four.problem.empty());
+  EXPECT_EQ(four.chunkTetrahedra, byWork);
   const uint64_t vertexBytes = cellproj::DeviceBytesPerVertex * uint64_t(4 * billion / 5);
-  EXPECT_EQ(four.chunkTetrahedra, cellproj::MaxChunkTetrahedra); // what names allow
-  // A tighter budget: chunks as large as what the vertices leave.
-  const uint64_t tighter = vertexBytes + 10 * GiB;
-  EXPECT_EQ(
-    cellproj::planMeshResidency(4 * billion / 5, 4 * billion, false, tighter).chunkTetrahedra,
-    10 * GiB / perTet);
   EXPECT_LE(vertexBytes + four.chunkTetrahedra * perTet, card);
+  // A tighter mesh budget: chunks as large as what the vertices leave.
+  const uint64_t tighter = vertexBytes + GiB;
+  EXPECT_EQ(
+    cellproj::planMeshResidency(4 * billion / 5, 4 * billion, false, tighter, work).chunkTetrahedra,
+    GiB / perTet);
 
-  auto tight = cellproj::planMeshResidency(1000, 100000, true, 1000 * 32 + 10);
+  auto tight = cellproj::planMeshResidency(1000, 100000, true, 1000 * 32 + 10, work);
   EXPECT_TRUE(tight.streamed);
   EXPECT_NE(tight.problem.find("vertices"), std::string::npos) << tight.problem;
-  // Chunks as large as the budget allows, and never below the smallest.
-  auto small = cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 4999 * perTet);
+  // Chunks as large as the budget allows, and never below the smallest,
+  // however small the working budget.
+  auto small = cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 4999 * perTet, work);
   EXPECT_TRUE(small.streamed);
   EXPECT_EQ(small.chunkTetrahedra, 4999u);
-  EXPECT_FALSE(cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 5000 * perTet).streamed);
+  EXPECT_EQ(
+    cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 4999 * perTet, 1).chunkTetrahedra,
+    cellproj::MinChunkTetrahedra);
+  EXPECT_FALSE(
+    cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 5000 * perTet, work).streamed);
   auto least = cellproj::planMeshResidency(
-    10, 5000, false, 10 * 32 + cellproj::MinChunkTetrahedra * perTet - 1);
+    10, 5000, false, 10 * 32 + cellproj::MinChunkTetrahedra * perTet - 1, work);
   EXPECT_FALSE(least.problem.empty());
 }

@@ -62,9 +62,17 @@ constexpr uint64_t MinChunkTetrahedra = uint64_t(1) << 10;
 // 2^31 tetrahedra, a larger one streams in chunks of at most 2^29.
 constexpr uint64_t MaxResidentTetrahedra = (uint64_t(1) << 31) - 1;
 constexpr uint64_t MaxChunkTetrahedra = uint64_t(1) << 29;
+// A chunk's frame arrays (count, depth keys and order: 20 B a tetrahedron)
+// are working memory too, beside the pass's records: they take at most this
+// share of the working budget, so a chunk never costs the passes their room
+// (more passes would each send the whole mesh again; more chunks only cost
+// launches).
+constexpr uint64_t FrameBytesPerTetrahedron = 20;
+constexpr int ChunkShareOfWorkBudget = 4; // a quarter
 
-MeshResidency planMeshResidency(
-  int64_t numVertices, int64_t numTetrahedra, bool cellScalars, uint64_t meshBudget);
+// workBudget: FramePlan::budget of the frame.
+MeshResidency planMeshResidency(int64_t numVertices, int64_t numTetrahedra, bool cellScalars,
+  uint64_t meshBudget, uint64_t workBudget);
 
 // The mesh budget with CUDA when none is given: what is free on the card
 // with what this renderer holds already (it is reused), less the working

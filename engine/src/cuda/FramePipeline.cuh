@@ -245,8 +245,8 @@ void FramePipeline<Exec>::uploadMesh(
   Ex.release(Vertices);
   const uint64_t budget =
     meshBudget ? meshBudget : cudaDefaultMeshBudget(Ex.freeBytes(), Ex.bytesInUse(), workBudget);
-  Residency =
-    planMeshResidency(mesh.numVertices, mesh.numTetrahedra, mesh.cellScalars != nullptr, budget);
+  Residency = planMeshResidency(
+    mesh.numVertices, mesh.numTetrahedra, mesh.cellScalars != nullptr, budget, workBudget);
   if (!Residency.problem.empty())
     throw std::runtime_error(Residency.problem);
   const size_t nv = static_cast<size_t>(mesh.numVertices);
