@@ -7,14 +7,23 @@
 # writes $OUT/cpu-scaling.md (frame times, speed-up and efficiency against
 # one thread) and $OUT/cpu-scaling.log.
 #   THREADS: thread counts (default "1 4 16"); EXTENTS (default "32 66");
-#   RES (default 512); FRAMES (default 3, after bench_gpu's two warm-ups).
+#   RES (default 512); FRAMES (default 3, after bench_gpu's two warm-ups);
+#   BENCH_GPU=program: a carried bench_gpu instead of building one.
 set -uo pipefail
 OUT=${OUT:-/tmp/cellproj-out}
 mkdir -p "$OUT"
 build=${BUILD_DIR:-/tmp/cellproj-cpu}
 gen=()
 command -v ninja >/dev/null && gen=(-G Ninja)
-if ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CUDA=OFF \
+bench="$build/bin/bench_gpu"
+if [ -n "${BENCH_GPU:-}" ]; then
+  # A carried build (prepare.sh --prebuilt): its Highway libraries are in .device/hwy.
+  bench=$BENCH_GPU
+  for d in "$PWD"/.device/hwy/lib/*/; do
+    [ -d "$d" ] && export LD_LIBRARY_PATH="${d%/}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  done
+  : >"$OUT/cpu-scaling.log"
+elif ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CUDA=OFF \
          -DCMAKE_POLICY_VERSION_MINIMUM=3.5 -DCMAKE_PREFIX_PATH="$PWD/.device/hwy" &&
        cmake --build "$build" -j "$(nproc)" --target bench_gpu; } >"$OUT/cpu-scaling.log" 2>&1; then
   echo "build FAILED"
@@ -26,6 +35,7 @@ md="$OUT/cpu-scaling.md"
 {
   echo "OpenMP backend, bench_gpu --main openmp, ${RES:-512}^2, median of ${FRAMES:-3} frame(s)"
   echo "after two warm-ups; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
+  echo "($(lscpu 2>/dev/null | grep -E '^(Thread|Core|Socket|NUMA node)\(s\)' | tr -s ' ' | paste -sd ';'))"
   echo
   echo "| tets | threads | ms | speed-up vs 1 | efficiency | project ms | bin ms | tiles ms |"
   echo "|---|---:|---:|---:|---:|---:|---:|---:|"
@@ -33,7 +43,7 @@ md="$OUT/cpu-scaling.md"
 for e in ${EXTENTS:-32 66}; do
   one=
   for t in $threads; do
-    row=$(OMP_NUM_THREADS=$t OMP_PROC_BIND=close OMP_PLACES=cores "$build/bin/bench_gpu" \
+    row=$(OMP_NUM_THREADS=$t OMP_PROC_BIND=close OMP_PLACES=cores "$bench" \
       --main openmp --extents "$e" --res "${RES:-512}" --frames "${FRAMES:-3}" --cpu-frames 0 \
       --budgets 0 --hires 0 --bytes 0 2>>"$OUT/cpu-scaling.log")
     echo "E=$e threads=$t: $row" >>"$OUT/cpu-scaling.log"
@@ -41,7 +51,9 @@ for e in ${EXTENTS:-32 66}; do
     main=$(echo "$row" | grep -m1 '^| [0-9]')
     stages=$(echo "$row" | grep '^| [0-9]' | tail -1)
     tets=$(echo "$main" | cut -d'|' -f2 | tr -d ' ')
-    ms=$(echo "$main" | cut -d'|' -f9 | tr -d ' ')
+    # The wall time's column by its name (bench_gpu's table has grown before).
+    col=$(echo "$row" | grep -m1 '^| tets' | tr '|' '\n' | grep -n 'GPU ms (wall)' | cut -d: -f1)
+    ms=$(echo "$main" | cut -d'|' -f"${col:-9}" | tr -d ' ')
     [ -z "$one" ] && one=$ms
     awk -v tets="$tets" -v t="$t" -v ms="$ms" -v one="$one" -v st="$stages" 'BEGIN {
       split(st, f, "|"); s = one / ms
