@@ -114,6 +114,26 @@ uint64_t rangeBegin(uint64_t total, int r, int ranges)
   return total * static_cast<uint64_t>(r) / static_cast<uint64_t>(ranges);
 }
 
+// Binning cuts the ids into this many ranges a thread, taken as threads come
+// free: with one range a thread, one late thread (a busy core, a shared
+// host) held every other one at the stage's end. Each range keeps its own
+// tile counts, so the lists stay in id order whoever bins it.
+constexpr int BinRangesPerThread = 8;
+// ...but never ranges so small that their tile counts (one per tile, summed
+// serially) cost more than a quarter of binning their tetrahedra.
+constexpr uint64_t BinMinRangeTetrahedra = uint64_t(1) << 14;
+constexpr uint64_t BinTetrahedraPerTileCount = 4;
+
+int binRanges(uint64_t total, int threads, uint64_t tiles)
+{
+  if (threads <= 1)
+    return 1;
+  const uint64_t least = std::max(BinMinRangeTetrahedra, BinTetrahedraPerTileCount * tiles);
+  const uint64_t bySize = std::max<uint64_t>(1, total / least);
+  return static_cast<int>(std::max<uint64_t>(static_cast<uint64_t>(threads),
+    std::min<uint64_t>(bySize, static_cast<uint64_t>(threads) * BinRangesPerThread)));
+}
+
 int threadCount(bool parallel, int requested)
 {
 #ifdef _OPENMP
@@ -390,19 +410,24 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
 {
   const int nTiles = fd.tilesX * fd.tilesY;
   const uint32_t total = static_cast<uint32_t>(fd.mesh->numTetrahedra + fd.extraScalar.size());
-  const int ranges = std::max(1, threads);
+  const int ranges = binRanges(total, threads, static_cast<uint64_t>(nTiles));
   auto firstId = [&](int r) { return static_cast<uint32_t>(rangeBegin(total, r, ranges)); };
   // A tetrahedron's tiles, packed (16 bits for each of tx0, ty0, tx1, ty1);
   // NotDrawn and Transparent otherwise.
   constexpr uint64_t NotDrawn = ~uint64_t(0), Transparent = ~uint64_t(0) - 1;
   fd.tileRange.resize(total);
-  std::vector<uint32_t> count(static_cast<size_t>(ranges) * nTiles, 0);
-  double area = 0;
+  // Each range's tile counts, a cache line apart from the next range's.
+  const size_t stride = (static_cast<size_t>(nTiles) + 15) / 16 * 16;
+  std::vector<uint32_t> count(static_cast<size_t>(ranges) * stride, 0);
+  // Summed in range order afterwards: the layout reads the total, and it
+  // must not depend on which thread took which range.
+  std::vector<double> rangeArea(static_cast<size_t>(ranges), 0.0);
   int64_t transparentCount = 0;
-#pragma omp parallel for num_threads(threads) schedule(static, 1) reduction(+ : area, transparentCount)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) reduction(+ : transparentCount)
   for (int r = 0; r < ranges; ++r)
   {
-    uint32_t* c = &count[static_cast<size_t>(r) * nTiles];
+    uint32_t* c = &count[static_cast<size_t>(r) * stride];
+    double area = 0; // kept local: neighbouring ranges' sums share cache lines
     for (uint32_t id = firstId(r); id < firstId(r + 1); ++id)
     {
       uint64_t& range = fd.tileRange[id];
@@ -428,7 +453,11 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
         for (uint64_t tx = tx0; tx <= tx1; ++tx)
           ++c[ty * fd.tilesX + tx];
     }
+    rangeArea[static_cast<size_t>(r)] = area;
   }
+  double area = 0;
+  for (double a : rangeArea)
+    area += a;
   fd.bboxPixels = area;
   fd.transparent = transparentCount;
   // Each range's first slot in each tile.
@@ -439,17 +468,17 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
     fd.tileStart[t] = next;
     for (int r = 0; r < ranges; ++r)
     {
-      const uint32_t n = count[static_cast<size_t>(r) * nTiles + t];
-      count[static_cast<size_t>(r) * nTiles + t] = next;
+      const uint32_t n = count[static_cast<size_t>(r) * stride + t];
+      count[static_cast<size_t>(r) * stride + t] = next;
       next += n;
     }
   }
   fd.tileStart[nTiles] = next;
   fd.tileTets.resize(next);
-#pragma omp parallel for num_threads(threads) schedule(static, 1)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
   for (int r = 0; r < ranges; ++r)
   {
-    uint32_t* c = &count[static_cast<size_t>(r) * nTiles];
+    uint32_t* c = &count[static_cast<size_t>(r) * stride];
     for (uint32_t id = firstId(r); id < firstId(r + 1); ++id)
     {
       const uint64_t range = fd.tileRange[id];
@@ -805,7 +834,9 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     const double listed = tets * (meanSide + t) * (meanSide + t) / (t * t);
     const double fixed = fixedBase +
       4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) +
-      4.0 * (pixels / (t * t) + 2) * (threads + 1); // tile starts, each id range's offsets
+      4.0 * (pixels / (t * t) + 2) *
+        (binRanges(fd.tileRange.size(), threads, static_cast<uint64_t>(pixels / (t * t))) +
+          1); // tile starts, each id range's offsets
     perThread = (static_cast<double>(budget) - fixed) / threads;
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
     // Twice the estimate: vectors grow by doubling.
