@@ -12,7 +12,8 @@
 # Files in $OUT: gpu.txt, scale.md, scale.log, scale-summary.txt.
 #   DEADLINE: seconds the whole script may take (default 480)
 #   SCALE_BILLION=1: the billion-tetrahedron mesh too, last
-#   SCALE_STREAM=1: streaming (MeshResidency): the billion mesh resident and
+#   SCALE_STREAM=1 (or billion, or larger: that half alone): streaming
+#   (MeshResidency): the billion mesh resident and
 #   with an 8 GiB mesh budget (images compared), then a mesh whose resident
 #   form (36 B a tetrahedron, 32 B a vertex) is larger than the card: 2.16
 #   billion tetrahedra (extent 378, 92 GB) on an 80 GB card, 3.48 billion
@@ -73,9 +74,12 @@ for r in ${SCALE_SIZES-512 2048 4096}; do
 done
 # The billion-tetrahedron mesh last (extent 292: 995.8M), while time is left.
 [ -n "${SCALE_BILLION:-}" ] && one "extent 292, 1024^2" --extents 292 --res 1024 --frames 3 --bytes 1
-if [ -n "${SCALE_STREAM:-}" ]; then
+stream=${SCALE_STREAM:-}
+if [ "$stream" = 1 ] || [ "$stream" = billion ]; then
   one "extent 292, 1024^2, mesh budget default and 8 GiB" --extents 292 --res 1024 --frames 3 \
     --mesh-budgets 0,8192
+fi
+if [ "$stream" = 1 ] || [ "$stream" = larger ]; then
   card=$(nvidia-smi --query-gpu=memory.total --format=csv,noheader,nounits | head -1)
   e=${STREAM_EXTENT:-$([ "${card:-0}" -gt 100000 ] && echo 443 || echo 378)}
   cap=450 one "extent $e, 1024^2 (streamed; card $card MiB)" --extents "$e" --res 1024 --frames 1
