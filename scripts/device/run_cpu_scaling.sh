@@ -19,9 +19,8 @@ bench="$build/bin/bench_gpu"
 if [ -n "${BENCH_GPU:-}" ]; then
   # A carried build (prepare.sh --prebuilt): its Highway libraries are in .device/hwy.
   bench=$BENCH_GPU
-  for d in "$PWD"/.device/hwy/lib/*/; do
-    [ -d "$d" ] && export LD_LIBRARY_PATH="${d%/}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-  done
+  # shellcheck source=scripts/device/hwy_env.sh
+  . scripts/device/hwy_env.sh
   : >"$OUT/cpu-scaling.log"
 elif ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CUDA=OFF \
          -DCMAKE_POLICY_VERSION_MINIMUM=3.5 -DCMAKE_PREFIX_PATH="$PWD/.device/hwy" &&

@@ -35,9 +35,8 @@ bin=/tmp/cellproj-scale
 mkdir -p "$bin"
 if [ -n "${BENCH_GPU:-}" ]; then
   cp "$BENCH_GPU" "$bin/bench_gpu"
-  for d in "$PWD"/.device/hwy/lib/*/; do
-    [ -d "$d" ] && export LD_LIBRARY_PATH="${d%/}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-  done
+  # shellcheck source=scripts/device/hwy_env.sh
+  . scripts/device/hwy_env.sh
 else
   xz -dc .gpupeers/bin/bench_gpu.xz >"$bin/bench_gpu" && chmod +x "$bin/bench_gpu" ||
     { note "no bench_gpu in .gpupeers/bin (scripts/device/prepare_peers.sh)"; exit 1; }

@@ -39,9 +39,8 @@ bin="$build/bin"
 if [ -n "${PREBUILT:-}" ]; then
   bin=$PREBUILT
   # Built on Debian: Highway's libraries come with .device/hwy.
-  for d in "$PWD"/.device/hwy/lib/*/; do
-    [ -d "$d" ] && export LD_LIBRARY_PATH="${d%/}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-  done
+  # shellcheck source=scripts/device/hwy_env.sh
+  . scripts/device/hwy_env.sh
   note "using carried programs in $bin"
 else
   gen=()

@@ -23,9 +23,8 @@ export PATH="$PATH:/usr/local/cuda/bin"
 bin=.device/bin
 for f in "$bin"/*.xz; do [ -f "$f" ] && xz -d -f "$f"; done
 chmod +x "$bin"/* 2>/dev/null
-for d in "$PWD"/.device/hwy/lib/*/; do
-  [ -d "$d" ] && export LD_LIBRARY_PATH="${d%/}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-done
+# shellcheck source=scripts/device/hwy_env.sh
+. scripts/device/hwy_env.sh
 scale() {
   local t=$1
   shift
