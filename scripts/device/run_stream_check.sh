@@ -40,19 +40,19 @@ cp "$OUT/scale.md" "$OUT/scale-billion.md" 2>/dev/null
 
 # 2. The CUDA cases, then memcheck on what streams and what passes.
 start=$(date +%s)
-timeout "$(left 150)" "$bin/CellProjectionEngineTests" --gtest_color=no \
+timeout "$(left 120)" "$bin/CellProjectionEngineTests" --gtest_color=no \
   --gtest_filter='*cuda*:*Cuda*:Plan*' >"$OUT/tests.log" 2>&1
 note "CUDA cases rc=$? in $(($(date +%s) - start)) s: $(grep -E '^\[  (PASSED|FAILED) ' "$OUT/tests.log" | tr '\n' ' ')"
 grep -E '^\[  FAILED  \]' "$OUT/tests.log" | tee -a "$summary"
 note "largest CUDA-vs-Serial difference: $(grep -o '^\[cuda\] max |diff| [0-9.e+-]*' "$OUT/tests.log" | awk '{print $4}' | sort -g | tail -1)"
 start=$(date +%s)
-timeout "$(left 90)" compute-sanitizer --tool memcheck --error-exitcode 3 "$bin/CellProjectionEngineTests" \
+timeout "$(left 60)" compute-sanitizer --tool memcheck --error-exitcode 3 "$bin/CellProjectionEngineTests" \
   --gtest_color=no --gtest_filter='*Streams/cuda:*SubPixel*/cuda:*SmallBudget*/cuda:*CameraInside*/cuda' \
   >"$OUT/sanitizer.log" 2>&1
 note "memcheck rc=$? in $(($(date +%s) - start)) s: $(grep -E 'ERROR SUMMARY' "$OUT/sanitizer.log" | tail -1)"
 
 # 3. Larger than the card.
-scale 300 SCALE_STREAM=larger
+scale 400 SCALE_STREAM=larger
 cat "$OUT/scale-billion.md" "$OUT/scale.md" >"$OUT/scale-all.md" 2>/dev/null &&
   mv "$OUT/scale-all.md" "$OUT/scale.md" && rm -f "$OUT/scale-billion.md"
 
