@@ -157,6 +157,7 @@ private:
   struct FrameState;
   void countIds(FrameState& st, const Region& r, unsigned long long* rowRecords, int slot);
   void orderLive(FrameState& st, uint32_t* front = nullptr);
+  bool planIds(FrameState& st, uint32_t* front);
   void reserveRecords(uint64_t n, double slack, uint64_t capacity, bool shading);
   void emitRecords(const FrameState& st, const Region& r, uint32_t base, bool maxDepth);
   void compositePass(const FrameState& st, const Region& r, uint32_t n);
@@ -346,7 +347,7 @@ struct FramePipeline<Exec>::FrameState
   // A streamed mesh (MeshResidency): its chunks with records in the whole
   // image, front to back, and what the frame sent and swept.
   const Mesh* mesh = nullptr;
-  bool streamed = false, clip = false;
+  bool clip = false;
   struct ChunkAt
   {
     uint64_t index;
@@ -411,6 +412,26 @@ void FramePipeline<Exec>::orderLive(FrameState& st, uint32_t* front)
   st.counts = st.order == Order[0].data() ? Order[1].data() : Order[0].data();
   Ex.forEach(GatherItem{Counts.data(), st.order, st.counts}, live, nullptr);
   st.live = live;
+}
+
+// The planning count of st.ids (the mesh, or a streamed chunk) over the
+// whole image, added to st.plan and the row estimate; those with records
+// are then ordered (orderLive). False when they have none.
+template <class Exec>
+bool FramePipeline<Exec>::planIds(FrameState& st, uint32_t* front)
+{
+  const uint64_t before = st.plan.a;
+  Ex.begin(Stage::Extract);
+  countIds(st, fullImageRegion(st.f.width, st.f.height), RowRecords.data(), TallyPlan);
+  st.plan = readTally(TallyPlan);
+  Ex.end(Stage::Extract);
+  if (st.plan.a == before)
+    return false;
+  Ex.begin(Stage::Sort);
+  orderLive(st, front);
+  Ex.end(Stage::Sort);
+  st.liveTotal += st.live;
+  return true;
 }
 
 // Room for n records (a pass holds at most capacity).
@@ -497,6 +518,7 @@ void FramePipeline<Exec>::compositePass(const FrameState& st, const Region& r, u
 
 // Uploads what changed, projects and clips, counts the whole image's records
 // (which plan the passes) and orders the tetrahedra that have any by depth.
+// st.blend is set: a shaded frame needs the mesh resident.
 template <class Exec>
 void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
   const FramePlan& layout, uint64_t meshBudget, FrameState& st, RenderStats& stats)
@@ -516,6 +538,11 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
     Ex.upload(MaxDepth.data(), view.maxDepth, npix * sizeof(float));
   }
   Ex.end(Stage::Transfer);
+  // Before the planning sweep, which would send a streamed mesh in vain.
+  if (st.blend.shade.on && Residency.streamed)
+    throw std::runtime_error("shading needs the whole mesh on the device, and it does not fit (" +
+      std::to_string(mesh.numTetrahedra) + " tetrahedra streamed in chunks of " +
+      std::to_string(Residency.chunkTetrahedra) + "; see RenderOptions::meshBudget)");
 
   // Bounds given with the mesh are read every frame (the origin is too).
   st.f = makeFrame(view, mesh.origin, mesh.bounds[0] <= mesh.bounds[1] ? meshBounds(mesh) : Bounds);
@@ -540,8 +567,7 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
   const Tally projected = readTally(TallyProject);
   st.clip = st.f.perspective && projected.a > 0;
   st.mesh = &mesh;
-  st.streamed = Residency.streamed;
-  if (st.clip && !st.streamed)
+  if (st.clip && !Residency.streamed)
     st.mv.numPieces = clipNear(st.f, st.mv);
   Ex.end(Stage::Project);
   st.ids = nt + st.mv.numPieces;
@@ -549,19 +575,10 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
   // Counts for the whole image, by id: the total plans the passes.
   Ex.reserve(RowRecords, static_cast<size_t>(H));
   Ex.zero(RowRecords.data(), static_cast<size_t>(H) * sizeof(unsigned long long));
-  if (st.streamed)
+  if (Residency.streamed)
     planStreamed(st);
   else
-  {
-    Ex.begin(Stage::Extract);
-    countIds(st, fullImageRegion(W, H), RowRecords.data(), TallyPlan);
-    st.plan = readTally(TallyPlan);
-    Ex.end(Stage::Extract);
-    Ex.begin(Stage::Sort);
-    orderLive(st);
-    Ex.end(Stage::Sort);
-    st.liveTotal = st.live;
-  }
+    planIds(st, nullptr);
   stats.skippedTetrahedra = static_cast<int64_t>(st.plan.b);
 }
 
@@ -641,7 +658,7 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     bool fits = true;
     if (r.pixels() == 0)
       total = 0;
-    else if (st.streamed)
+    else if (Residency.streamed)
       fits = sweepPass(st, r, view.maxDepth != nullptr, total);
     else
     {
@@ -752,12 +769,8 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
     throw std::invalid_argument(layout.problem);
 
   FrameState st;
-  prepareFrame(mesh, colorMap, view, layout, options.meshBudget, st, stats);
   st.blend = makeBlendParams(options, colorMap);
-  if (st.blend.shade.on && st.streamed)
-    throw std::runtime_error("shading needs the whole mesh on the device, and it does not fit (" +
-      std::to_string(mesh.numTetrahedra) + " tetrahedra streamed in chunks of " +
-      std::to_string(Residency.chunkTetrahedra) + "; see RenderOptions::meshBudget)");
+  prepareFrame(mesh, colorMap, view, layout, options.meshBudget, st, stats);
   if (st.blend.shade.on)
     prepareNormals(mesh, options.shading.gradient, st);
   // Hash blocks as planned; where the budget is short, the passes are cut

@@ -48,24 +48,13 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
 {
   const uint64_t nt = static_cast<uint64_t>(st.mesh->numTetrahedra);
   const uint64_t chunks = (nt + Residency.chunkTetrahedra - 1) / Residency.chunkTetrahedra;
-  const Region full = fullImageRegion(st.f.width, st.f.height);
   st.sweeps = 1;
   for (uint64_t c = 0; c < chunks; ++c)
   {
     loadChunk(st, c);
-    const uint64_t before = st.plan.a;
-    Ex.begin(Stage::Extract);
-    countIds(st, full, RowRecords.data(), TallyPlan);
-    st.plan = readTally(TallyPlan);
-    Ex.end(Stage::Extract);
-    if (st.plan.a == before)
-      continue;
     typename FrameState::ChunkAt at = {c, 0u};
-    Ex.begin(Stage::Sort);
-    orderLive(st, &at.front);
-    Ex.end(Stage::Sort);
-    st.liveTotal += st.live;
-    st.chunks.push_back(at);
+    if (planIds(st, &at.front))
+      st.chunks.push_back(at);
   }
   std::stable_sort(st.chunks.begin(), st.chunks.end(),
     [](const typename FrameState::ChunkAt& a, const typename FrameState::ChunkAt& b) {
