@@ -195,6 +195,21 @@ HWY_INLINE VI intervalOf(const Column& nodeS, bool inRegisters, int count, DF d,
   return lo;
 }
 
+#if HWY_TARGET != HWY_SCALAR
+// The pairs of floats at 2 i and 2 i + 1 in each lane, as one 64-bit gather
+// per half of the lanes, split into first and second.
+HWY_INLINE void gatherPairs(DF d, const float* p, VI i, VF& first, VF& second)
+{
+  const hn::Half<DI> dh;
+  const hn::RepartitionToWide<DI> dw;
+  const auto* base = reinterpret_cast<const int64_t*>(p);
+  const VF lo = hn::BitCast(d, hn::GatherIndex(dw, base, hn::PromoteTo(dw, hn::LowerHalf(dh, i))));
+  const VF hi = hn::BitCast(d, hn::GatherIndex(dw, base, hn::PromoteTo(dw, hn::UpperHalf(dh, i))));
+  first = hn::ConcatEven(d, hi, lo);
+  second = hn::ConcatOdd(d, hi, lo);
+}
+#endif
+
 // The table as the lanes read it: the interval's line o + (s - s0) d at
 // interval k, and the nodes' scalars.
 struct Lines
@@ -202,6 +217,9 @@ struct Lines
   bool regs;
   int count;
   Column nodeS, start, offset[4], slope[4], exitUp, exitDown;
+  const float *pairs, *exitPairs;
+  const int32_t* rough;
+  float roughFrom, roughScale, roughLast;
   int downAt;
   Lines(DF d, const IntervalTable& t)
     : regs(static_cast<size_t>(t.count) + 1 <= 2 * hn::Lanes(d))
@@ -209,6 +227,12 @@ struct Lines
   {
     nodeS = column(d, t.nodeS.data(), regs);
     start = column(d, t.s0.data(), regs);
+    pairs = t.pairs.data();
+    exitPairs = t.exitPairs.data();
+    rough = t.rough.data();
+    roughFrom = t.roughFrom;
+    roughScale = t.roughScale;
+    roughLast = static_cast<float>(t.rough.size()) - 1.0f;
     downAt = static_cast<int>(t.downAt);
     exitUp = column(d, t.exits.data(), regs);
     exitDown = column(d, t.exits.data() + t.downAt, regs);
@@ -222,13 +246,56 @@ struct Lines
   HWY_INLINE void at(DF d, VI k, VF& s0, VF o[4], VF dv[4]) const
   {
     s0 = lookup(d, start, k, regs);
+#if HWY_TARGET != HWY_SCALAR
+    if (!regs)
+    {
+      // Each channel's (o, d) as one 64-bit element (IntervalTable::pairs).
+      const DI di;
+      const VI k4 = hn::ShiftLeft<2>(k);
+      for (int c = 0; c < 4; ++c)
+        gatherPairs(d, pairs, hn::Add(k4, hn::Set(di, c)), o[c], dv[c]);
+      return;
+    }
+#endif
     for (int c = 0; c < 4; ++c)
     {
       o[c] = lookup(d, offset[c], k, regs);
       dv[c] = lookup(d, slope[c], k, regs);
     }
   }
-  HWY_INLINE VI interval(DF d, VF s) const { return intervalOf(nodeS, regs, count, d, s); }
+  HWY_INLINE VI interval(DF d, VF s) const
+  {
+    if (regs || count == 0)
+      return intervalOf(nodeS, regs, count, d, s);
+    // From the rough index's bucket before s's (a lower bound, whatever the
+    // rounding of the bucket), up past the nodes at or below s, then down
+    // below those above it: the exact count, in a few gathers where the
+    // binary search takes log2(count).
+    const DI di;
+    const VI one = hn::Set(di, 1), zero = hn::Zero(di), top = hn::Set(di, count),
+             last = hn::Set(di, count - 1);
+    const VF b = hn::Mul(hn::Sub(s, hn::Set(d, roughFrom)), hn::Set(d, roughScale));
+    const MF number = hn::Eq(s, s);
+    const VF bucket = hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), hn::Set(d, roughLast));
+    VI k = hn::GatherIndex(di, rough, hn::Max(hn::Sub(hn::ConvertTo(di, bucket), one), zero));
+    k = hn::IfThenElseZero(hn::RebindMask(di, number), k); // NaN: 0, where it stays
+    for (;;)
+    {
+      const auto rise = hn::And(hn::Lt(k, top),
+        hn::RebindMask(di, hn::Le(hn::GatherIndex(d, nodeS.p, hn::Min(k, last)), s)));
+      if (hn::AllFalse(di, rise))
+        break;
+      k = hn::Add(k, hn::IfThenElseZero(rise, one));
+    }
+    for (;;)
+    {
+      const auto fall = hn::And(hn::Gt(k, zero),
+        hn::RebindMask(di, hn::Gt(hn::GatherIndex(d, nodeS.p, hn::Max(hn::Sub(k, one), zero)), s)));
+      if (hn::AllFalse(di, fall))
+        return k;
+      k = hn::Sub(k, hn::IfThenElseZero(fall, one));
+    }
+  }
   // The node a ray in interval k meets next (up: node k, else k - 1), and
   // its scalar (that of the nearest node where there is none).
   template <class MI>
@@ -244,6 +311,15 @@ struct Lines
   HWY_INLINE VF exitAhead(DF d, VI k, MI up, VI& node) const
   {
     const DI di;
+#if HWY_TARGET != HWY_SCALAR
+    if (!regs)
+    {
+      VF f, s;
+      gatherPairs(d, exitPairs, hn::IfThenElse(up, k, hn::Add(k, hn::Set(di, downAt))), f, s);
+      node = hn::ConvertTo(di, f);
+      return s;
+    }
+#endif
     const VF f = regs
       ? hn::IfThenElse(
           hn::RebindMask(d, up), lookup(d, exitUp, k, regs), lookup(d, exitDown, k, regs))
@@ -488,6 +564,10 @@ void IntervalTable::build(const ColorMapView& cm)
     d[2][k] = static_cast<float>((n1.b - n0.b) / span);
     d[3][k] = static_cast<float>((n1.tau - n0.tau) / span);
   }
+  pairs.assign(8 * size, 0.0f);
+  for (size_t k = 0; k < size; ++k)
+    for (int c = 0; c < 4; ++c)
+      pairs[8 * k + 2 * c] = o[c][k], pairs[8 * k + 2 * c + 1] = d[c][k];
   downAt = size;
   exits.assign(2 * size, 0.0f);
   runs = false;
@@ -506,8 +586,14 @@ void IntervalTable::build(const ColorMapView& cm)
     }
     k = end + 1;
   }
+  exitPairs.assign(2 * exits.size(), 0.0f);
+  for (size_t j = 0; j < exits.size() && count > 0; ++j)
+  {
+    const int node = std::min(std::max(static_cast<int>(exits[j]), 0), count - 1);
+    exitPairs[2 * j] = exits[j], exitPairs[2 * j + 1] = nodeS[node];
+  }
   rough.clear();
-  if (!grouped())
+  if (count == 0)
     return;
   // The rough index: 4 buckets a node, at least 64.
   const int buckets = std::max(64, 4 * count);

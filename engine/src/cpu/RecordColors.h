@@ -50,6 +50,10 @@ struct IntervalTable
   static constexpr size_t padded = 32;
   std::vector<float> nodeS;
   std::vector<float> s0, o[4], d[4];
+  // o and d of each channel side by side, 8 floats an interval: where the
+  // lanes gather (maps of many nodes) one 64-bit gather fetches both, and
+  // a gather costs by the element, so the interval's line takes half as long.
+  std::vector<float> pairs;
   // The node where a ray in interval k leaves the run of intervals with no
   // extinction around k, going up and going down (k and k - 1 where k has
   // extinction; -1 and count are past the map's ends). Such a run adds
@@ -57,11 +61,15 @@ struct IntervalTable
   // is longer than one interval (else the kernel steps node by node). Up
   // and down in one array, so that one gather reads either.
   std::vector<float> exits;
+  // Each exit beside its node's scalar (that of the nearest node where there
+  // is none), for one 64-bit gather of both, as `pairs`.
+  std::vector<float> exitPairs;
   size_t downAt = 0; // where the down half starts
   bool runs = false;
   // The interval of a scalar, or one a little below it (that of the start
-  // of its bucket): for ordering the work only, so built for grouped maps
-  // alone (empty otherwise).
+  // of its bucket): for ordering the work (grouped maps), and where the
+  // lanes gather, the start of a short walk to the exact interval instead
+  // of a binary search.
   std::vector<int32_t> rough;
   float roughFrom = 0.0f, roughScale = 0.0f;
   int roughInterval(float s) const
