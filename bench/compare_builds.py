@@ -5,7 +5,10 @@ in a process of its own, so that a change's cost or gain is a ratio from one
 run on one machine rather than two runs compared.
 
   /usr/bin/python3 bench/compare_builds.py --a /tmp/old-build --b build \
-      [--scenes wavelet24,wavelet32-far,brain3mm] [--size 512] [--frames 4] [--rounds 3]
+      [--scenes wavelet24,wavelet32-far,brain3mm-dense] [--size 512] [--frames 4] [--rounds 3]
+
+Scene suffixes are bench_mappers.py's variants (its VARIANTS: -dense, -eight,
+-faint, -opaque, -close, -far), applied as it applies them.
 
 Prints a Markdown table: per scene, the median engine time of the rotated
 frames (LastEngineTime) of each build, the fastest of the rounds, and B / A.
@@ -28,9 +31,8 @@ spec = importlib.util.spec_from_file_location("cellproj_scene", sys.argv[1])
 scene = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(scene)
 name, size, frames, backend = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
-# Camera variants as bench_mappers.py names them: -close (zoom 2.5), -far (0.3).
-zooms = {"close": 2.5, "far": 0.3}
-name, _, view = name.partition("-")
+overrides = json.loads(sys.argv[6])
+name = name.partition("-")[0]
 if name.startswith("wavelet"):
     e = int(name[len("wavelet"):])
     src = vtk.vtkRTAnalyticSource()
@@ -44,8 +46,7 @@ if name.startswith("wavelet"):
 else:
     grid = scene.load_grid(scene.DEFAULT_DATA)
     values = scene.BRAIN_SCENE
-if view:
-    values = dict(values, zoom=values["zoom"] * zooms[view])
+values = dict(values, **overrides)
 window, renderer, mapper, camera = scene.scene_window(grid, values, backend, (size, size))
 window.Render()
 times = []
@@ -59,11 +60,24 @@ print(json.dumps({"times": times, "records": mapper.GetNumberOfIntersectionRecor
 '''
 
 
+def overrides_of(name):
+    """The settings a scene's suffixes replace, from bench_mappers.py's VARIANTS."""
+    sys.path.insert(0, str(REPO / "bench"))
+    from bench_mappers import VARIANTS
+    settings = {}
+    for variant in name.split("-")[1:]:
+        if variant not in VARIANTS or not VARIANTS[variant][1]:
+            raise SystemExit(f"compare_builds: no variant {variant!r} here "
+                             f"(these: {', '.join(k for k, v in VARIANTS.items() if v[1])})")
+        settings.update(VARIANTS[variant][1])
+    return settings
+
+
 def run(build, name, args):
     env = dict(os.environ, PYTHONPATH=str(Path(build).resolve() / SITE))
     out = subprocess.run(
         ["/usr/bin/python3", "-c", WORKER, str(REPO / "python" / "cellprojection" / "scene.py"), name, str(args.size),
-         str(args.frames), args.backend],
+         str(args.frames), args.backend, json.dumps(overrides_of(name))],
         env=env, capture_output=True, text=True, timeout=600, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
