@@ -51,6 +51,24 @@ inline void prefetch(const void* p)
 #endif
 }
 
+// Calls f(i) for each bit i set in words, in increasing order.
+template <class F>
+inline void forEachSetBit(const std::vector<uint64_t>& words, F&& f)
+{
+  for (size_t w = 0; w < words.size(); ++w)
+    for (uint64_t m = words[w]; m; m &= m - 1)
+    {
+#if defined(__GNUC__) || defined(__clang__)
+      const int b = __builtin_ctzll(m);
+#else
+      int b = 0;
+      while (!((m >> b) & 1))
+        ++b;
+#endif
+      f(static_cast<uint32_t>(64 * w + b));
+    }
+}
+
 // Sort key of an intersection effect: entry depth above the effect's index
 // in the tile, which follows the tetrahedra's deterministic front-to-back
 // order: every run composites in the same order.
@@ -80,7 +98,10 @@ struct Scratch
   std::vector<TetSetup> setups; // the chunk's, in order
   std::vector<uint32_t> setupIds;
   std::vector<Item> items, carry; // effects of the current chunk, and left for the next
+  // counts: per tile pixel, zero between chunks; touched: a bit a pixel,
+  // set where the chunk has items.
   std::vector<uint32_t> counts, lists;
+  std::vector<uint64_t> touched;
   std::vector<uint64_t> keys;
   std::vector<Rgba> acc; // each pixel's colour so far
   // The vector path (FrameData::vectorRecords): each item's own colour,
@@ -98,9 +119,9 @@ struct Scratch
       (ids.capacity() + cells.capacity() + order.capacity() + nearest.capacity() +
         setupIds.capacity() + counts.capacity() + lists.capacity()) *
       4 +
-      (items.capacity() + carry.capacity()) * sizeof(Item) + keys.capacity() * 8 +
-      (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) + done.capacity() +
-      batch.bytes() + scale.capacity() * 4;
+      touched.capacity() * 8 + (items.capacity() + carry.capacity()) * sizeof(Item) +
+      keys.capacity() * 8 + (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) +
+      done.capacity() + batch.bytes() + scale.capacity() * 4;
   }
 };
 
@@ -666,12 +687,28 @@ int CpuBackend::compositeChunk(
   const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const
 {
   const int tw = rect.x1 - rect.x0 + 1;
-  const int np = tw * (rect.y1 - rect.y0 + 1);
-  s.counts.assign(np + 1, 0);
+  // counts and touched are zero between calls (each call clears what it
+  // set), so they only ever grow.
+  const size_t np = static_cast<size_t>(tw) * (rect.y1 - rect.y0 + 1);
+  if (s.counts.size() < np)
+  {
+    s.counts.resize(np, 0);
+    s.touched.resize((np + 63) / 64, 0);
+  }
+  // The pixels that have items, not the whole tile: a tile takes up to 32
+  // chunks, and most of its pixels have none in each. In pixel order, as
+  // the whole tile's would be (the carried items stay in that order).
   for (const Item& it : s.items)
-    ++s.counts[it.pixel + 1];
-  for (int i = 0; i < np; ++i)
-    s.counts[i + 1] += s.counts[i];
+  {
+    ++s.counts[it.pixel];
+    s.touched[it.pixel >> 6] |= uint64_t(1) << (it.pixel & 63); // no branch to mispredict
+  }
+  uint32_t at = 0;
+  forEachSetBit(s.touched, [&](uint32_t p) {
+    const uint32_t n = s.counts[p];
+    s.counts[p] = at;
+    at += n;
+  });
   s.lists.resize(s.items.size());
   for (uint32_t r = 0; r < s.items.size(); ++r)
     s.lists[s.counts[s.items[r].pixel]++] = r; // counts[p] ends as pixel p's end
@@ -681,11 +718,9 @@ int CpuBackend::compositeChunk(
   s.carryOwn.clear();
   int finished = 0;
   uint32_t begin = 0;
-  for (int p = 0; p < np; ++p)
-  {
+  forEachSetBit(s.touched, [&](uint32_t p) {
     const uint32_t end = s.counts[p];
-    if (end == begin)
-      continue;
+    s.counts[p] = 0;
     s.keys.clear();
     for (uint32_t r = begin; r < end; ++r)
       s.keys.push_back(effectKey(s.items[s.lists[r]].seg.dIn, s.lists[r]));
@@ -737,7 +772,8 @@ int CpuBackend::compositeChunk(
         if (fd.vectorRecords)
           s.carryOwn.push_back(s.own[r]);
       }
-  }
+  });
+  std::fill(s.touched.begin(), s.touched.end(), uint64_t(0));
   s.items.swap(s.carry);
   s.own.swap(s.carryOwn);
   return finished;
