@@ -5,10 +5,10 @@
 # and the bench_gpu of the commit before as .device/bin/bench_gpu_old.xz
 # (issue 18, items 2-4), in one call when calls are scarce, most telling
 # step first:
-#   1. the billion-tetrahedron mesh resident and streamed through an 8 GiB
-#      mesh budget: the two images compared on the card (run_gpu_scale.sh);
-#   2. the engine tests' CUDA cases (the streamed pipeline against Serial
+#   1. the engine tests' CUDA cases (the streamed pipeline against Serial
 #      among them), and memcheck on the streaming and pass tests;
+#   2. the billion-tetrahedron mesh resident and streamed through an 8 GiB
+#      mesh budget: the two images compared on the card (run_gpu_scale.sh);
 #   3. a mesh whose resident form is larger than the card (run_gpu_scale.sh);
 #   4. bench_gpu at 1.31M and 10.5M tetrahedra, this build and the old one.
 # Files in $OUT: stream-summary.txt, scale.md, scale.log, tests.log,
@@ -34,11 +34,7 @@ scale() {
   cat "$OUT/scale-summary.txt" >>"$summary"
 }
 
-# 1. Resident against streamed, the billion mesh.
-scale 150 SCALE_STREAM=billion
-cp "$OUT/scale.md" "$OUT/scale-billion.md" 2>/dev/null
-
-# 2. The CUDA cases, then memcheck on what streams and what passes.
+# 1. The CUDA cases, then memcheck on what streams and what passes.
 start=$(date +%s)
 timeout "$(left 120)" "$bin/CellProjectionEngineTests" --gtest_color=no \
   --gtest_filter='*cuda*:*Cuda*:Plan*' >"$OUT/tests.log" 2>&1
@@ -50,6 +46,10 @@ timeout "$(left 60)" compute-sanitizer --tool memcheck --error-exitcode 3 "$bin/
   --gtest_color=no --gtest_filter='*Streams/cuda:*SubPixel*/cuda:*SmallBudget*/cuda:*CameraInside*/cuda' \
   >"$OUT/sanitizer.log" 2>&1
 note "memcheck rc=$? in $(($(date +%s) - start)) s: $(grep -E 'ERROR SUMMARY' "$OUT/sanitizer.log" | tail -1)"
+
+# 2. Resident against streamed, the billion mesh.
+scale 150 SCALE_STREAM=billion
+cp "$OUT/scale.md" "$OUT/scale-billion.md" 2>/dev/null
 
 # 3. Larger than the card.
 scale 400 SCALE_STREAM=larger
