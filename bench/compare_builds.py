@@ -5,7 +5,8 @@ in a process of its own, so that a change's cost or gain is a ratio from one
 run on one machine rather than two runs compared.
 
   /usr/bin/python3 bench/compare_builds.py --a /tmp/old-build --b build \
-      [--scenes wavelet24,wavelet32-far,brain3mm-dense] [--size 512] [--frames 4] [--rounds 3]
+      [--scenes wavelet24,wavelet32-far,brain3mm-dense] [--size 512] [--frames 4] [--rounds 3] \
+      [--integration exact|N]
 
 Scene suffixes are bench_mappers.py's variants (its VARIANTS: -dense, -eight,
 -faint, -opaque, -close, -far), applied as it applies them.
@@ -48,6 +49,9 @@ else:
     values = scene.BRAIN_SCENE
 values = dict(values, **overrides)
 window, renderer, mapper, camera = scene.scene_window(grid, values, backend, (size, size))
+if sys.argv[7] != "exact":
+    mapper.SetIntegration(scene.INTEGRATIONS.index("sampled"))
+    mapper.SetNumberOfSamples(int(sys.argv[7]))
 window.Render()
 times = []
 for _ in range(frames):
@@ -77,7 +81,7 @@ def run(build, name, args):
     env = dict(os.environ, PYTHONPATH=str(Path(build).resolve() / SITE))
     out = subprocess.run(
         ["/usr/bin/python3", "-c", WORKER, str(REPO / "python" / "cellprojection" / "scene.py"), name, str(args.size),
-         str(args.frames), args.backend, json.dumps(overrides_of(name))],
+         str(args.frames), args.backend, json.dumps(overrides_of(name)), args.integration],
         env=env, capture_output=True, text=True, timeout=600, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -91,6 +95,8 @@ def main():
     p.add_argument("--frames", type=int, default=4)
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--backend", default="openmp")
+    p.add_argument("--integration", default="exact",
+                   help="exact, or N for sampled integration with N samples a cell")
     args = p.parse_args()
     rows = ["| scene | tetrahedra | records A | records B | A (s) | B (s) | B / A |",
             "|---|---:|---:|---:|---:|---:|---:|"]
@@ -107,7 +113,8 @@ def main():
                     f"{info['b']['records']} | {best['a']:.3f} | {best['b']:.3f} | "
                     f"{best['b'] / best['a']:.3f} |")
         print(rows[-1], file=sys.stderr)
-    print(f"Backend {args.backend}, {args.frames} rotated frames a round, median of each round, "
+    print(f"Backend {args.backend}, integration {args.integration}, "
+          f"{args.frames} rotated frames a round, median of each round, "
           f"fastest of {args.rounds} rounds; A = {args.a}, B = {args.b}\n")
     print("\n".join(rows))
 

@@ -51,22 +51,17 @@ inline void prefetch(const void* p)
 #endif
 }
 
-// Calls f(i) for each bit i set in words, in increasing order.
-template <class F>
-inline void forEachSetBit(const std::vector<uint64_t>& words, F&& f)
+// The index of m's lowest set bit (m != 0).
+inline int lowestBit(uint64_t m)
 {
-  for (size_t w = 0; w < words.size(); ++w)
-    for (uint64_t m = words[w]; m; m &= m - 1)
-    {
 #if defined(__GNUC__) || defined(__clang__)
-      const int b = __builtin_ctzll(m);
+  return __builtin_ctzll(m);
 #else
-      int b = 0;
-      while (!((m >> b) & 1))
-        ++b;
+  int b = 0;
+  while (!((m >> b) & 1))
+    ++b;
+  return b;
 #endif
-      f(static_cast<uint32_t>(64 * w + b));
-    }
 }
 
 // Sort key of an intersection effect: entry depth above the effect's index
@@ -695,20 +690,32 @@ int CpuBackend::compositeChunk(
     s.counts.resize(np, 0);
     s.touched.resize((np + 63) / 64, 0);
   }
-  // The pixels that have items, not the whole tile: a tile takes up to 32
-  // chunks, and most of its pixels have none in each. In pixel order, as
-  // the whole tile's would be (the carried items stay in that order).
+  // The pixels that have items, not the whole tile, where the items are
+  // fewer than its pixels (a tile takes up to 32 chunks, and most of its
+  // pixels have none in each); else marking them would cost more than
+  // taking every pixel. In pixel order either way, so the carried items
+  // keep the order of a whole tile's.
   for (const Item& it : s.items)
-  {
     ++s.counts[it.pixel];
-    s.touched[it.pixel >> 6] |= uint64_t(1) << (it.pixel & 63); // no branch to mispredict
+  if (s.items.size() < np)
+    for (const Item& it : s.items)
+      s.touched[it.pixel >> 6] |= uint64_t(1) << (it.pixel & 63); // no branch to mispredict
+  else
+  {
+    std::fill(s.touched.begin(), s.touched.begin() + np / 64, ~uint64_t(0));
+    if (np % 64)
+      s.touched[np / 64] = (uint64_t(1) << (np % 64)) - 1;
   }
+  const size_t words = (np + 63) / 64;
   uint32_t at = 0;
-  forEachSetBit(s.touched, [&](uint32_t p) {
-    const uint32_t n = s.counts[p];
-    s.counts[p] = at;
-    at += n;
-  });
+  for (size_t w = 0; w < words; ++w)
+    for (uint64_t m = s.touched[w]; m; m &= m - 1)
+    {
+      const uint32_t p = static_cast<uint32_t>(64 * w + lowestBit(m));
+      const uint32_t n = s.counts[p];
+      s.counts[p] = at;
+      at += n;
+    }
   s.lists.resize(s.items.size());
   for (uint32_t r = 0; r < s.items.size(); ++r)
     s.lists[s.counts[s.items[r].pixel]++] = r; // counts[p] ends as pixel p's end
@@ -718,62 +725,68 @@ int CpuBackend::compositeChunk(
   s.carryOwn.clear();
   int finished = 0;
   uint32_t begin = 0;
-  forEachSetBit(s.touched, [&](uint32_t p) {
-    const uint32_t end = s.counts[p];
-    s.counts[p] = 0;
-    s.keys.clear();
-    for (uint32_t r = begin; r < end; ++r)
-      s.keys.push_back(effectKey(s.items[s.lists[r]].seg.dIn, s.lists[r]));
-    begin = end;
-    sortKeys(s.keys.data(), s.keys.size());
-    // The pixel's centre and ray scale, where the records need them (the
-    // vector path has its lengths scaled already).
-    const bool scalar = !fd.vectorRecords;
-    double px = 0.0, py = 0.0, scale = 1.0;
-    if (scalar || fd.blend.shade.on)
+  // Plain loops, not a lambda per pixel: GCC would not inline it here.
+  for (size_t w = 0; w < words; ++w)
+    for (uint64_t m = s.touched[w]; m; m &= m - 1)
     {
-      px = rect.x0 + p % tw + 0.5, py = rect.y0 + p / tw + 0.5;
-      scale = scalar ? rayScale(f, px, py) : 1.0;
-    }
-    Rgba& acc = s.acc[p];
-    size_t k = 0;
-    for (; k < s.keys.size(); ++k)
-    {
-      const Item& it = s.items[static_cast<uint32_t>(s.keys[k])];
-      const Segment& e = it.seg;
-      if (e.dIn >= boundary)
-        break;
-      const RecordShading rs = {&f, &fd.normalSource, px, py, it.tet, e.dIn, e.length};
-      if (!scalar)
+      const uint32_t p = static_cast<uint32_t>(64 * w + lowestBit(m));
+      const uint32_t end = s.counts[p];
+      s.counts[p] = 0;
+      if (end == begin)
+        continue;
+      s.keys.clear();
+      for (uint32_t r = begin; r < end; ++r)
+        s.keys.push_back(effectKey(s.items[s.lists[r]].seg.dIn, s.lists[r]));
+      begin = end;
+      sortKeys(s.keys.data(), s.keys.size());
+      // The pixel's centre and ray scale, where the records need them (the
+      // vector path has its lengths scaled already).
+      const bool scalar = !fd.vectorRecords;
+      double px = 0.0, py = 0.0, scale = 1.0;
+      if (scalar || fd.blend.shade.on)
       {
-        // As accumulateRecord's Composite case: the own colour, lit at the
-        // segment's midpoint when shaded, goes under acc as one piece.
-        Rgba c = s.own[static_cast<uint32_t>(s.keys[k])];
-        if (fd.blend.shade.on)
-          c = shadeContribution(termsAt(fd.blend, rs, 0.5), c);
-        compositeUnder(acc, c.r, c.g, c.b, c.a);
+        px = rect.x0 + p % tw + 0.5, py = rect.y0 + p / tw + 0.5;
+        scale = scalar ? rayScale(f, px, py) : 1.0;
       }
-      else
-        accumulateRecord(
-          fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale, fd.blend.shade.on ? &rs : nullptr, acc);
-      ++s.composited;
-      if (acc.a >= opaque)
-      {
-        s.done[p] = 1;
-        ++finished;
-        break;
-      }
-    }
-    if (!s.done[p])
+      Rgba& acc = s.acc[p];
+      size_t k = 0;
       for (; k < s.keys.size(); ++k)
       {
-        const uint32_t r = static_cast<uint32_t>(s.keys[k]);
-        s.carry.push_back(s.items[r]);
-        if (fd.vectorRecords)
-          s.carryOwn.push_back(s.own[r]);
+        const Item& it = s.items[static_cast<uint32_t>(s.keys[k])];
+        const Segment& e = it.seg;
+        if (e.dIn >= boundary)
+          break;
+        const RecordShading rs = {&f, &fd.normalSource, px, py, it.tet, e.dIn, e.length};
+        if (!scalar)
+        {
+          // As accumulateRecord's Composite case: the own colour, lit at the
+          // segment's midpoint when shaded, goes under acc as one piece.
+          Rgba c = s.own[static_cast<uint32_t>(s.keys[k])];
+          if (fd.blend.shade.on)
+            c = shadeContribution(termsAt(fd.blend, rs, 0.5), c);
+          compositeUnder(acc, c.r, c.g, c.b, c.a);
+        }
+        else
+          accumulateRecord(fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale,
+            fd.blend.shade.on ? &rs : nullptr, acc);
+        ++s.composited;
+        if (acc.a >= opaque)
+        {
+          s.done[p] = 1;
+          ++finished;
+          break;
+        }
       }
-  });
-  std::fill(s.touched.begin(), s.touched.end(), uint64_t(0));
+      if (!s.done[p])
+        for (; k < s.keys.size(); ++k)
+        {
+          const uint32_t r = static_cast<uint32_t>(s.keys[k]);
+          s.carry.push_back(s.items[r]);
+          if (fd.vectorRecords)
+            s.carryOwn.push_back(s.own[r]);
+        }
+    }
+  std::fill(s.touched.begin(), s.touched.begin() + words, uint64_t(0));
   s.items.swap(s.carry);
   s.own.swap(s.carryOwn);
   return finished;
