@@ -685,10 +685,11 @@ int CpuBackend::compositeChunk(
   // counts and touched are zero between calls (each call clears what it
   // set), so they only ever grow.
   const size_t np = static_cast<size_t>(tw) * (rect.y1 - rect.y0 + 1);
+  const size_t words = (np + 63) / 64;
   if (s.counts.size() < np)
   {
     s.counts.resize(np, 0);
-    s.touched.resize((np + 63) / 64, 0);
+    s.touched.resize(words, 0);
   }
   // The pixels that have items, not the whole tile, where the items are
   // fewer than its pixels (a tile takes up to 32 chunks, and most of its
@@ -706,7 +707,6 @@ int CpuBackend::compositeChunk(
     if (np % 64)
       s.touched[np / 64] = (uint64_t(1) << (np % 64)) - 1;
   }
-  const size_t words = (np + 63) / 64;
   uint32_t at = 0;
   for (size_t w = 0; w < words; ++w)
     for (uint64_t m = s.touched[w]; m; m &= m - 1)

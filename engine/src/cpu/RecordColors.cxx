@@ -272,8 +272,7 @@ struct Lines
     // below those above it: the exact count, in a few gathers where the
     // binary search takes log2(count).
     const DI di;
-    const VI one = hn::Set(di, 1), zero = hn::Zero(di), top = hn::Set(di, count),
-             last = hn::Set(di, count - 1);
+    const VI one = hn::Set(di, 1), zero = hn::Zero(di), top = hn::Set(di, count);
     const VF b = hn::Mul(hn::Sub(s, hn::Set(d, roughFrom)), hn::Set(d, roughScale));
     const MF number = hn::Eq(s, s);
     const VF bucket = hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), hn::Set(d, roughLast));
@@ -281,16 +280,15 @@ struct Lines
     k = hn::IfThenElseZero(hn::RebindMask(di, number), k); // NaN: 0, where it stays
     for (;;)
     {
-      const auto rise = hn::And(hn::Lt(k, top),
-        hn::RebindMask(di, hn::Le(hn::GatherIndex(d, nodeS.p, hn::Min(k, last)), s)));
+      const auto rise = hn::And(hn::Lt(k, top), hn::RebindMask(di, hn::Le(scalarOf(d, k), s)));
       if (hn::AllFalse(di, rise))
         break;
       k = hn::Add(k, hn::IfThenElseZero(rise, one));
     }
     for (;;)
     {
-      const auto fall = hn::And(hn::Gt(k, zero),
-        hn::RebindMask(di, hn::Gt(hn::GatherIndex(d, nodeS.p, hn::Max(hn::Sub(k, one), zero)), s)));
+      const auto fall =
+        hn::And(hn::Gt(k, zero), hn::RebindMask(di, hn::Gt(scalarOf(d, hn::Sub(k, one)), s)));
       if (hn::AllFalse(di, fall))
         return k;
       k = hn::Sub(k, hn::IfThenElseZero(fall, one));
