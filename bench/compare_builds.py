@@ -24,6 +24,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 SITE = "lib/python3/dist-packages"
+sys.path.insert(0, str(REPO / "bench"))
+from bench_mappers import VARIANTS  # noqa: E402 - after its folder is on the path
 
 WORKER = r'''
 import importlib.util, json, sys
@@ -66,8 +68,6 @@ print(json.dumps({"times": times, "records": mapper.GetNumberOfIntersectionRecor
 
 def overrides_of(name):
     """The settings a scene's suffixes replace, from bench_mappers.py's VARIANTS."""
-    sys.path.insert(0, str(REPO / "bench"))
-    from bench_mappers import VARIANTS
     settings = {}
     for variant in name.split("-")[1:]:
         if variant not in VARIANTS or not VARIANTS[variant][1]:
@@ -77,11 +77,11 @@ def overrides_of(name):
     return settings
 
 
-def run(build, name, args):
+def run(build, name, overrides, args):
     env = dict(os.environ, PYTHONPATH=str(Path(build).resolve() / SITE))
     out = subprocess.run(
         ["/usr/bin/python3", "-c", WORKER, str(REPO / "python" / "cellprojection" / "scene.py"), name, str(args.size),
-         str(args.frames), args.backend, json.dumps(overrides_of(name)), args.integration],
+         str(args.frames), args.backend, json.dumps(overrides), args.integration],
         env=env, capture_output=True, text=True, timeout=600, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -100,12 +100,14 @@ def main():
     args = p.parse_args()
     rows = ["| scene | tetrahedra | records A | records B | A (s) | B (s) | B / A |",
             "|---|---:|---:|---:|---:|---:|---:|"]
-    for name in args.scenes.split(","):
+    # Every scene's variants checked before anything runs.
+    scenes = [(name, overrides_of(name)) for name in args.scenes.split(",")]
+    for name, overrides in scenes:
         best = {"a": None, "b": None}
         info = {}
         for _ in range(args.rounds):
             for key in ("a", "b"):
-                r = run(getattr(args, key), name, args)
+                r = run(getattr(args, key), name, overrides, args)
                 t = statistics.median(r["times"])
                 best[key] = t if best[key] is None else min(best[key], t)
                 info[key] = r
