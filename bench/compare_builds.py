@@ -8,8 +8,10 @@ run on one machine rather than two runs compared.
       [--scenes wavelet24,wavelet32-far,brain3mm-dense] [--size 512] [--frames 4] [--rounds 3] \
       [--integration exact|N]
 
-Scene suffixes are bench_mappers.py's variants (its VARIANTS: -dense, -eight,
--faint, -opaque, -close, -far), applied as it applies them.
+Scenes are bench_mappers.py's (its Scene: wavelet<E>, brain<V>mm,
+delaunay<N>k, with its variants as suffixes: -ramp, -dense, -eight, -faint,
+-opaque, -close, -far), their meshes made or read where it keeps them
+(--work-dir, default its own), and rendered with its settings.
 
 Prints a Markdown table: per scene, the median engine time of the rotated
 frames (LastEngineTime) of each build, the fastest of the rounds, and B / A.
@@ -25,7 +27,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 SITE = "lib/python3/dist-packages"
 sys.path.insert(0, str(REPO / "bench"))
-from bench_mappers import VARIANTS  # noqa: E402 - after its folder is on the path
+from bench_mappers import Scene  # noqa: E402 - after its folder is on the path
 
 WORKER = r'''
 import importlib.util, json, sys
@@ -33,24 +35,18 @@ import vtk
 spec = importlib.util.spec_from_file_location("cellproj_scene", sys.argv[1])
 scene = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(scene)
-name, size, frames, backend = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
-overrides = json.loads(sys.argv[6])
-name = name.partition("-")[0]
-if name.startswith("wavelet"):
-    e = int(name[len("wavelet"):])
-    src = vtk.vtkRTAnalyticSource()
-    src.SetWholeExtent(-e, e, -e, e, -e, e)
-    tet = vtk.vtkDataSetTriangleFilter()
-    tet.SetInputConnection(src.GetOutputPort())
-    tet.Update()
-    grid = tet.GetOutput()
-    values = {"colormap": "Cool to Warm", "opacity": None, "azimuth": 30.0, "elevation": 20.0,
-              "zoom": 1.0}
-else:
-    grid = scene.load_grid(scene.DEFAULT_DATA)
-    values = scene.BRAIN_SCENE
-values = dict(values, **overrides)
-window, renderer, mapper, camera = scene.scene_window(grid, values, backend, (size, size))
+path, size, frames, backend = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
+st = json.loads(sys.argv[6])
+grid = scene.load_grid(path)
+scalars = scene.pick_scalars(grid, st.get("array"), False)
+prop = scene.make_property(scene.load_colormap(st["colormap"]),
+                           scene.parse_opacity(st["opacity"], scalars.range),
+                           scalars.range, scene.default_unit_distance(grid))
+mapper = scene.make_mapper("cellprojection", scalars, backend)
+mapper.SetInputData(grid)
+window, renderer = scene.make_render_window((size, size))
+renderer.AddVolume(scene.make_volume(mapper, prop))
+camera = scene.setup_camera(renderer, st["azimuth"], st["elevation"], 0.0, st["zoom"])
 if sys.argv[7] != "exact":
     mapper.SetIntegration(scene.INTEGRATIONS.index("sampled"))
     mapper.SetNumberOfSamples(int(sys.argv[7]))
@@ -66,22 +62,12 @@ print(json.dumps({"times": times, "records": mapper.GetNumberOfIntersectionRecor
 '''
 
 
-def overrides_of(name):
-    """The settings a scene's suffixes replace, from bench_mappers.py's VARIANTS."""
-    settings = {}
-    for variant in name.split("-")[1:]:
-        if variant not in VARIANTS or not VARIANTS[variant][1]:
-            raise SystemExit(f"compare_builds: no variant {variant!r} here "
-                             f"(these: {', '.join(k for k, v in VARIANTS.items() if v[1])})")
-        settings.update(VARIANTS[variant][1])
-    return settings
-
-
-def run(build, name, overrides, args):
+def run(build, path, settings, args):
     env = dict(os.environ, PYTHONPATH=str(Path(build).resolve() / SITE))
     out = subprocess.run(
-        ["/usr/bin/python3", "-c", WORKER, str(REPO / "python" / "cellprojection" / "scene.py"), name, str(args.size),
-         str(args.frames), args.backend, json.dumps(overrides), args.integration],
+        ["/usr/bin/python3", "-c", WORKER, str(REPO / "python" / "cellprojection" / "scene.py"),
+         str(path), str(args.size), str(args.frames), args.backend, json.dumps(settings),
+         args.integration],
         env=env, capture_output=True, text=True, timeout=600, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -97,17 +83,23 @@ def main():
     p.add_argument("--backend", default="openmp")
     p.add_argument("--integration", default="exact",
                    help="exact, or N for sampled integration with N samples a cell")
+    p.add_argument("--work-dir", default="/tmp/cellproj-bench",
+                   help="where bench_mappers.py keeps the meshes it makes (default %(default)s)")
     args = p.parse_args()
     rows = ["| scene | tetrahedra | records A | records B | A (s) | B (s) | B / A |",
             "|---|---:|---:|---:|---:|---:|---:|"]
-    # Every scene's variants checked before anything runs.
-    scenes = [(name, overrides_of(name)) for name in args.scenes.split(",")]
-    for name, overrides in scenes:
+    # Every scene's name checked before anything runs, then its mesh made.
+    try:
+        scenes = [Scene(name) for name in args.scenes.split(",")]
+    except ValueError as exc:
+        raise SystemExit(f"compare_builds: {exc}")
+    for sc in scenes:
+        path, name = sc.prepare(args.work_dir), sc.name
         best = {"a": None, "b": None}
         info = {}
         for _ in range(args.rounds):
             for key in ("a", "b"):
-                r = run(getattr(args, key), name, overrides, args)
+                r = run(getattr(args, key), path, sc.settings, args)
                 t = statistics.median(r["times"])
                 best[key] = t if best[key] is None else min(best[key], t)
                 info[key] = r
