@@ -10,6 +10,7 @@
 #include "CpuBackend.h"
 #include "cpu/RecordColors.h"
 #include "cpu/SortKeys.h"
+#include "cpu/TetRecords.h"
 
 #include "cellproj/Coverage.h"
 #include "cellproj/Frame.h"
@@ -105,6 +106,7 @@ struct Scratch
   std::vector<Rgba> own, carryOwn;
   RecordBatch batch;
   std::vector<float> scale;
+  TetPixels pixels;          // FrameData::vectorGeometry: a tetrahedron's pixels and records
   std::vector<uint8_t> done; // opaque, or not in this block
   uint64_t records = 0, composited = 0;
   int64_t degenerate = 0;
@@ -116,7 +118,7 @@ struct Scratch
       4 +
       touched.capacity() * 8 + (items.capacity() + carry.capacity()) * sizeof(Item) +
       keys.capacity() * 8 + (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) +
-      done.capacity() + batch.bytes() + scale.capacity() * 4;
+      done.capacity() + batch.bytes() + scale.capacity() * 4 + pixels.bytes();
   }
 };
 
@@ -241,6 +243,9 @@ struct CpuBackend::FrameData
   // Composite records take recordColors (OpenMP, CpuRecords::Vector).
   bool vectorRecords = false;
   IntervalTable intervals;
+  // Records evaluated a tetrahedron's pixels at a time, on vectors (tetRecords:
+  // the scalar ones bit for bit; OpenMP, CpuRecords::Vector).
+  bool vectorGeometry = false;
   double bboxPixels = 0;   // sum of the tetrahedra's bounding-box areas
   int64_t transparent = 0; // tetrahedra skipped: zero extinction over their scalars
   int blockSide = 1;
@@ -612,6 +617,25 @@ void CpuBackend::setupChunk(
   s.setups.resize(n);
 }
 
+// Record seg of tetrahedron id in image pixel (x, y), tile pixel p, cut to
+// the view's depths and the clipping planes: an item, unless nothing of it
+// is left.
+inline void keepRecord(const Frame& f, const View& view, int x, int y, uint32_t p, uint32_t id,
+  const Segment& seg, Scratch& s)
+{
+  // Written in place (a copy from the stack stalls on store forwarding).
+  Item& item = s.items.emplace_back();
+  item.pixel = p;
+  item.tet = id;
+  item.seg = seg;
+  double nearDepth = f.nearDepth;
+  double farDepth = view.maxDepth ? view.maxDepth[static_cast<size_t>(y) * f.width + x]
+                                  : std::numeric_limits<double>::infinity();
+  clipRayToPlanes(f, x + 0.5, y + 0.5, nearDepth, farDepth);
+  if (!(clipSegmentToView(item.seg, f.dm, nearDepth, farDepth) > 0.0))
+    s.items.pop_back();
+}
+
 // The intersection records of the chunk's set-ups in the tile's block pixels
 // that are not yet opaque, evaluated into effects.
 void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
@@ -634,9 +658,29 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
   for (size_t k = 0; k < s.setups.size(); ++k)
   {
     TetSetup& t = s.setups[k];
-    if (someOpaque && boxDone(pixelBox(t.v, f.width, f.height), rect, s.done))
+    const PixelBox box = pixelBox(t.v, f.width, f.height);
+    if (someOpaque && boxDone(box, rect, s.done))
       continue;
     const uint32_t id = s.setupIds[k];
+    if (box.empty())
+      continue; // most tetrahedra of a far view cover no pixel centre
+    // The box holds about area / S^2 pixels of this block.
+    const int area = (box.x1 - box.x0 + 1) * (box.y1 - box.y0 + 1);
+    if (fd.vectorGeometry && area >= VectorCoverage::MinBoxPixels * S * S)
+    {
+      // The pixels first, then their records, a vector at a time (bit for
+      // bit coverPixels' and evaluateRecord's).
+      tetPixels(
+        t, f.width, f.height, region, TileMask{s.done.data(), rect.x0, rect.y0, tw}, s.pixels);
+      if (!s.pixels.n)
+        continue;
+      setupPlanes(t);
+      tetRecords(t, f.dm, s.pixels);
+      for (size_t i = 0; i < s.pixels.n; ++i)
+        keepRecord(f, *fd.view, static_cast<int>(s.pixels.x[i]), static_cast<int>(s.pixels.y[i]),
+          s.pixels.pixel[i], id, s.pixels.segment(i), s);
+      continue;
+    }
     bool planes = false;
     auto emit = [&](int x, int y, uint32_t) {
       const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
@@ -644,17 +688,7 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
         return;
       if (!planes)
         setupPlanes(t), planes = true;
-      // Written in place (a copy from the stack stalls on store forwarding).
-      Item& item = s.items.emplace_back();
-      item.pixel = p;
-      item.tet = id;
-      item.seg = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
-      double nearDepth = f.nearDepth;
-      double farDepth = fd.view->maxDepth ? fd.view->maxDepth[static_cast<size_t>(y) * f.width + x]
-                                          : std::numeric_limits<double>::infinity();
-      clipRayToPlanes(f, x + 0.5, y + 0.5, nearDepth, farDepth);
-      if (!(clipSegmentToView(item.seg, f.dm, nearDepth, farDepth) > 0.0))
-        s.items.pop_back();
+      keepRecord(f, *fd.view, x, y, p, id, evaluateRecord(t, f.dm, x + 0.5, y + 0.5), s);
     };
     coverPixels(t, f.width, f.height, region, emit);
   }
@@ -986,6 +1020,7 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
     fd.blend.mode == static_cast<int>(BlendMode::Composite);
   if (fd.vectorRecords)
     fd.intervals.build(fd.cm);
+  fd.vectorGeometry = Parallel && options.cpuRecords == CpuRecords::Vector;
   fd.frame = makeFrame(view, mesh);
   fd.view = &view;
   fd.options = options;

@@ -5,6 +5,7 @@ add_executable(CellProjectionEngineTests
   TestSpecialFunctions.cxx
   TestIntegration.cxx
   TestRecordColors.cxx
+  TestTetRecords.cxx
   TestGeometry.cxx
   TestRender.cxx
   TestInvariance.cxx

@@ -252,6 +252,23 @@ CP_INLINE RowRun coverRow(const FaceRows& f, const Region& r, int ly)
   return run;
 }
 
+// Calls g(a, b, c, box) for each coverage face (a, b, c) of t with lattice
+// pixels of region r in its box.
+template <class G>
+CP_INLINE void forEachCoverFace(const TetSetup& t, int width, int height, const Region& r, G& g)
+{
+  for (int face = 0; face < 4; ++face)
+  {
+    if (!(t.cover & (1u << face)))
+      continue;
+    int fv[3];
+    faceVertices(face, fv);
+    FaceBox box;
+    if (faceBox(t.v[fv[0]], t.v[fv[1]], t.v[fv[2]], width, height, r, box))
+      g(t.v[fv[0]], t.v[fv[1]], t.v[fv[2]], box);
+  }
+}
+
 // Calls f(x, y, pixelInPass) for every pixel of the region whose centre lies
 // in a coverage face; returns how many. The CPU backend, the GPU's count and
 // emit functors and its warp kernels all go through coverRow, so they agree.
@@ -259,18 +276,8 @@ template <class F>
 CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const Region& r, F& f)
 {
   uint32_t n = 0;
-  for (int face = 0; face < 4; ++face)
-  {
-    if (!(t.cover & (1u << face)))
-      continue;
-    int fv[3];
-    faceVertices(face, fv);
-    const ProjectedVertex& a = t.v[fv[0]];
-    const ProjectedVertex& b = t.v[fv[1]];
-    const ProjectedVertex& c = t.v[fv[2]];
-    FaceBox box;
-    if (!faceBox(a, b, c, width, height, r, box))
-      continue;
+  auto face = [&](const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c,
+                const FaceBox& box) {
     const FaceRows rows = makeFaceRows(a, b, c, box);
     for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
     {
@@ -279,7 +286,8 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
         f(r.x(lx), r.y(ly), r.index(lx, ly));
       n += run.n;
     }
-  }
+  };
+  forEachCoverFace(t, width, height, r, face);
   return n;
 }
 

@@ -133,7 +133,8 @@ struct RecordBatch
 void recordColors(const IntervalTable& table, RecordBatch& batch, int samples = 0);
 
 // The instruction sets recordColors was compiled for and this CPU runs, and
-// a way to force one (for the tests): "" restores the automatic choice.
+// a way to force one (for the tests; it holds for every Highway kernel of
+// the engine, tetRecords too): "" restores the automatic choice.
 // False when the name is not one of them.
 std::vector<std::string> recordColorTargets();
 bool useRecordColorTarget(const std::string& name);

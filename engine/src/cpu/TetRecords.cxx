@@ -1,0 +1,204 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// tetPixels and tetRecords, compiled by Highway for each instruction set it
+// knows and chosen at run time. tetPixels tests a row's columns side by side
+// with edgeValue's operations; a column is inside where triangleContains
+// says so, and a row's run goes from its first column inside to its last,
+// as coverRow's. tetRecords takes evaluateRecord's steps, in its order and
+// in double: the planes' depths, the entry and exit depth, 1 / q at both
+// ends, the relative depth, the length and the scalars. Comparisons pick as
+// the scalar's ternaries do, and the one rounding to float is the cast's.
+// The build compiles this file without FMA contraction (a fused multiply-add
+// rounds once where the scalar code rounds twice, and an edge's sign could
+// change).
+#include "cpu/TetRecords.h"
+
+#if CELLPROJ_HAVE_HWY
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "cpu/TetRecords.cxx"
+#include "hwy/foreach_target.h" // IWYU pragma: keep
+
+#include "hwy/highway.h"
+
+#include <string.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace cellproj
+{
+namespace HWY_NAMESPACE
+{
+namespace hn = hwy::HWY_NAMESPACE;
+using DD = hn::ScalableTag<double>;
+using DF = hn::Rebind<float, DD>;
+using VD = hn::Vec<DD>;
+
+using MD = hn::Mask<DD>;
+
+// Whether the lanes' pixel centres (px, py) are inside edge e: edgeContains.
+// ey is e.dx (py - e.oy), the same for the row.
+HWY_INLINE MD insideEdge(DD d, const EdgeTest& e, double ey, VD px)
+{
+  const VD v = hn::Mul(hn::Set(d, e.sign),
+    hn::Sub(hn::Set(d, ey), hn::Mul(hn::Set(d, e.dy), hn::Sub(px, hn::Set(d, e.ox)))));
+  return e.owns ? hn::Ge(v, hn::Zero(d)) : hn::Gt(v, hn::Zero(d));
+}
+
+void CoverTet(
+  const TetSetup& t, int width, int height, const Region& r, const TileMask& tile, TetPixels& out)
+{
+  const DD d;
+  const int N = static_cast<int>(hn::Lanes(d));
+  out.clear();
+  auto push = [&](int lx, int ly) {
+    const int x = r.x(lx), y = r.y(ly);
+    const uint32_t p = static_cast<uint32_t>((y - tile.y0) * tile.width + (x - tile.x0));
+    if (!tile.done[p])
+      out.push(x + 0.5, y + 0.5, p);
+  };
+  // Lane i's column offset, in pixels.
+  const VD lanes = hn::Mul(hn::Iota(d, 0.0), hn::Set(d, static_cast<double>(r.side)));
+  auto face = [&](const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c,
+                const FaceBox& box) {
+    if (box.nx > VectorCoverage::MaxColumns)
+    {
+      const FaceRows rows = makeFaceRows(a, b, c, box);
+      for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
+      {
+        const RowRun run = coverRow(rows, r, ly);
+        for (int lx = run.lx0; lx < run.lx0 + static_cast<int>(run.n); ++lx)
+          push(lx, ly);
+      }
+      return;
+    }
+    const TriangleTest tri = makeTriangleTest(a, b, c);
+    for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
+    {
+      const double py = r.y(ly) + 0.5;
+      double ey[3];
+      for (int k = 0; k < 3; ++k)
+        ey[k] = tri.e[k].dx * (py - tri.e[k].oy);
+      int first = -1, last = -1;
+      for (int c0 = 0; c0 < box.nx; c0 += N)
+      {
+        const VD px = hn::Add(hn::Set(d, r.x(box.lx0 + c0) + 0.5), lanes);
+        const MD in = hn::And(hn::And(hn::FirstN(d, static_cast<size_t>(box.nx - c0)),
+                                insideEdge(d, tri.e[0], ey[0], px)),
+          hn::And(insideEdge(d, tri.e[1], ey[1], px), insideEdge(d, tri.e[2], ey[2], px)));
+        uint8_t bits[8] = {};
+        hn::StoreMaskBits(d, in, bits);
+        uint64_t m;
+        memcpy(&m, bits, sizeof m);
+        if (!m)
+          continue;
+        if (first < 0)
+          first = c0 + static_cast<int>(hwy::Num0BitsBelowLS1Bit_Nonzero64(m));
+        last = c0 + 63 - static_cast<int>(hwy::Num0BitsAboveMS1Bit_Nonzero64(m));
+      }
+      for (int k = first; first >= 0 && k <= last; ++k)
+        push(box.lx0 + k, ly);
+    }
+  };
+  forEachCoverFace(t, width, height, r, face);
+}
+
+void TetRecords(const TetSetup& t, const DepthMap& dm, TetPixels& px)
+{
+  const DD d;
+  const DF df;
+  const size_t N = hn::Lanes(d);
+  const VD ox = hn::Set(d, t.v[0].x), oy = hn::Set(d, t.v[0].y);
+  const VD zmin = hn::Set(d, t.zmin), zmax = hn::Set(d, t.zmax);
+  const VD oz = hn::Set(d, t.v[0].z), one = hn::Set(d, 1.0), c = hn::Set(d, dm.c);
+  const double rcs = dm.perspective ? dm.ref * dm.c : dm.c;
+  const VD rc = hn::Set(d, rcs), negRc = hn::Set(d, -rcs);
+  VD plane[4][3];
+  for (int f = 0; f < 4; ++f)
+    for (int k = 0; k < 3; ++k)
+      plane[f][k] = hn::Set(d, t.plane[f][k]);
+  const VD g0 = hn::Set(d, t.grad[0]), g1 = hn::Set(d, t.grad[1]);
+  const VD g2 = hn::Set(d, t.grad[2]), g3 = hn::Set(d, t.grad[3]);
+  const auto cell = hn::Set(df, t.cellScalar);
+  for (size_t i = 0; i < px.n; i += N)
+  {
+    const VD X = hn::Sub(hn::LoadU(d, &px.x[i]), ox);
+    const VD Y = hn::Sub(hn::LoadU(d, &px.y[i]), oy);
+    VD zin = zmax, zout = zmin;
+    for (int f = 0; f < 4; ++f)
+    {
+      if (!t.kind[f])
+        continue;
+      const VD z = hn::Add(hn::Add(hn::Mul(plane[f][0], X), hn::Mul(plane[f][1], Y)), plane[f][2]);
+      if (t.kind[f] == 1)
+        zin = hn::IfThenElse(hn::Lt(z, zin), z, zin);
+      else
+        zout = hn::IfThenElse(hn::Gt(z, zout), z, zout);
+    }
+    zin = hn::IfThenElse(hn::Lt(zin, zmin), zmin, zin);
+    zout = hn::IfThenElse(hn::Gt(zout, zmax), zmax, zout);
+    zout = hn::IfThenElse(hn::Gt(zout, zin), zin, zout);
+    VD rin = one, rout = one;
+    if (dm.perspective)
+    {
+      rin = hn::Div(one, hn::Add(one, hn::Mul(c, hn::Add(oz, zin))));
+      rout = hn::Div(one, hn::Add(one, hn::Mul(c, hn::Add(oz, zout))));
+    }
+    hn::StoreU(hn::DemoteTo(df, hn::Mul(hn::Mul(negRc, hn::Add(oz, zin)), rin)), df, &px.dIn[i]);
+    hn::StoreU(hn::DemoteTo(df, hn::Mul(hn::Mul(hn::Mul(rc, hn::Sub(zin, zout)), rin), rout)), df,
+      &px.length[i]);
+    if (t.constant)
+    {
+      hn::StoreU(cell, df, &px.sIn[i]);
+      hn::StoreU(cell, df, &px.sOut[i]);
+      continue;
+    }
+    const VD base = hn::Add(hn::Add(hn::Mul(g0, X), hn::Mul(g1, Y)), g3);
+    hn::StoreU(hn::DemoteTo(df, hn::Mul(hn::Add(base, hn::Mul(g2, zin)), rin)), df, &px.sIn[i]);
+    hn::StoreU(hn::DemoteTo(df, hn::Mul(hn::Add(base, hn::Mul(g2, zout)), rout)), df, &px.sOut[i]);
+  }
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace cellproj
+HWY_AFTER_NAMESPACE();
+#endif
+
+#if !CELLPROJ_HAVE_HWY || HWY_ONCE
+namespace cellproj
+{
+
+#if CELLPROJ_HAVE_HWY
+HWY_EXPORT(CoverTet);
+HWY_EXPORT(TetRecords);
+#endif
+
+void tetPixels(const TetSetup& t, int width, int height, const Region& r, const TileMask& tile,
+  TetPixels& pixels)
+{
+#if CELLPROJ_HAVE_HWY
+  HWY_DYNAMIC_DISPATCH(CoverTet)(t, width, height, r, tile, pixels);
+#else
+  pixels.clear();
+  auto push = [&](int x, int y, uint32_t) {
+    const uint32_t p = static_cast<uint32_t>((y - tile.y0) * tile.width + (x - tile.x0));
+    if (!tile.done[p])
+      pixels.push(x + 0.5, y + 0.5, p);
+  };
+  coverPixels(t, width, height, r, push);
+#endif
+}
+
+void tetRecords(const TetSetup& t, const DepthMap& dm, TetPixels& pixels)
+{
+#if CELLPROJ_HAVE_HWY
+  HWY_DYNAMIC_DISPATCH(TetRecords)(t, dm, pixels);
+#else
+  for (size_t i = 0; i < pixels.n; ++i)
+  {
+    const Segment s = evaluateRecord(t, dm, pixels.x[i], pixels.y[i]);
+    pixels.dIn[i] = s.dIn, pixels.length[i] = s.length;
+    pixels.sIn[i] = s.sIn, pixels.sOut[i] = s.sOut;
+  }
+#endif
+}
+
+} // namespace cellproj
+#endif
