@@ -286,6 +286,29 @@ TEST_P(CudaBackendTest, SmallBudgetForcesPasses)
   EXPECT_EQ(s.blocksRendered, 3);
 }
 
+// What a frame keeps for each tetrahedron and vertex of a resident mesh
+// (count, order keys, order, projection) is charged to the mesh budget
+// (planMeshResidency), not to the working memory: a working budget smaller
+// than those arrays still has its room for records. (A billion tetrahedra
+// on an H100 once failed here: their 23 GB of such arrays took all of the
+// 20 GB working budget, and a pass had room for 4096 records.)
+TEST_P(CudaBackendTest, MeshFrameArraysLeaveTheWorkBudgetToRecords)
+{
+  const auto m = smoothGrid(20, 0.25, 5);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 2.0f);
+  const auto v = scenes::makeView(480, 40, Eye, Origin, true, 40.0);
+  const uint64_t arrays = m.tetrahedra.size() * (cellproj::deviceBytesPerTetrahedron(false) - 16) +
+    m.vertices.size() * cellproj::DeviceBytesPerVertex / 2;
+  auto o = baseOptions();
+  o.memoryBudget = arrays; // the records' room and the image, no more
+  RenderStats s;
+  expectMatchesSerial(m.view(), cm, v, o, &s);
+  EXPECT_GT(s.passes, 1);
+  EXPECT_LT(s.passes * 4096, s.records) << "passes no larger than the smallest (4096 records)";
+  std::cout << "[" << GetParam() << "] work budget " << o.memoryBudget << " bytes, " << s.passes
+            << " passes, " << s.records << " records\n";
+}
+
 // Most tetrahedra of a fine mesh in a small image cover no pixel centre:
 // after the whole image's count only those with records are ordered, and
 // every pass counts and emits those alone (issue 18, item 4).

@@ -149,6 +149,15 @@ private:
     return Ex.bytes(Vertices) + Ex.bytes(Tets) + Ex.bytes(CellScalars) + Ex.bytes(Nodes) +
       Ex.bytes(VertexGrads);
   }
+  // What a frame keeps for each tetrahedron and vertex (count, order keys,
+  // order, projection): charged to the mesh budget (planMeshResidency,
+  // deviceBytesPerTetrahedron), so not to the working memory the records
+  // take. At a billion tetrahedra they are 23 GB.
+  size_t meshFrameBytes() const
+  {
+    return Ex.bytes(Projected) + Ex.bytes(Counts) + Ex.bytes(OrderKeys[0]) +
+      Ex.bytes(OrderKeys[1]) + Ex.bytes(Order[0]) + Ex.bytes(Order[1]);
+  }
   void uploadMesh(const Mesh& mesh, uint64_t meshBudget, uint64_t workBudget, RenderStats& stats);
   void uploadColorMap(const ColorMap& colorMap);
   uint32_t clipNear(const Frame& f, MeshView& mv);
@@ -526,7 +535,7 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
   const int W = view.width, H = view.height;
   const size_t npix = static_cast<size_t>(W) * H;
   // If the budget shrank below what earlier frames kept, start over.
-  if (Ex.bytesInUse() > residentBytes() + layout.budget)
+  if (Ex.bytesInUse() > residentBytes() + meshFrameBytes() + layout.budget)
     releaseWork();
 
   Ex.begin(Stage::Transfer);
@@ -617,7 +626,8 @@ void FramePipeline<Exec>::prepareNormals(const Mesh& mesh, Gradient gradient, Fr
   Ex.end(Stage::Project);
 }
 
-// Records a pass may hold: the budget less the frame's fixed arrays, at 32
+// Records a pass may hold: the budget less the frame's fixed arrays (not
+// those of the mesh's tetrahedra and vertices, meshFrameBytes), at 32
 // bytes a record (keys and values double-buffered, segment; 36 shaded, with
 // its tetrahedron), plus the pass's pixel bounds (8 bytes a pixel; a pass's
 // share of the pixels is about its share of the records) and the sort's
@@ -626,7 +636,8 @@ template <class Exec>
 uint64_t FramePipeline<Exec>::passCapacity(
   uint64_t budget, size_t pixels, uint64_t records, bool shading)
 {
-  const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - Ex.scratchBytes() -
+  const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - meshFrameBytes() -
+    Ex.scratchBytes() -
     (Ex.bytes(Keys[0]) + Ex.bytes(Keys[1]) + Ex.bytes(Values[0]) + Ex.bytes(Values[1]) +
       Ex.bytes(Segments) + Ex.bytes(RecordTets) + Ex.bytes(First) + Ex.bytes(Last));
   const double perRecord = 2 * sizeof(uint32_t) + 2 * sizeof(uint32_t) + sizeof(Seg4) +
