@@ -73,6 +73,22 @@ inline uint64_t effectKey(float dIn, uint32_t index)
   return (static_cast<uint64_t>(orderedBits(dIn)) << 32) | index;
 }
 
+// The least float f with f >= b, so that a float d is >= b exactly where
+// d >= f; zero as -0 (which orders below +0 in orderedBits).
+inline float floatAtOrAbove(double b)
+{
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  constexpr float most = std::numeric_limits<float>::max();
+  if (b > most)
+    return inf;
+  if (b <= -most)
+    return b == -static_cast<double>(inf) ? -inf : -most;
+  float f = static_cast<float>(b);
+  if (static_cast<double>(f) < b)
+    f = std::nextafter(f, inf);
+  return f == 0.0f ? -0.0f : f;
+}
+
 // An intersection effect waiting in a tile: its pixel and segment.
 struct Item
 {
@@ -96,7 +112,7 @@ struct Scratch
   std::vector<Item> items, carry; // effects of the current chunk, and left for the next
   // counts: per tile pixel, zero between chunks; touched: a bit a pixel,
   // set where the chunk has items.
-  std::vector<uint32_t> counts, lists;
+  std::vector<uint32_t> counts;
   std::vector<uint64_t> touched;
   std::vector<uint64_t> keys;
   std::vector<Rgba> acc; // each pixel's colour so far
@@ -114,7 +130,7 @@ struct Scratch
   {
     return setups.capacity() * sizeof(TetSetup) + verts.capacity() * sizeof(ProjectedVertex) +
       (ids.capacity() + cells.capacity() + order.capacity() + nearest.capacity() +
-        setupIds.capacity() + counts.capacity() + lists.capacity()) *
+        setupIds.capacity() + counts.capacity()) *
       4 +
       touched.capacity() * 8 + (items.capacity() + carry.capacity()) * sizeof(Item) +
       keys.capacity() * 8 + (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) +
@@ -750,11 +766,19 @@ int CpuBackend::compositeChunk(
       s.counts[p] = at;
       at += n;
     }
-  s.lists.resize(s.items.size());
+  // Each item's sort key in its pixel's range, read here in item order
+  // (not gathered pixel by pixel later).
+  s.keys.resize(s.items.size());
   for (uint32_t r = 0; r < s.items.size(); ++r)
-    s.lists[s.counts[s.items[r].pixel]++] = r; // counts[p] ends as pixel p's end
+    s.keys[s.counts[s.items[r].pixel]++] =
+      effectKey(s.items[r].seg.dIn, r); // counts[p] ends as pixel p's end
   const Frame& f = fd.frame;
   const float opaque = fd.blend.opaque;
+  // An item starts at or past the boundary where its key is at least this:
+  // the key alone says so, and the items themselves are read only where the
+  // records need more than their own colour.
+  const uint64_t stopKey = static_cast<uint64_t>(orderedBits(floatAtOrAbove(boundary))) << 32;
+  const bool readItems = !fd.vectorRecords || fd.blend.shade.on;
   s.carry.clear();
   s.carryOwn.clear();
   int finished = 0;
@@ -768,11 +792,10 @@ int CpuBackend::compositeChunk(
       s.counts[p] = 0;
       if (end == begin)
         continue;
-      s.keys.clear();
-      for (uint32_t r = begin; r < end; ++r)
-        s.keys.push_back(effectKey(s.items[s.lists[r]].seg.dIn, s.lists[r]));
+      uint64_t* keys = s.keys.data() + begin;
+      const size_t nk = end - begin;
       begin = end;
-      sortKeys(s.keys.data(), s.keys.size());
+      sortKeys(keys, nk);
       // The pixel's centre and ray scale, where the records need them (the
       // vector path has its lengths scaled already).
       const bool scalar = !fd.vectorRecords;
@@ -784,25 +807,30 @@ int CpuBackend::compositeChunk(
       }
       Rgba& acc = s.acc[p];
       size_t k = 0;
-      for (; k < s.keys.size(); ++k)
+      for (; k < nk && keys[k] < stopKey; ++k)
       {
-        const Item& it = s.items[static_cast<uint32_t>(s.keys[k])];
-        const Segment& e = it.seg;
-        if (e.dIn >= boundary)
-          break;
-        const RecordShading rs = {&f, &fd.normalSource, px, py, it.tet, e.dIn, e.length};
-        if (!scalar)
+        const uint32_t r = static_cast<uint32_t>(keys[k]);
+        if (!readItems)
         {
-          // As accumulateRecord's Composite case: the own colour, lit at the
-          // segment's midpoint when shaded, goes under acc as one piece.
-          Rgba c = s.own[static_cast<uint32_t>(s.keys[k])];
-          if (fd.blend.shade.on)
-            c = shadeContribution(termsAt(fd.blend, rs, 0.5), c);
+          const Rgba& c = s.own[r];
           compositeUnder(acc, c.r, c.g, c.b, c.a);
         }
         else
-          accumulateRecord(fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale,
-            fd.blend.shade.on ? &rs : nullptr, acc);
+        {
+          const Item& it = s.items[r];
+          const Segment& e = it.seg;
+          const RecordShading rs = {&f, &fd.normalSource, px, py, it.tet, e.dIn, e.length};
+          if (!scalar)
+          {
+            // As accumulateRecord's Composite case: the own colour, lit at
+            // the segment's midpoint, goes under acc as one piece.
+            const Rgba c = shadeContribution(termsAt(fd.blend, rs, 0.5), s.own[r]);
+            compositeUnder(acc, c.r, c.g, c.b, c.a);
+          }
+          else
+            accumulateRecord(fd.blend, fd.cm, e.sIn, e.sOut, e.length * scale,
+              fd.blend.shade.on ? &rs : nullptr, acc);
+        }
         ++s.composited;
         if (acc.a >= opaque)
         {
@@ -812,9 +840,9 @@ int CpuBackend::compositeChunk(
         }
       }
       if (!s.done[p])
-        for (; k < s.keys.size(); ++k)
+        for (; k < nk; ++k)
         {
-          const uint32_t r = static_cast<uint32_t>(s.keys[k]);
+          const uint32_t r = static_cast<uint32_t>(keys[k]);
           s.carry.push_back(s.items[r]);
           if (fd.vectorRecords)
             s.carryOwn.push_back(s.own[r]);
