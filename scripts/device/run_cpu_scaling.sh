@@ -9,6 +9,7 @@
 #   THREADS: thread counts (default "1 4 16"); EXTENTS (default "32 66");
 #   RES (default 512); FRAMES (default 3, after bench_gpu's two warm-ups);
 #   BENCH_GPU=program: a carried bench_gpu instead of building one.
+#   BIND: OMP_PROC_BIND (default close, one thread a core; false: unpinned).
 set -uo pipefail
 OUT=${OUT:-/tmp/cellproj-out}
 mkdir -p "$OUT"
@@ -32,7 +33,8 @@ fi
 threads=${THREADS:-1 4 16}
 md="$OUT/cpu-scaling.md"
 {
-  echo "OpenMP backend, bench_gpu --main openmp, ${RES:-512}^2, median of ${FRAMES:-3} frame(s)"
+  echo "OpenMP backend, bench_gpu --main openmp, ${RES:-512}^2, median of ${FRAMES:-3} frame(s),"
+  echo "OMP_PROC_BIND=${BIND:-close}; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "after two warm-ups; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
   echo "($(lscpu 2>/dev/null | grep -E '^(Thread|Core|Socket|NUMA node)\(s\)' | tr -s ' ' | paste -sd ';'))"
   echo
@@ -42,7 +44,7 @@ md="$OUT/cpu-scaling.md"
 for e in ${EXTENTS:-32 66}; do
   one=
   for t in $threads; do
-    row=$(OMP_NUM_THREADS=$t OMP_PROC_BIND=close OMP_PLACES=cores "$bench" \
+    row=$(OMP_NUM_THREADS=$t OMP_PROC_BIND=${BIND:-close} OMP_PLACES=cores "$bench" \
       --main openmp --extents "$e" --res "${RES:-512}" --frames "${FRAMES:-3}" --cpu-frames 0 \
       --budgets 0 --hires 0 --bytes 0 2>>"$OUT/cpu-scaling.log")
     echo "E=$e threads=$t: $row" >>"$OUT/cpu-scaling.log"
