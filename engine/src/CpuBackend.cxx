@@ -158,6 +158,13 @@ constexpr int BinRangesPerThread = 8;
 constexpr uint64_t BinMinRangeTetrahedra = uint64_t(1) << 14;
 constexpr uint64_t BinTetrahedraPerTileCount = 4;
 
+// Each range's tile counts, a cache line apart from the next range's: the
+// counts of `tiles` tiles take this many slots a range.
+size_t binCountStride(size_t tiles)
+{
+  return (tiles + 15) / 16 * 16;
+}
+
 int binRanges(uint64_t total, int threads, uint64_t tiles)
 {
   if (threads <= 1)
@@ -453,8 +460,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   // NotDrawn and Transparent otherwise.
   constexpr uint64_t NotDrawn = ~uint64_t(0), Transparent = ~uint64_t(0) - 1;
   fd.tileRange.resize(total);
-  // Each range's tile counts, a cache line apart from the next range's.
-  const size_t stride = (static_cast<size_t>(nTiles) + 15) / 16 * 16;
+  const size_t stride = binCountStride(static_cast<size_t>(nTiles));
   std::vector<uint32_t> count(static_cast<size_t>(ranges) * stride, 0);
   // Summed in range order afterwards: the layout reads the total, and it
   // must not depend on which thread took which range.
@@ -943,11 +949,12 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   auto fits = [&] {
     const double t = tile;
     const double listed = tets * (meanSide + t) * (meanSide + t) / (t * t);
+    // The tile starts, and each id range's counts (binTetrahedra).
+    const uint64_t tiles = static_cast<uint64_t>((fd.frame.width + tile - 1) / tile) *
+      static_cast<uint64_t>((fd.frame.height + tile - 1) / tile);
     const double fixed = fixedBase +
-      4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) +
-      4.0 * (pixels / (t * t) + 2) *
-        (binRanges(fd.tileRange.size(), threads, static_cast<uint64_t>(pixels / (t * t))) +
-          1); // tile starts, each id range's offsets
+      4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) + 4.0 * (tiles + 1) +
+      4.0 * binRanges(fd.tileRange.size(), threads, tiles) * binCountStride(tiles);
     perThread = (static_cast<double>(budget) - fixed) / threads;
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
     // Twice the estimate: vectors grow by doubling.
