@@ -21,6 +21,8 @@
 
 #include <string.h>
 
+#include <algorithm>
+
 HWY_BEFORE_NAMESPACE();
 namespace cellproj
 {
@@ -34,12 +36,33 @@ using VD = hn::Vec<DD>;
 using MD = hn::Mask<DD>;
 
 // Whether the lanes' pixel centres (px, py) are inside edge e: edgeContains.
-// ey is e.dx (py - e.oy), the same for the row.
-HWY_INLINE MD insideEdge(DD d, const EdgeTest& e, double ey, VD px)
+// ey is e.dx (py - e.oy).
+HWY_INLINE MD insideEdge(DD d, const EdgeTest& e, VD ey, VD px)
 {
-  const VD v = hn::Mul(hn::Set(d, e.sign),
-    hn::Sub(hn::Set(d, ey), hn::Mul(hn::Set(d, e.dy), hn::Sub(px, hn::Set(d, e.ox)))));
+  const VD v = hn::Mul(
+    hn::Set(d, e.sign), hn::Sub(ey, hn::Mul(hn::Set(d, e.dy), hn::Sub(px, hn::Set(d, e.ox)))));
   return e.owns ? hn::Ge(v, hn::Zero(d)) : hn::Gt(v, hn::Zero(d));
+}
+
+HWY_INLINE MD insideTriangle(DD d, const TriangleTest& tri, VD px, VD py)
+{
+  MD in = hn::Not(hn::FirstN(d, 0));
+  for (int k = 0; k < 3; ++k)
+  {
+    const EdgeTest& e = tri.e[k];
+    in =
+      hn::And(in, insideEdge(d, e, hn::Mul(hn::Set(d, e.dx), hn::Sub(py, hn::Set(d, e.oy))), px));
+  }
+  return in;
+}
+
+HWY_INLINE uint64_t maskBits(DD d, MD m)
+{
+  uint8_t bits[8] = {};
+  hn::StoreMaskBits(d, m, bits);
+  uint64_t b;
+  memcpy(&b, bits, sizeof b);
+  return b;
 }
 
 void CoverTet(
@@ -70,23 +93,50 @@ void CoverTet(
       return;
     }
     const TriangleTest tri = makeTriangleTest(a, b, c);
+    const int nx = box.nx, rowsPerVector = N / nx;
+    if (rowsPerVector >= 2)
+    {
+      // Narrow faces (most of a fine mesh's): several rows a vector, lane
+      // i at column i % nx of row i / nx.
+      HWY_ALIGN double col[HWY_MAX_BYTES / sizeof(double)], row[HWY_MAX_BYTES / sizeof(double)];
+      for (int i = 0, cx = 0, cy = 0; i < N; ++i)
+      {
+        col[i] = cx, row[i] = cy;
+        if (++cx == nx)
+          cx = 0, ++cy;
+      }
+      const VD side = hn::Set(d, static_cast<double>(r.side));
+      const VD px = hn::Add(hn::Set(d, r.x(box.lx0) + 0.5), hn::Mul(hn::Load(d, col), side));
+      const VD rowOffset = hn::Mul(hn::Load(d, row), side);
+      const uint64_t rowMask = (uint64_t(1) << nx) - 1;
+      for (int ly = box.ly0; ly < box.ly0 + box.ny; ly += rowsPerVector)
+      {
+        const int rows = std::min(rowsPerVector, box.ly0 + box.ny - ly);
+        const VD py = hn::Add(hn::Set(d, r.y(ly) + 0.5), rowOffset);
+        const uint64_t m = maskBits(d,
+          hn::And(hn::FirstN(d, static_cast<size_t>(rows * nx)), insideTriangle(d, tri, px, py)));
+        for (int j = 0; m && j < rows; ++j)
+        {
+          const uint64_t bits = (m >> (j * nx)) & rowMask;
+          if (!bits)
+            continue;
+          const int first = static_cast<int>(hwy::Num0BitsBelowLS1Bit_Nonzero64(bits));
+          const int last = 63 - static_cast<int>(hwy::Num0BitsAboveMS1Bit_Nonzero64(bits));
+          for (int k = first; k <= last; ++k)
+            push(box.lx0 + k, ly + j);
+        }
+      }
+      return;
+    }
     for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
     {
-      const double py = r.y(ly) + 0.5;
-      double ey[3];
-      for (int k = 0; k < 3; ++k)
-        ey[k] = tri.e[k].dx * (py - tri.e[k].oy);
+      const VD py = hn::Set(d, r.y(ly) + 0.5);
       int first = -1, last = -1;
-      for (int c0 = 0; c0 < box.nx; c0 += N)
+      for (int c0 = 0; c0 < nx; c0 += N)
       {
         const VD px = hn::Add(hn::Set(d, r.x(box.lx0 + c0) + 0.5), lanes);
-        const MD in = hn::And(hn::And(hn::FirstN(d, static_cast<size_t>(box.nx - c0)),
-                                insideEdge(d, tri.e[0], ey[0], px)),
-          hn::And(insideEdge(d, tri.e[1], ey[1], px), insideEdge(d, tri.e[2], ey[2], px)));
-        uint8_t bits[8] = {};
-        hn::StoreMaskBits(d, in, bits);
-        uint64_t m;
-        memcpy(&m, bits, sizeof m);
+        const uint64_t m = maskBits(
+          d, hn::And(hn::FirstN(d, static_cast<size_t>(nx - c0)), insideTriangle(d, tri, px, py)));
         if (!m)
           continue;
         if (first < 0)
