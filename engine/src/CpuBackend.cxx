@@ -677,6 +677,7 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
   region.lx1 = latticeFloor(rect.x1, block.x, S) + 1;
   region.ly0 = latticeCeil(rect.y0, block.y, S);
   region.ly1 = latticeFloor(rect.y1, block.y, S) + 1;
+  const TileMask tile = {s.done.data(), rect.x0, rect.y0, tw};
   for (size_t k = 0; k < s.setups.size(); ++k)
   {
     TetSetup& t = s.setups[k];
@@ -692,8 +693,7 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
     {
       // The pixels first, then their records, a vector at a time (bit for
       // bit coverPixels' and evaluateRecord's).
-      tetPixels(
-        t, f.width, f.height, region, TileMask{s.done.data(), rect.x0, rect.y0, tw}, s.pixels);
+      tetPixels(t, f.width, f.height, region, tile, s.pixels);
       if (!s.pixels.n)
         continue;
       setupPlanes(t);
@@ -705,7 +705,7 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
     }
     bool planes = false;
     auto emit = [&](int x, int y, uint32_t) {
-      const uint32_t p = static_cast<uint32_t>((y - rect.y0) * tw + (x - rect.x0));
+      const uint32_t p = tile.index(x, y);
       if (s.done[p])
         return;
       if (!planes)

@@ -103,7 +103,7 @@ int comparePixels(bool persp)
       r.ly1 = cellproj::latticeFloor(height - 1, r.by, side) + 1;
       std::vector<uint32_t> want;
       auto emit = [&](int x, int y, uint32_t) {
-        const uint32_t p = static_cast<uint32_t>((y - tile.y0) * tile.width + (x - tile.x0));
+        const uint32_t p = tile.index(x, y);
         if (!done[p])
           want.push_back(p);
       };

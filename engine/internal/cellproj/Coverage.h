@@ -269,6 +269,24 @@ CP_INLINE void forEachCoverFace(const TetSetup& t, int width, int height, const 
   }
 }
 
+// Calls f(x, y, pixelInPass) for every pixel of region r in box whose centre
+// lies in face (a, b, c), row by row (coverRow); returns how many.
+template <class F>
+CP_INLINE uint32_t coverFace(const ProjectedVertex& a, const ProjectedVertex& b,
+  const ProjectedVertex& c, const FaceBox& box, const Region& r, F& f)
+{
+  uint32_t n = 0;
+  const FaceRows rows = makeFaceRows(a, b, c, box);
+  for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
+  {
+    const RowRun run = coverRow(rows, r, ly);
+    for (int lx = run.lx0; lx < run.lx0 + static_cast<int>(run.n); ++lx)
+      f(r.x(lx), r.y(ly), r.index(lx, ly));
+    n += run.n;
+  }
+  return n;
+}
+
 // Calls f(x, y, pixelInPass) for every pixel of the region whose centre lies
 // in a coverage face; returns how many. The CPU backend, the GPU's count and
 // emit functors and its warp kernels all go through coverRow, so they agree.
@@ -277,16 +295,7 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
 {
   uint32_t n = 0;
   auto face = [&](const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c,
-                const FaceBox& box) {
-    const FaceRows rows = makeFaceRows(a, b, c, box);
-    for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
-    {
-      const RowRun run = coverRow(rows, r, ly);
-      for (int lx = run.lx0; lx < run.lx0 + static_cast<int>(run.n); ++lx)
-        f(r.x(lx), r.y(ly), r.index(lx, ly));
-      n += run.n;
-    }
-  };
+                const FaceBox& box) { n += coverFace(a, b, c, box, r, f); };
   forEachCoverFace(t, width, height, r, face);
   return n;
 }

@@ -71,25 +71,15 @@ void CoverTet(
   const DD d;
   const int N = static_cast<int>(hn::Lanes(d));
   out.clear();
-  auto push = [&](int lx, int ly) {
-    const int x = r.x(lx), y = r.y(ly);
-    const uint32_t p = static_cast<uint32_t>((y - tile.y0) * tile.width + (x - tile.x0));
-    if (!tile.done[p])
-      out.push(x + 0.5, y + 0.5, p);
-  };
+  auto push = [&](int lx, int ly) { out.pushUnlessDone(tile, r.x(lx), r.y(ly)); };
+  auto pushImage = [&](int x, int y, uint32_t) { out.pushUnlessDone(tile, x, y); };
   // Lane i's column offset, in pixels.
   const VD lanes = hn::Mul(hn::Iota(d, 0.0), hn::Set(d, static_cast<double>(r.side)));
   auto face = [&](const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c,
                 const FaceBox& box) {
     if (box.nx > VectorCoverage::MaxColumns)
     {
-      const FaceRows rows = makeFaceRows(a, b, c, box);
-      for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
-      {
-        const RowRun run = coverRow(rows, r, ly);
-        for (int lx = run.lx0; lx < run.lx0 + static_cast<int>(run.n); ++lx)
-          push(lx, ly);
-      }
+      coverFace(a, b, c, box, r, pushImage);
       return;
     }
     const TriangleTest tri = makeTriangleTest(a, b, c);
@@ -227,11 +217,7 @@ void tetPixels(const TetSetup& t, int width, int height, const Region& r, const 
   HWY_DYNAMIC_DISPATCH(CoverTet)(t, width, height, r, tile, pixels);
 #else
   pixels.clear();
-  auto push = [&](int x, int y, uint32_t) {
-    const uint32_t p = static_cast<uint32_t>((y - tile.y0) * tile.width + (x - tile.x0));
-    if (!tile.done[p])
-      pixels.push(x + 0.5, y + 0.5, p);
-  };
+  auto push = [&](int x, int y, uint32_t) { pixels.pushUnlessDone(tile, x, y); };
   coverPixels(t, width, height, r, push);
 #endif
 }

@@ -19,6 +19,16 @@
 namespace cellproj
 {
 
+// The tile that the pixels are found in: its first column and row, its
+// width, and which of its pixels are done (opaque, or not in the block).
+struct TileMask
+{
+  const uint8_t* done;
+  int x0, y0, width;
+  // Image pixel (x, y)'s index in the tile.
+  uint32_t index(int x, int y) const { return static_cast<uint32_t>((y - y0) * width + (x - x0)); }
+};
+
 // The pixel centres of one tetrahedron's records in, their segments out
 // (structure of arrays; the kernel reads and writes whole vectors, so
 // every array is padded past n to a whole number of the widest ones).
@@ -42,6 +52,13 @@ struct TetPixels
     ++n;
   }
   size_t bytes() const { return x.size() * (2 * sizeof(double) + 5 * sizeof(float)); }
+  // Pixel (x, y) of the tile, unless the tile marks it done.
+  void pushUnlessDone(const TileMask& tile, int x, int y)
+  {
+    const uint32_t p = tile.index(x, y);
+    if (!tile.done[p])
+      push(x + 0.5, y + 0.5, p);
+  }
   Segment segment(size_t i) const { return Segment{dIn[i], length[i], sIn[i], sOut[i]}; }
 };
 
@@ -55,14 +72,6 @@ struct VectorCoverage
 {
   static constexpr int MaxColumns = 16;
   static constexpr int MinBoxPixels = 6;
-};
-
-// The tile that the pixels are found in: its first column and row, its
-// width, and which of its pixels are done (opaque, or not in the block).
-struct TileMask
-{
-  const uint8_t* done;
-  int x0, y0, width;
 };
 
 // Sets `pixels` to the pixels of region r that coverPixels gives for t,
