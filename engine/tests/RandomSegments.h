@@ -15,11 +15,12 @@ cellproj::ColorMapView viewOf(const cellproj::ColorMap& cm)
   return {cm.nodes.data(), static_cast<int>(cm.nodes.size()), cm.clampBelow, cm.clampAbove};
 }
 
-cellproj::ColorMap randomColorMap(std::mt19937& rng, bool clamp)
+// 2 to 8 nodes, or `nodes` (more than the vector kernel holds in registers).
+cellproj::ColorMap randomColorMap(std::mt19937& rng, bool clamp, int nodes = 0)
 {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   cellproj::ColorMap cm;
-  const int n = 2 + static_cast<int>(u(rng) * 7);
+  const int n = nodes > 0 ? nodes : 2 + static_cast<int>(u(rng) * 7);
   double s = -1.0;
   for (int i = 0; i < n; ++i)
   {

@@ -80,6 +80,14 @@ TEST(RecordColors, MatchesScalarPathOnEveryTarget)
     for (int m = 0; m < 12; ++m)
       maps.push_back(randomColorMap(rng, m % 3 != 0));
     maps.push_back(stepColorMap());
+    // Maps the lanes gather from, with the ends open and clamped, and one
+    // with a jump at every other node.
+    maps.push_back(randomColorMap(rng, false, 48));
+    maps.push_back(randomColorMap(rng, true, 48));
+    cellproj::ColorMap jumps = randomColorMap(rng, false, 48);
+    for (size_t j = 1; j < jumps.nodes.size(); j += 2)
+      jumps.nodes[j].s = jumps.nodes[j - 1].s;
+    maps.push_back(jumps);
     maps.push_back(scenes::denseColorMap(256));
     maps.push_back(scenes::denseColorMap(2));
     maps.push_back(scenes::constantColorMap(0.3f, 0.6f, 0.9f, 2.0f));

@@ -217,9 +217,9 @@ struct Lines
   bool regs;
   int count;
   Column nodeS, start, offset[4], slope[4], exitUp, exitDown;
-  const float *pairs, *exitPairs;
-  const int32_t* rough;
-  float roughFrom, roughScale, roughLast;
+  const float *pairs, *exitPairs, *nodeValues;
+  const float* buckets;
+  float bucketFrom, bucketScale, bucketLast;
   int downAt;
   Lines(DF d, const IntervalTable& t)
     : regs(static_cast<size_t>(t.count) + 1 <= 2 * hn::Lanes(d))
@@ -229,10 +229,11 @@ struct Lines
     start = column(d, t.s0.data(), regs);
     pairs = t.pairs.data();
     exitPairs = t.exitPairs.data();
-    rough = t.rough.data();
-    roughFrom = t.roughFrom;
-    roughScale = t.roughScale;
-    roughLast = static_cast<float>(t.rough.size()) - 1.0f;
+    nodeValues = t.nodeValues.data();
+    buckets = reinterpret_cast<const float*>(t.buckets.data());
+    bucketFrom = t.bucketFrom;
+    bucketScale = t.bucketScale;
+    bucketLast = static_cast<float>(t.buckets.size() / 2) - 1.0f;
     downAt = static_cast<int>(t.downAt);
     exitUp = column(d, t.exits.data(), regs);
     exitDown = column(d, t.exits.data() + t.downAt, regs);
@@ -263,35 +264,60 @@ struct Lines
       dv[c] = lookup(d, slope[c], k, regs);
     }
   }
+#if HWY_TARGET != HWY_SCALAR
+  // Colour and tau at s in interval k (in [0, count]).
+  HWY_INLINE void valuesAt(DF d, VI k, VF s, VF v[4]) const
+  {
+    VF s0, o[4], slope[4];
+    at(d, k, s0, o, slope);
+    for (int c = 0; c < 4; ++c)
+      v[c] = hn::MulAdd(hn::Sub(s, s0), slope[c], o[c]);
+  }
+  // Colour and tau at node (clamped to the map's nodes).
+  HWY_INLINE void valuesOfNode(DF d, VI node, VF v[4]) const
+  {
+    const DI di;
+    const VI clamped = hn::Min(hn::Max(node, hn::Zero(di)), hn::Set(di, count - 1));
+    const VI i = hn::ShiftLeft<1>(clamped);
+    gatherPairs(d, nodeValues, i, v[0], v[1]);
+    gatherPairs(d, nodeValues, hn::Add(i, hn::Set(di, 1)), v[2], v[3]);
+  }
+#endif
   HWY_INLINE VI interval(DF d, VF s) const
   {
     if (regs || count == 0)
       return intervalOf(nodeS, regs, count, d, s);
-    // From the rough index's bucket before s's (a lower bound, whatever the
-    // rounding of the bucket), up past the nodes at or below s, then down
-    // below those above it: the exact count, in a few gathers where the
-    // binary search takes log2(count).
+    // The nodes below s's bucket, and its node if s reaches it
+    // (IntervalTable::buckets); where a lane's bucket holds more nodes,
+    // walked up past those at or below s.
     const DI di;
-    const VI one = hn::Set(di, 1), zero = hn::Zero(di), top = hn::Set(di, count);
-    const VF b = hn::Mul(hn::Sub(s, hn::Set(d, roughFrom)), hn::Set(d, roughScale));
-    const MF number = hn::Eq(s, s);
-    const VF bucket = hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), hn::Set(d, roughLast));
-    VI k = hn::GatherIndex(di, rough, hn::Max(hn::Sub(hn::ConvertTo(di, bucket), one), zero));
-    k = hn::IfThenElseZero(hn::RebindMask(di, number), k); // NaN: 0, where it stays
+    const VI one = hn::Set(di, 1), top = hn::Set(di, count);
+    const VF b = hn::Mul(hn::Sub(s, hn::Set(d, bucketFrom)), hn::Set(d, bucketScale));
+    const VF bucket =
+      hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), hn::Set(d, bucketLast));
+    // NaN: no node is at or below it, so 0, where it stays.
+    const auto number = hn::RebindMask(di, hn::Eq(s, s));
+#if HWY_TARGET != HWY_SCALAR
+    VF below, first;
+    gatherPairs(d, buckets, hn::ConvertTo(di, bucket), below, first);
+    const VI lower = hn::BitCast(di, below);
+    const VI shared = hn::And(lower, hn::Set(di, IntervalTable::SharedBucket));
+    VI k = hn::IfThenElseZero(number,
+      hn::Add(
+        hn::Xor(lower, shared), hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(s, first)), one)));
+    if (hn::AllTrue(di, hn::Eq(shared, hn::Zero(di))))
+      return k;
+#else
+    const VI at = hn::ShiftLeft<1>(hn::ConvertTo(di, bucket));
+    const VI lower = hn::GatherIndex(di, reinterpret_cast<const int32_t*>(buckets), at);
+    VI k = hn::IfThenElseZero(number, hn::AndNot(hn::Set(di, IntervalTable::SharedBucket), lower));
+#endif
     for (;;)
     {
       const auto rise = hn::And(hn::Lt(k, top), hn::RebindMask(di, hn::Le(scalarOf(d, k), s)));
       if (hn::AllFalse(di, rise))
-        break;
-      k = hn::Add(k, hn::IfThenElseZero(rise, one));
-    }
-    for (;;)
-    {
-      const auto fall =
-        hn::And(hn::Gt(k, zero), hn::RebindMask(di, hn::Gt(scalarOf(d, hn::Sub(k, one)), s)));
-      if (hn::AllFalse(di, fall))
         return k;
-      k = hn::Sub(k, hn::IfThenElseZero(fall, one));
+      k = hn::Add(k, hn::IfThenElseZero(rise, one));
     }
   }
   // The node a ray in interval k meets next (up: node k, else k - 1), and
@@ -346,7 +372,12 @@ HWY_INLINE void compositeLanes(DF d, MF use, const VF rgb[3], VF alpha, VF acc[4
 // n is a multiple of the lanes (recordColors pads the batch). Runs: cross
 // each run of intervals without extinction as one piece (its pieces add
 // exactly nothing, as integrateExact's do, so the colour is the same).
-template <bool Runs>
+// Carry (where the table is gathered, not held in registers): a piece's
+// ends are the values at the segment's ends, worked out once, or at the
+// node crossed, and each piece starts from where the last one ended, as in
+// integrateExact; per piece one node is read (two 64-bit gathers) instead
+// of the interval's line (four, and its start).
+template <bool Runs, bool Carry>
 void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
   const float* length, float* const* out)
 {
@@ -357,6 +388,10 @@ void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float
   const VI count = hn::Set(di, t.count), iZero = hn::Zero(di), iOne = hn::Set(di, 1);
   // The table's arrays, read once (the stores to out could alias them).
   const Lines lines(d, t);
+  // The constant values beyond the map's ends (intervals 0 and count).
+  VF below[4], above[4];
+  for (int c = 0; c < 4; ++c)
+    below[c] = hn::Set(d, t.o[c][0]), above[c] = hn::Set(d, t.o[c][t.count]);
   for (size_t i = 0; i < n; i += N)
   {
     const VF s0 = hn::LoadU(d, sIn + i), s1 = hn::LoadU(d, sOut + i),
@@ -372,13 +407,23 @@ void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float
     VI k = lines.interval(d, s0);
     VF sa = s0;
     VF acc[4] = {zero, zero, zero, zero};
+    // Carry: the values where the piece starts, and at the segment's end.
+    VF f[4], atEnd[4];
+#if HWY_TARGET != HWY_SCALAR
+    if (Carry)
+    {
+      lines.valuesAt(d, k, s0, f);
+      lines.valuesAt(d, lines.interval(d, s1), s1, atEnd);
+    }
+#endif
     MF active = hn::Gt(len, zero);
     while (!hn::AllFalse(d, active))
     {
       // The interval's line; k stays in [0, count] in active lanes.
       const VI kk = hn::Min(hn::Max(k, iZero), count);
       VF at, o[4], slope[4];
-      lines.at(d, kk, at, o, slope);
+      if (!Carry)
+        lines.at(d, kk, at, o, slope);
       // The node the ray meets next, if it is before the segment's end.
       VI node;
       const VF next = Runs ? lines.exitAhead(d, kk, upI, node) : lines.nodeAhead(d, k, upI, node);
@@ -389,14 +434,30 @@ void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float
       const VF sb = hn::IfThenElse(crosses, next, s1);
       const VF l = hn::IfThenElse(moving, hn::Mul(hn::Sub(sb, sa), perScalar), len);
       const MF use = hn::And(active, hn::Gt(l, zero));
+      const MF crossing = hn::And(active, crosses);
+      VF b[4], atNode[4];
+      bool anyCross = false;
+#if HWY_TARGET != HWY_SCALAR
+      if (Carry)
+      {
+        anyCross = !hn::AllFalse(d, crossing);
+        if (anyCross)
+          lines.valuesOfNode(d, node, atNode);
+        // Beyond an end the map is constant: the piece ends as it began.
+        const MF end = hn::RebindMask(d, hn::Or(hn::Eq(kk, iZero), hn::Eq(kk, count)));
+        for (int c = 0; c < 4; ++c)
+          b[c] = anyCross ? hn::IfThenElse(crosses, hn::IfThenElse(end, f[c], atNode[c]), atEnd[c])
+                          : atEnd[c];
+      }
+#endif
       if (!hn::AllFalse(d, use))
       {
-        VF f[4], b[4];
-        for (int c = 0; c < 4; ++c)
-        {
-          f[c] = hn::MulAdd(hn::Sub(sa, at), slope[c], o[c]);
-          b[c] = hn::MulAdd(hn::Sub(sb, at), slope[c], o[c]);
-        }
+        if (!Carry)
+          for (int c = 0; c < 4; ++c)
+          {
+            f[c] = hn::MulAdd(hn::Sub(sa, at), slope[c], o[c]);
+            b[c] = hn::MulAdd(hn::Sub(sb, at), slope[c], o[c]);
+          }
         const VF A = hn::Mul(f[3], l);
         const VF B = hn::Mul(hn::Mul(hn::Sub(b[3], f[3]), l), hn::Set(d, 0.5f));
         VF q, alpha;
@@ -408,9 +469,17 @@ void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float
           rgb[c] = hn::MulAdd(f[c], wf, hn::Mul(b[c], wb));
         compositeLanes(d, use, rgb, alpha, acc);
       }
-      active = hn::And(active, crosses);
+      active = crossing;
       sa = sb;
       k = Runs ? hn::IfThenElse(upI, hn::Add(node, iOne), node) : hn::Add(k, step);
+      if (Carry && anyCross)
+      {
+        // The next piece starts at the node crossed, or beyond an end.
+        const MF low = hn::RebindMask(d, hn::Lt(k, iOne)),
+                 high = hn::RebindMask(d, hn::Gt(k, hn::Sub(count, iOne)));
+        for (int c = 0; c < 4; ++c)
+          f[c] = hn::IfThenElse(low, below[c], hn::IfThenElse(high, above[c], atNode[c]));
+      }
     }
     for (int c = 0; c < 4; ++c)
       hn::StoreU(acc[c], d, out[c] + i);
@@ -420,10 +489,15 @@ void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float
 void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
   const float* length, float* const* out)
 {
+  // Carry where the lanes gather (see Lines::regs).
+  const bool carry =
+    HWY_TARGET != HWY_SCALAR && static_cast<size_t>(t.count) + 1 > 2 * hn::Lanes(DF());
   if (t.runs)
-    ExactColors<true>(t, n, sIn, sOut, length, out);
+    carry ? ExactColors<true, true>(t, n, sIn, sOut, length, out)
+          : ExactColors<true, false>(t, n, sIn, sOut, length, out);
   else
-    ExactColors<false>(t, n, sIn, sOut, length, out);
+    carry ? ExactColors<false, true>(t, n, sIn, sOut, length, out)
+          : ExactColors<false, false>(t, n, sIn, sOut, length, out);
 }
 
 // integrateSampled (the paper's Algorithm 2) on a vector of records: each
@@ -522,6 +596,8 @@ HWY_AFTER_NAMESPACE();
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 
 namespace cellproj
 {
@@ -566,10 +642,20 @@ void IntervalTable::build(const ColorMapView& cm)
   for (size_t k = 0; k < size; ++k)
     for (int c = 0; c < 4; ++c)
       pairs[8 * k + 2 * c] = o[c][k], pairs[8 * k + 2 * c + 1] = d[c][k];
+  nodeValues.assign(4 * size, 0.0f);
+  for (int j = 0; j < count; ++j)
+    cellproj::nodeValues(cm.nodes[j], &nodeValues[4 * j]);
   downAt = size;
   exits.assign(2 * size, 0.0f);
   runs = false;
-  auto clearAt = [&](int k) { return o[3][k] == 0.0f && d[3][k] == 0.0f; };
+  // Interval k has no extinction: none at node k - 1 and no slope, and
+  // none at node k either where the two nodes share a scalar (a jump: the
+  // slope is 0 there whatever node k holds). So every node inside or at
+  // the end of a run has none, and a piece that ends at one (kernels that
+  // carry the nodes' values) is as clear as the run.
+  auto clearAt = [&](int k) {
+    return o[3][k] == 0.0f && d[3][k] == 0.0f && (k == 0 || k >= count || cm.nodes[k].tau == 0.0f);
+  };
   for (int k = 0; k <= count && count > 0;)
   {
     const bool clear = clearAt(k);
@@ -590,18 +676,23 @@ void IntervalTable::build(const ColorMapView& cm)
     const int node = std::min(std::max(static_cast<int>(exits[j]), 0), count - 1);
     exitPairs[2 * j] = exits[j], exitPairs[2 * j + 1] = nodeS[node];
   }
-  rough.clear();
+  buckets.clear();
   if (count == 0)
     return;
-  // The rough index: 4 buckets a node, at least 64.
-  const int buckets = std::max(64, 4 * count);
-  const float lo = nodeS[0], hi = count > 0 ? nodeS[count - 1] : lo;
-  roughFrom = lo;
-  roughScale = hi > lo ? static_cast<float>(buckets) / (hi - lo) : 0.0f;
-  rough.resize(buckets);
-  for (int b = 0; b < buckets; ++b)
-    rough[b] =
-      count > 0 ? colorMapInterval(cm, lo + (hi - lo) * (static_cast<double>(b) / buckets)) : 0;
+  const int n = std::min(std::max(64, 8 * count), 1 << 16);
+  const float lo = nodeS[0], hi = nodeS[count - 1];
+  bucketFrom = lo;
+  bucketScale = hi > lo ? static_cast<float>(n) / (hi - lo) : 0.0f;
+  buckets.assign(2 * n, 0);
+  std::vector<int> inBucket(n, 0);
+  for (int j = 0; j < count; ++j)
+    ++inBucket[bucketOf(nodeS[j])];
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int b = 0, below = 0; b < n; below += inBucket[b++])
+  {
+    buckets[2 * b] = below | (inBucket[b] > 1 ? SharedBucket : 0);
+    std::memcpy(&buckets[2 * b + 1], inBucket[b] > 0 ? &nodeS[below] : &inf, sizeof(float));
+  }
 }
 
 #if CELLPROJ_HAVE_HWY

@@ -10,6 +10,7 @@
 
 #include "cellproj/Integration.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -36,7 +37,7 @@ struct GroupByCrossings
   static constexpr int Classes = 32;
   static constexpr size_t MinRecords = 64;
   static constexpr size_t Sample = 64;
-  static constexpr double MinMeanSpan = 1.5;
+  static constexpr double MinMeanSpan = 1.0;
 };
 
 // The colour map as the kernel reads it: per interval k (0 .. count, as
@@ -54,6 +55,11 @@ struct IntervalTable
   // lanes gather (maps of many nodes) one 64-bit gather fetches both, and
   // a gather costs by the element, so the interval's line takes half as long.
   std::vector<float> pairs;
+  // Each node's colour and tau (r, g, b, tau): two 64-bit gathers. Where
+  // the lanes gather, a piece that ends at a node takes these (as
+  // integrateExact does) and the next piece starts from them, so the walk
+  // reads one node a piece instead of an interval's line.
+  std::vector<float> nodeValues;
   // The node where a ray in interval k leaves the run of intervals with no
   // extinction around k, going up and going down (k and k - 1 where k has
   // extinction; -1 and count are past the map's ends). Such a run adds
@@ -66,19 +72,30 @@ struct IntervalTable
   std::vector<float> exitPairs;
   size_t downAt = 0; // where the down half starts
   bool runs = false;
-  // The interval of a scalar, or one a little below it (that of the start
-  // of its bucket): for ordering the work (grouped maps), and where the
-  // lanes gather, the start of a short walk to the exact interval instead
-  // of a binary search.
-  std::vector<int32_t> rough;
-  float roughFrom = 0.0f, roughScale = 0.0f;
+  // The interval of a scalar in one lookup: the range of the nodes'
+  // scalars cut into equal buckets (bucketOf, the same float operations in
+  // the kernel), so that a node's bucket never exceeds that of a larger
+  // scalar. Per bucket two int32: the nodes in lower buckets (bit 30 set
+  // where the bucket holds more than one node) and the bits of the float
+  // scalar of its first node (+inf if none). The interval of s is then the
+  // first plus whether s reaches the second, where the bucket holds at most
+  // one node; else a lower bound, walked up from (rare: 8 buckets a node).
+  std::vector<int32_t> buckets;
+  float bucketFrom = 0.0f, bucketScale = 0.0f;
+  static constexpr int32_t SharedBucket = 1 << 30;
+  int bucketOf(float s) const
+  {
+    const float b = (s - bucketFrom) * bucketScale;
+    const int last = static_cast<int>(buckets.size() / 2) - 1;
+    if (!(b >= 0.0f) || last < 0)
+      return 0;
+    return static_cast<int>(std::min(b, static_cast<float>(last)));
+  }
+  // The nodes below s's bucket: its interval, or one a little below it,
+  // for ordering the work (grouped maps).
   int roughInterval(float s) const
   {
-    const float b = (s - roughFrom) * roughScale;
-    if (!(b >= 0.0f) || rough.empty())
-      return 0;
-    const int last = static_cast<int>(rough.size()) - 1;
-    return b < static_cast<float>(last) ? rough[static_cast<int>(b)] : rough[last];
+    return buckets.empty() ? 0 : buckets[2 * bucketOf(s)] & ~SharedBucket;
   }
   // How many intervals, roughly, a record from sIn to sOut crosses.
   int roughSpan(float sIn, float sOut) const
