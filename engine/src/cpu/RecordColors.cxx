@@ -221,8 +221,14 @@ struct Lines
   const float* buckets;
   float bucketFrom, bucketScale, bucketLast;
   int downAt;
+  // Whether the table's arrays fit two registers (the lanes permute, not
+  // gather).
+  static bool inRegisters(DF d, const IntervalTable& t)
+  {
+    return static_cast<size_t>(t.count) + 1 <= 2 * hn::Lanes(d);
+  }
   Lines(DF d, const IntervalTable& t)
-    : regs(static_cast<size_t>(t.count) + 1 <= 2 * hn::Lanes(d))
+    : regs(inRegisters(d, t))
     , count(t.count)
   {
     nodeS = column(d, t.nodeS.data(), regs);
@@ -277,8 +283,7 @@ struct Lines
   HWY_INLINE void valuesOfNode(DF d, VI node, VF v[4]) const
   {
     const DI di;
-    const VI clamped = hn::Min(hn::Max(node, hn::Zero(di)), hn::Set(di, count - 1));
-    const VI i = hn::ShiftLeft<1>(clamped);
+    const VI i = hn::ShiftLeft<1>(nodeIn(node));
     gatherPairs(d, nodeValues, i, v[0], v[1]);
     gatherPairs(d, nodeValues, hn::Add(i, hn::Set(di, 1)), v[2], v[3]);
   }
@@ -354,9 +359,13 @@ struct Lines
   // The scalar of node (that of the nearest node where there is none).
   HWY_INLINE VF scalarOf(DF d, VI node) const
   {
+    return lookup(d, nodeS, nodeIn(node), regs);
+  }
+  // node clamped to the map's nodes.
+  HWY_INLINE VI nodeIn(VI node) const
+  {
     const DI di;
-    const VI clamped = hn::Min(hn::Max(node, hn::Zero(di)), hn::Set(di, count - 1));
-    return lookup(d, nodeS, clamped, regs);
+    return hn::Min(hn::Max(node, hn::Zero(di)), hn::Set(di, count - 1));
   }
 };
 
@@ -489,9 +498,8 @@ void ExactColors(const IntervalTable& t, size_t n, const float* sIn, const float
 void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const float* sOut,
   const float* length, float* const* out)
 {
-  // Carry where the lanes gather (see Lines::regs).
-  const bool carry =
-    HWY_TARGET != HWY_SCALAR && static_cast<size_t>(t.count) + 1 > 2 * hn::Lanes(DF());
+  // Carry where the lanes gather.
+  const bool carry = HWY_TARGET != HWY_SCALAR && !Lines::inRegisters(DF(), t);
   if (t.runs)
     carry ? ExactColors<true, true>(t, n, sIn, sOut, length, out)
           : ExactColors<true, false>(t, n, sIn, sOut, length, out);
