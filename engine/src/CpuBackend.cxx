@@ -239,6 +239,8 @@ struct CpuBackend::FrameData
   const Mesh* mesh;
   ColorMapView cm;
   BlendParams blend;
+  // What recordColors takes: 0 for exact integration, else the samples.
+  int recordSamples() const { return blend.exact ? 0 : blend.samples; }
   Frame frame;
   const View* view;
   RenderOptions options;
@@ -725,7 +727,7 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
     s.batch.sOut[i - before] = it.seg.sOut;
     s.batch.length[i - before] = it.seg.length * s.scale[it.pixel];
   }
-  recordColors(fd.intervals, s.batch, fd.blend.exact ? 0 : fd.blend.samples);
+  recordColors(fd.intervals, s.batch, fd.recordSamples());
   s.own.resize(s.items.size());
   for (size_t i = before; i < s.items.size(); ++i)
     s.own[i] = s.batch.color(i - before);
@@ -940,7 +942,9 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   // tetrahedron of bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2
   // tiles of side t), one chunk's set-ups, and per-pixel state.
   const double perRecord = 2 * sizeof(Item) + 4 + 8 +
-    (fd.vectorRecords ? 2 * sizeof(Rgba) + RecordBatch::bytesPerRecord(fd.intervals) : 0);
+    (fd.vectorRecords
+        ? 2 * sizeof(Rgba) + RecordBatch::bytesPerRecord(fd.intervals, fd.recordSamples())
+        : 0);
   const double tets = static_cast<double>(fd.tileStart.empty() ? 0 : fd.mesh->numTetrahedra);
   const double meanSide = tets > 0 ? std::sqrt(fd.bboxPixels / tets) : 0;
   int side = plan.hashSide;

@@ -146,38 +146,51 @@ TEST(RecordColors, ThinRecordsAcrossADenseMap)
 }
 
 // A dense map's batch is evaluated grouped by the intervals its records
-// span (recordColors): each colour is the one the record gets alone, bit
-// for bit, exact and sampled, on every target.
+// span, and a sampled batch splits into the records that take the closed
+// form and the rest (recordColors): each colour is the one the record gets
+// alone, bit for bit, exact and sampled, on every target, for a dense map
+// and one held in registers.
 TEST(RecordColors, GroupingRecordsKeepsEachColour)
 {
-  const cellproj::ColorMap cm = scenes::denseColorMap(256);
-  cellproj::IntervalTable table;
-  table.build(viewOf(cm));
-  for (const std::string& target : cellproj::recordColorTargets())
+  // Listed once: forcing a target narrows what the list returns.
+  const auto targets = cellproj::recordColorTargets();
+  std::mt19937 mapRng(23);
+  for (const cellproj::ColorMap& cm : {scenes::denseColorMap(256), randomColorMap(mapRng, true)})
   {
-    ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
-    std::mt19937 rng(17);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    cellproj::RecordBatch batch;
-    for (int i = 0; i < 500; ++i)
+    cellproj::IntervalTable table;
+    table.build(viewOf(cm));
+    // The dense map's nodes span 37 to 277; the other's records are those
+    // scaled onto its nodes.
+    const double scale = (cm.nodes.back().s - cm.nodes.front().s) / 240.0,
+                 offset = cm.nodes.front().s - 37.0 * scale;
+    for (const std::string& target : targets)
     {
-      const double s0 = 20 + 260 * u(rng), s1 = s0 + (u(rng) - 0.5) * (i % 7 == 0 ? 300 : 6);
-      batch.push(static_cast<float>(s0), static_cast<float>(s1),
-        i % 31 == 4 ? 0.0f : static_cast<float>(2.0 * u(rng)));
-    }
-    for (int samples : {0, 8})
-    {
-      cellproj::recordColors(table, batch, samples);
-      size_t differ = 0;
-      for (size_t i = 0; i < batch.size(); ++i)
+      ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
+      std::mt19937 rng(17);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      cellproj::RecordBatch batch;
+      for (int i = 0; i < 500; ++i)
       {
-        cellproj::RecordBatch one;
-        one.push(batch.sIn[i], batch.sOut[i], batch.length[i]);
-        cellproj::recordColors(table, one, samples);
-        const cellproj::Rgba a = batch.color(i), b = one.color(0);
-        differ += !(a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a);
+        const double s0 = offset + scale * (20 + 260 * u(rng)),
+                     s1 = s0 + scale * (u(rng) - 0.5) * (i % 7 == 0 ? 300 : 6);
+        batch.push(static_cast<float>(s0), static_cast<float>(s1),
+          i % 31 == 4 ? 0.0f : static_cast<float>(2.0 * u(rng)));
       }
-      EXPECT_EQ(differ, 0u) << target << ", samples " << samples;
+      for (int samples : {0, 8})
+      {
+        cellproj::recordColors(table, batch, samples);
+        size_t differ = 0;
+        for (size_t i = 0; i < batch.size(); ++i)
+        {
+          cellproj::RecordBatch one;
+          one.push(batch.sIn[i], batch.sOut[i], batch.length[i]);
+          cellproj::recordColors(table, one, samples);
+          const cellproj::Rgba a = batch.color(i), b = one.color(0);
+          differ += !(a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a);
+        }
+        EXPECT_EQ(differ, 0u) << target << ", samples " << samples << ", " << cm.nodes.size()
+                              << " nodes";
+      }
     }
   }
   cellproj::useRecordColorTarget("");

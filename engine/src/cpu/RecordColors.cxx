@@ -100,16 +100,22 @@ HWY_INLINE VF psiLessOne(DF d, VF A, VF B)
   return r;
 }
 
-// 1 - exp(-x), x >= 0: its series (degree 8) below 1/4, where 1 - exp in
-// float would lose the small alphas of thin pieces.
-HWY_INLINE VF opacity(DF d, VF x)
+// 1 - exp(-x) by its series to degree 8 (good in float for |x| < 1/4).
+HWY_INLINE VF opacitySeries(DF d, VF x)
 {
   VF s = hn::Set(d, kSeries.e[8]);
   HWY_UNROLL(8)
   for (int n = 7; n >= 1; --n)
     s = hn::MulAdd(s, x, hn::Set(d, kSeries.e[n]));
-  s = hn::Mul(s, x);
-  const MF small = hn::Lt(x, hn::Set(d, 0.25f));
+  return hn::Mul(s, x);
+}
+
+// 1 - exp(-x): its series where |x| < 1/4, where 1 - exp in float would
+// lose the small alphas of thin pieces.
+HWY_INLINE VF opacity(DF d, VF x)
+{
+  const VF s = opacitySeries(d, x);
+  const MF small = hn::Lt(hn::Abs(x), hn::Set(d, 0.25f));
   if (hn::AllTrue(d, small))
     return s;
   return hn::IfThenElse(small, s, hn::Sub(hn::Set(d, 1.0f), hn::Exp(d, hn::Neg(x))));
@@ -334,6 +340,17 @@ struct Lines
     node = hn::IfThenElse(up, k, hn::Sub(k, hn::Set(di, 1)));
     return scalarOf(d, node);
   }
+  // Whether a scalar s of the ray in interval k has gone up past the node
+  // ahead (its scalar, from nodeAhead: at or below s) or down past it
+  // (above s), into the next interval.
+  template <class MI>
+  HWY_INLINE void crossed(VI k, MI up, VF ahead, VF s, MI& rise, MI& fall) const
+  {
+    const DI di;
+    const auto le = hn::RebindMask(di, hn::Le(ahead, s));
+    rise = hn::And(up, hn::And(hn::Lt(k, hn::Set(di, count)), le));
+    fall = hn::AndNot(up, hn::AndNot(le, hn::Gt(k, hn::Zero(di))));
+  }
   // The same past a run of intervals without extinction (IntervalTable::
   // exitUp); the ray's interval after that node is node + 1 up, else node.
   template <class MI>
@@ -508,6 +525,85 @@ void RecordColors(const IntervalTable& t, size_t n, const float* sIn, const floa
           : ExactColors<false, false>(t, n, sIn, sOut, length, out);
 }
 
+// integrateSampled for the records whose samples all lie in one interval
+// of the map, in closed form; the others' indices (below `real`, the
+// records that are not padding) go to rest, in order, for SampledColors.
+// In one interval tau l is linear in the sample, x0 + j dx, so each
+// sample's transmittance is the last one's times exp(-dx) (integrateSampled's
+// running product), and since the colour is linear in j as well, the
+// colour needs only two sums of what the samples keep: L = 1 - T, and J,
+// the sum of j times it. Five operations a sample, against about twenty in
+// SampledColors. Which form a record takes follows from the record alone
+// (the colour must not depend on the records beside it).
+size_t SampledClosed(const IntervalTable& t, int samples, size_t n, size_t real, const float* sIn,
+  const float* sOut, const float* length, float* const* out, uint32_t* rest)
+{
+  const DF d;
+  const DI di;
+  const hn::RebindToUnsigned<DF> du;
+  const size_t N = hn::Lanes(d);
+  const VF zero = hn::Zero(d), one = hn::Set(d, 1.0f),
+           perSample = hn::Set(d, 1.0f / static_cast<float>(samples)),
+           lastSample = hn::Set(d, static_cast<float>(samples - 1)),
+           limit = hn::Set(d, ClosedSamples::MaxDepth);
+  const auto records = hn::Set(du, static_cast<uint32_t>(real));
+  const Lines lines(d, t);
+  size_t m = 0;
+  for (size_t i = 0; i < n; i += N)
+  {
+    const VF s0 = hn::LoadU(d, sIn + i), s1 = hn::LoadU(d, sOut + i),
+             len = hn::LoadU(d, length + i);
+    const VF l = hn::Mul(len, perSample), step = hn::Mul(hn::Sub(s1, s0), perSample);
+    const VI k = lines.interval(d, s0);
+    // The last sample is in k unless it reaches the node k meets next.
+    const VF last = hn::MulAdd(step, lastSample, s0);
+    const auto upI = hn::RebindMask(di, hn::Ge(s1, s0));
+    VI node;
+    const VF ahead = lines.nodeAhead(d, k, upI, node);
+    auto rise = upI, fall = upI;
+    lines.crossed(k, upI, ahead, last, rise, fall);
+    const MF inOne = hn::RebindMask(d, hn::Not(hn::Or(rise, fall)));
+    VF at, o[4], slope[4];
+    lines.at(d, k, at, o, slope);
+    const VF w0 = hn::Sub(s0, at);
+    const VF x0 = hn::ZeroIfNegative(hn::Mul(hn::MulAdd(w0, slope[3], o[3]), l));
+    const VF dx = hn::Mul(hn::Mul(step, slope[3]), l);
+    const VF xLast = hn::MulAdd(dx, lastSample, x0);
+    // Every sample's x in [0, MaxDepth): x is linear in the sample.
+    const MF closed = hn::And(hn::And(inOne, hn::Gt(len, zero)),
+      hn::And(hn::And(hn::IsFinite(s0), hn::IsFinite(step)),
+        hn::And(hn::Lt(x0, limit), hn::And(hn::Lt(xLast, limit), hn::Ge(xLast, zero)))));
+    if (!hn::AllFalse(d, closed))
+    {
+      // In the small quantities, so that thin samples keep their
+      // precision: the opacity A_j after j samples (T_j = 1 - A_j), each
+      // sample's alpha (the next one's is 1 - (1 - alpha)(1 - beta)), and
+      // J = the sum of j (T_j - T_j+1) = (N - 1) A_N - (A_1 + .. + A_N-1).
+      VF alpha = opacity(d, x0);
+      const VF beta = opacity(d, dx);
+      VF A = zero, sum = zero;
+      for (int j = 0; j < samples; ++j)
+      {
+        A = hn::MulAdd(alpha, hn::Sub(one, A), A);
+        if (j + 1 < samples)
+          sum = hn::Add(sum, A);
+        alpha = hn::MulAdd(beta, hn::Sub(one, alpha), alpha);
+      }
+      const VF J = hn::MulSub(lastSample, A, sum);
+      const VF L = A;
+      for (int c = 0; c < 3; ++c)
+        hn::StoreU(
+          hn::MulAdd(hn::MulAdd(w0, slope[c], o[c]), L, hn::Mul(hn::Mul(step, slope[c]), J)), d,
+          out[c] + i);
+      hn::StoreU(L, d, out[3] + i);
+    }
+    const auto ids = hn::Iota(du, static_cast<uint32_t>(i));
+    const auto others = hn::AndNot(hn::RebindMask(du, closed), hn::Lt(ids, records));
+    m += hn::CompressBlendedStore(ids, others, du, rest + m);
+  }
+  return m;
+}
+
 // integrateSampled (the paper's Algorithm 2) on a vector of records: each
 // of the samples takes the colour at its start, alpha 1 - exp(-tau l).
 // The samples' scalars are monotone, so each lane's interval is stepped
@@ -540,9 +636,8 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
     auto stepTo = [&](VI k, VF s, VF& ahead) {
       for (;;) // up: past the nodes at or below s; down: back below those above it
       {
-        const auto le = hn::RebindMask(di, hn::Le(ahead, s));
-        const auto rise = hn::And(up, hn::And(hn::Lt(k, count), le));
-        const auto fall = hn::AndNot(up, hn::AndNot(le, hn::Gt(k, iZero)));
+        auto rise = up, fall = up;
+        lines.crossed(k, up, ahead, s, rise, fall);
         if (hn::AllFalse(di, hn::Or(rise, fall)))
           return k;
         k = hn::Add(k, hn::IfThenElse(rise, iOne, hn::IfThenElseZero(fall, hn::Neg(iOne))));
@@ -706,6 +801,7 @@ void IntervalTable::build(const ColorMapView& cm)
 #if CELLPROJ_HAVE_HWY
 HWY_EXPORT(RecordColors);
 HWY_EXPORT(SampledColors);
+HWY_EXPORT(SampledClosed);
 #endif
 
 namespace
@@ -721,67 +817,84 @@ void evaluate(const IntervalTable& table, int samples, size_t n, const float* sI
     HWY_DYNAMIC_DISPATCH(RecordColors)(table, n, sIn, sOut, length, out);
 }
 
-// Whether the batch's n records span enough intervals for grouping to pay
-// (GroupByCrossings), from a sample spread over them.
-bool worthGrouping(const IntervalTable& table, const RecordBatch& batch, size_t n)
+// The record ids[j] (j itself where ids is null).
+uint32_t idAt(const uint32_t* ids, size_t j)
 {
-  constexpr size_t m = GroupByCrossings::Sample;
-  if (!table.grouped() || n < GroupByCrossings::MinRecords)
-    return false;
-  int spans = 0;
-  for (size_t k = 0; k < m; ++k)
-  {
-    const size_t i = k * n / m;
-    spans += table.roughSpan(batch.sIn[i], batch.sOut[i]);
-  }
-  return spans >= GroupByCrossings::MinMeanSpan * m;
+  return ids ? ids[j] : static_cast<uint32_t>(j);
 }
 
-// evaluate, on the batch's n records (padded to `padded`), grouped.
-void evaluateGrouped(
-  const IntervalTable& table, int samples, size_t n, size_t padded, RecordBatch& batch)
+// Whether the batch's m records `ids` span enough intervals for grouping
+// to pay (GroupByCrossings), from a sample spread over them.
+bool worthGrouping(
+  const IntervalTable& table, const RecordBatch& batch, const uint32_t* ids, size_t m)
+{
+  constexpr size_t M = GroupByCrossings::Sample;
+  if (!table.grouped() || m < GroupByCrossings::MinRecords)
+    return false;
+  int spans = 0;
+  for (size_t k = 0; k < M; ++k)
+  {
+    const uint32_t i = idAt(ids, k * m / M);
+    spans += table.roughSpan(batch.sIn[i], batch.sOut[i]);
+  }
+  return spans >= GroupByCrossings::MinMeanSpan * M;
+}
+
+// batch.order: the m records `ids`, ordered by how many intervals each
+// spans (a counting sort in GroupByCrossings::Classes classes).
+void orderByCrossings(const IntervalTable& table, RecordBatch& batch, const uint32_t* ids, size_t m)
 {
   constexpr int C = GroupByCrossings::Classes;
-  batch.group.resize(n);
-  for (size_t i = 0; i < n; ++i)
+  batch.group.resize(m);
+  for (size_t j = 0; j < m; ++j)
   {
-    batch.group[i] =
+    const uint32_t i = idAt(ids, j);
+    batch.group[j] =
       static_cast<uint8_t>(std::min(table.roughSpan(batch.sIn[i], batch.sOut[i]), C - 1));
   }
   // Counted in four histograms: most records fall in a few classes, and one
   // counter taking them all waits on its own last store.
   uint32_t counts[4][C] = {};
-  size_t i = 0;
-  for (; i + 4 <= n; i += 4)
+  size_t j = 0;
+  for (; j + 4 <= m; j += 4)
     for (int h = 0; h < 4; ++h)
-      ++counts[h][batch.group[i + h]];
-  for (; i < n; ++i)
-    ++counts[0][batch.group[i]];
+      ++counts[h][batch.group[j + h]];
+  for (; j < m; ++j)
+    ++counts[0][batch.group[j]];
   uint32_t next[C];
   for (int c = 0, at = 0; c < C; ++c)
   {
     next[c] = at;
     at += counts[0][c] + counts[1][c] + counts[2][c] + counts[3][c];
   }
-  batch.order.resize(n);
+  batch.order.resize(m);
+  for (j = 0; j < m; ++j)
+    batch.order[next[batch.group[j]]++] = idAt(ids, j);
+}
+
+// evaluate on the m records `order`, in that order (through
+// batch.grouped, padded with empty records), the colours put back in place.
+void evaluateInOrder(
+  const IntervalTable& table, int samples, const uint32_t* order, size_t m, RecordBatch& batch)
+{
+  const size_t padded = (m + 15) / 16 * 16;
   std::vector<float>* g = batch.grouped;
   for (int c = 0; c < 7; ++c)
     g[c].resize(padded);
-  for (int c = 0; c < 3; ++c) // the padding: empty records
-    std::fill(g[c].begin() + n, g[c].end(), 0.0f);
-  for (i = 0; i < n; ++i)
+  for (int c = 0; c < 3; ++c)
+    std::fill(g[c].begin() + m, g[c].end(), 0.0f);
+  for (size_t j = 0; j < m; ++j)
   {
-    const uint32_t j = next[batch.group[i]]++;
-    batch.order[j] = static_cast<uint32_t>(i);
+    const uint32_t i = order[j];
     g[0][j] = batch.sIn[i];
     g[1][j] = batch.sOut[i];
     g[2][j] = batch.length[i];
   }
   float* out[4] = {g[3].data(), g[4].data(), g[5].data(), g[6].data()};
   evaluate(table, samples, padded, g[0].data(), g[1].data(), g[2].data(), out);
-  for (size_t j = 0; j < n; ++j)
+  for (size_t j = 0; j < m; ++j)
   {
-    const uint32_t i = batch.order[j];
+    const uint32_t i = order[j];
     for (int c = 0; c < 4; ++c)
       batch.out[c][i] = out[c][j];
   }
@@ -800,15 +913,29 @@ void recordColors(const IntervalTable& table, RecordBatch& batch, int samples)
   if (table.count > 0)
   {
 #if CELLPROJ_HAVE_HWY
-    if (worthGrouping(table, batch, n))
-      evaluateGrouped(table, samples, n, padded, batch);
-    else
+    float* out[4] = {
+      batch.out[0].data(), batch.out[1].data(), batch.out[2].data(), batch.out[3].data()};
+    // The records left to evaluate: all, or (sampled) those that do not
+    // take the closed form.
+    const uint32_t* ids = nullptr;
+    size_t m = n;
+    if (samples > 0)
     {
-      float* out[4] = {
-        batch.out[0].data(), batch.out[1].data(), batch.out[2].data(), batch.out[3].data()};
+      batch.rest.resize(padded);
+      m = HWY_DYNAMIC_DISPATCH(SampledClosed)(table, samples, padded, n, batch.sIn.data(),
+        batch.sOut.data(), batch.length.data(), out, batch.rest.data());
+      ids = batch.rest.data();
+    }
+    if (worthGrouping(table, batch, ids, m))
+    {
+      orderByCrossings(table, batch, ids, m);
+      evaluateInOrder(table, samples, batch.order.data(), m, batch);
+    }
+    else if (ids)
+      evaluateInOrder(table, samples, ids, m, batch);
+    else
       evaluate(
         table, samples, padded, batch.sIn.data(), batch.sOut.data(), batch.length.data(), out);
-    }
 #else
     for (size_t i = 0; i < n; ++i)
     {

@@ -40,6 +40,15 @@ struct GroupByCrossings
   static constexpr double MinMeanSpan = 1.0;
 };
 
+// Sampled integration takes a closed form for a record whose samples all
+// lie in one interval of the map, where every sample's tau l is below
+// MaxDepth: above it the samples are opaque to float precision anyway, and
+// below it the step from one sample's alpha to the next stays moderate.
+struct ClosedSamples
+{
+  static constexpr float MaxDepth = 16.0f;
+};
+
 // The colour map as the kernel reads it: per interval k (0 .. count, as
 // colorMapInterval numbers them) colour and tau as o + (s - s0) d, and the
 // nodes' scalars; float, in arrays the vector lanes gather from.
@@ -119,11 +128,16 @@ struct RecordBatch
   std::vector<uint8_t> group;
   std::vector<uint32_t> order;
   std::vector<float> grouped[7];
+  // Sampled: the records that do not take the closed form, evaluated in
+  // order through `grouped`.
+  std::vector<uint32_t> rest;
   // Bytes a record takes here, for the memory budget: more where the
-  // table's records are evaluated grouped.
-  static size_t bytesPerRecord(const IntervalTable& t)
+  // table's records are evaluated grouped, or sampled.
+  static size_t bytesPerRecord(const IntervalTable& t, int samples)
   {
-    return 7 * sizeof(float) + (t.grouped() ? 7 * sizeof(float) + sizeof(uint32_t) + 1 : 0);
+    const bool reordered = t.grouped() || samples > 0;
+    return 7 * sizeof(float) + (reordered ? 7 * sizeof(float) + sizeof(uint32_t) + 1 : 0) +
+      (samples > 0 ? sizeof(uint32_t) : 0);
   }
 
   size_t size() const { return length.size(); }
@@ -140,7 +154,7 @@ struct RecordBatch
       n += out[c].capacity();
     for (const auto& g : grouped)
       n += g.capacity();
-    return (n + order.capacity()) * sizeof(float) + group.capacity();
+    return (n + order.capacity() + rest.capacity()) * sizeof(float) + group.capacity();
   }
 };
 
