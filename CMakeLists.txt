@@ -12,7 +12,7 @@ option(CELLPROJ_BUILD_PARAVIEW_PLUGIN
   "Build the ParaView plugin (against ParaView's own VTK instead of VTK)" OFF)
 option(CELLPROJ_WRAP_PYTHON "Wrap the mapper for Python" ON)
 option(CELLPROJ_BUILD_BENCHMARKS
-  "Build the benchmarks (bench/vtk beside VTK's mappers, bench/gpu, bench/multigpu's sort-last)" ON)
+  "Build the benchmarks (bench/vtk beside VTK's mappers, bench/cpu's ceiling, bench/gpu, bench/multigpu's sort-last)" ON)
 option(BUILD_SHARED_LIBS "Build the VTK module as a shared library" ON)
 # The GPU machine's build (preset engine-only): the VTK-free engine, its
 # tests and its benchmarks, with no VTK, Python or ParaView to find.
@@ -72,6 +72,7 @@ endif()
 add_subdirectory(engine)
 set(CELLPROJ_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
 if(CELLPROJ_BUILD_BENCHMARKS)
+  add_subdirectory(bench/cpu)
   add_subdirectory(bench/gpu)
   add_subdirectory(bench/multigpu)
 endif()

@@ -33,7 +33,7 @@ else
 fi
 if [ "${1:-}" = "--prebuilt" ]; then
   mkdir -p .device/bin
-  for p in CellProjectionEngineTests CellProjectionMemoryTests bench_gpu cellproj_sort_last; do
+  for p in CellProjectionEngineTests CellProjectionMemoryTests bench_gpu cpu_ceiling cellproj_sort_last; do
     [ -x "$2/bin/$p" ] && cp "$2/bin/$p" .device/bin/
   done
   # Symbols off: the programs and the VTK archive must fit one call's carry.

@@ -5,10 +5,12 @@
 # the 1.31M and 11.5M wavelets (bench_gpu --main openmp), threads pinned to
 # cores. Builds the engine-only preset without CUDA (faster), then
 # writes $OUT/cpu-scaling.md (frame times, speed-up and efficiency against
-# one thread) and $OUT/cpu-scaling.log.
+# one thread, then bench/cpu's cpu_ceiling at the same thread counts: what the
+# machine's cores give code with nothing shared) and $OUT/cpu-scaling.log.
 #   THREADS: thread counts (default "1 4 16"); EXTENTS (default "32 66");
 #   RES (default 512); FRAMES (default 3, after bench_gpu's two warm-ups);
-#   BENCH_GPU=program: a carried bench_gpu instead of building one.
+#   BENCH_GPU=program: a carried bench_gpu instead of building one (its
+#   folder's cpu_ceiling with it).
 #   BIND: OMP_PROC_BIND (default close, one thread a core; false: unpinned).
 set -uo pipefail
 OUT=${OUT:-/tmp/cellproj-out}
@@ -17,15 +19,17 @@ build=${BUILD_DIR:-/tmp/cellproj-cpu}
 gen=()
 command -v ninja >/dev/null && gen=(-G Ninja)
 bench="$build/bin/bench_gpu"
+ceiling="$build/bin/cpu_ceiling"
 if [ -n "${BENCH_GPU:-}" ]; then
   # A carried build (prepare.sh --prebuilt): its Highway libraries are in .device/hwy.
   bench=$BENCH_GPU
+  ceiling=$(dirname "$BENCH_GPU")/cpu_ceiling
   # shellcheck source=scripts/device/hwy_env.sh
   . scripts/device/hwy_env.sh
   : >"$OUT/cpu-scaling.log"
 elif ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CUDA=OFF \
          -DCMAKE_POLICY_VERSION_MINIMUM=3.5 -DCMAKE_PREFIX_PATH="$PWD/.device/hwy" &&
-       cmake --build "$build" -j "$(nproc)" --target bench_gpu; } >"$OUT/cpu-scaling.log" 2>&1; then
+       cmake --build "$build" -j "$(nproc)" --target bench_gpu cpu_ceiling; } >"$OUT/cpu-scaling.log" 2>&1; then
   echo "build FAILED"
   tail -30 "$OUT/cpu-scaling.log"
   exit 1
@@ -62,4 +66,11 @@ for e in ${EXTENTS:-32 66}; do
         f[5], f[6], f[7] }' >>"$md"
   done
 done
+{
+  echo
+  echo "The machine's ceiling (cpu_ceiling, same threads and binding):"
+  echo
+  OMP_PROC_BIND=${BIND:-close} OMP_PLACES=cores "$ceiling" --threads "$threads" 2>>"$OUT/cpu-scaling.log" ||
+    echo "cpu_ceiling FAILED"
+} >>"$md"
 cat "$md"
