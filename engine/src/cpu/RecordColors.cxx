@@ -607,9 +607,10 @@ size_t SampledClosed(const IntervalTable& t, int samples, size_t n, size_t real,
 // integrateSampled (the paper's Algorithm 2) on a vector of records: each
 // of the samples takes the colour at its start, alpha 1 - exp(-tau l).
 // The samples' scalars are monotone, so each lane's interval is stepped
-// from the last sample's (stepInterval), and the intervals' lines are read
-// again only when a lane has moved: most samples of a fine mesh share
-// their record's interval. NaN scalars take interval 0, as there.
+// from the last sample's (stepInterval) where the table is in registers,
+// or looked up where it is gathered; the intervals' lines are read again
+// only when a lane has moved: most samples of a fine mesh share their
+// record's interval. NaN scalars take interval 0, as there.
 void SampledColors(const IntervalTable& t, int samples, size_t n, const float* sIn,
   const float* sOut, const float* length, float* const* out)
 {
@@ -644,6 +645,13 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
         ahead = lines.nodeAhead(d, k, up, node);
       }
     };
+    // Where the table is gathered, each sample's interval is one lookup
+    // (IntervalTable::buckets) that does not wait on the sample before, so
+    // the lookups overlap; a step waits on a gather for each node crossed.
+    // The same interval either way: the samples are monotone.
+    auto intervalAt = [&](VI k, VF s, VF& ahead) {
+      return lines.regs ? stepTo(k, s, ahead) : lines.interval(d, s);
+    };
     auto sampleAt = [&](int j) { return hn::MulAdd(step, hn::Set(d, static_cast<float>(j)), s0); };
     VF acc[4] = {zero, zero, zero, zero};
     VI k = lines.interval(d, sampleAt(0));
@@ -654,13 +662,13 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
     // no stepping from sample to sample.
     VF ahead = lines.nodeAhead(d, k, up, node), lastAhead = ahead;
     const bool oneInterval =
-      hn::AllTrue(di, hn::Eq(stepTo(k, sampleAt(samples - 1), lastAhead), k));
+      hn::AllTrue(di, hn::Eq(intervalAt(k, sampleAt(samples - 1), lastAhead), k));
     for (int j = 0; j < samples; ++j)
     {
       const VF s = sampleAt(j);
       if (!oneInterval)
       {
-        k = stepTo(k, s, ahead);
+        k = intervalAt(k, s, ahead);
         if (!hn::AllTrue(di, hn::Eq(k, lineOf)))
         {
           lines.at(d, k, at, o, slope);
