@@ -698,6 +698,53 @@ void SampledColors(const IntervalTable& t, int samples, size_t n, const float* s
   }
 }
 
+// orderByCrossings' classes: each of the m records ids[j] (j where ids is
+// null) gets IntervalTable::roughSpan, at most classes - 1. Scalar per
+// record this was a tenth of a dense map's kernel time; only the order
+// depends on it, never a colour.
+void CrossingClasses(const IntervalTable& t, size_t m, const uint32_t* ids, const float* sIn,
+  const float* sOut, int classes, uint8_t* group)
+{
+  const DF d;
+  const DI di;
+  const hn::Rebind<uint8_t, DI> d8;
+  const size_t N = hn::Lanes(d);
+  const VF from = hn::Set(d, t.bucketFrom), scale = hn::Set(d, t.bucketScale),
+           last = hn::Set(d, static_cast<float>(t.buckets.size() / 2) - 1.0f);
+  const VI lowerOnly = hn::Set(di, ~IntervalTable::SharedBucket), top = hn::Set(di, classes - 1);
+  const int32_t* buckets = t.buckets.data();
+  // As IntervalTable::roughInterval: below the range (or NaN) bucket 0.
+  auto rough = [&](VF s) {
+    const VF b = hn::Mul(hn::Sub(s, from), scale);
+    const VF bucket = hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), last);
+    const VI at = hn::ShiftLeft<1>(hn::ConvertTo(di, bucket));
+    return hn::And(hn::GatherIndex(di, buckets, at), lowerOnly);
+  };
+  size_t j = 0;
+  for (; !t.buckets.empty() && j + N <= m; j += N)
+  {
+    VF a, b;
+    if (ids)
+    {
+      const VI i = hn::BitCast(di, hn::LoadU(hn::RebindToUnsigned<DI>(), ids + j));
+      a = hn::GatherIndex(d, sIn, i);
+      b = hn::GatherIndex(d, sOut, i);
+    }
+    else
+    {
+      a = hn::LoadU(d, sIn + j);
+      b = hn::LoadU(d, sOut + j);
+    }
+    const VI span = hn::Min(hn::Abs(hn::Sub(rough(b), rough(a))), top);
+    hn::StoreU(hn::DemoteTo(d8, span), d8, group + j);
+  }
+  for (; j < m; ++j)
+  {
+    const uint32_t i = ids ? ids[j] : static_cast<uint32_t>(j);
+    group[j] = static_cast<uint8_t>(std::min(t.roughSpan(sIn[i], sOut[i]), classes - 1));
+  }
+}
+
 } // namespace HWY_NAMESPACE
 } // namespace cellproj
 HWY_AFTER_NAMESPACE();
@@ -810,6 +857,7 @@ void IntervalTable::build(const ColorMapView& cm)
 HWY_EXPORT(RecordColors);
 HWY_EXPORT(SampledColors);
 HWY_EXPORT(SampledClosed);
+HWY_EXPORT(CrossingClasses);
 #endif
 
 namespace
@@ -854,12 +902,8 @@ void orderByCrossings(const IntervalTable& table, RecordBatch& batch, const uint
 {
   constexpr int C = GroupByCrossings::Classes;
   batch.group.resize(m);
-  for (size_t j = 0; j < m; ++j)
-  {
-    const uint32_t i = idAt(ids, j);
-    batch.group[j] =
-      static_cast<uint8_t>(std::min(table.roughSpan(batch.sIn[i], batch.sOut[i]), C - 1));
-  }
+  HWY_DYNAMIC_DISPATCH(CrossingClasses)
+  (table, m, ids, batch.sIn.data(), batch.sOut.data(), C, batch.group.data());
   // Counted in four histograms: most records fall in a few classes, and one
   // counter taking them all waits on its own last store.
   uint32_t counts[4][C] = {};
