@@ -3,8 +3,9 @@
 // the way: the ceiling that OpenMP scaling (run_cpu_scaling.sh) is read
 // against. Three loops, each a fixed total split evenly over the threads:
 //   scalar  independent FP64 multiply-add chains in registers (turbo, SMT);
-//   vector  the same on 8-wide double vectors where the CPU has AVX-512
-//           (the frequency such code runs at on every core at once);
+//   avx2    the same on 4-wide double vectors (AVX2);
+//   avx512  and on 8-wide ones where the CPU has AVX-512 (the frequency
+//           such code runs at on every core at once);
 //   memory  a triad over arrays far larger than the caches (bandwidth).
 // Efficiency at t threads is time(1) / (t * time(t)).
 //
@@ -58,6 +59,26 @@ __attribute__((target("avx512f"))) double vectorChains(long iterations)
   double s = 0;
   for (int c = 0; c < Chains; ++c)
     for (int l = 0; l < 8; ++l)
+      s += x[c][l];
+  return s;
+}
+
+typedef double Vec4 __attribute__((vector_size(32)));
+
+__attribute__((target("avx2,fma"))) double halfVectorChains(long iterations)
+{
+  Vec4 x[Chains];
+  for (int c = 0; c < Chains; ++c)
+    for (int l = 0; l < 4; ++l)
+      x[c][l] = 1.0 + c * 1e-3 + l * 1e-4;
+  const Vec4 m = {0.999999, 0.999999, 0.999999, 0.999999};
+  const Vec4 a = {1e-6, 1e-6, 1e-6, 1e-6};
+  for (long i = 0; i < iterations; ++i)
+    for (int c = 0; c < Chains; ++c)
+      x[c] = x[c] * m + a;
+  double s = 0;
+  for (int c = 0; c < Chains; ++c)
+    for (int l = 0; l < 4; ++l)
       s += x[c][l];
   return s;
 }
@@ -126,6 +147,7 @@ int main(int argc, char** argv)
       threads.push_back(t);
   if (threads.empty() || threads[0] != 1)
     threads.insert(threads.begin(), 1);
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   const bool avx512 = __builtin_cpu_supports("avx512f");
   // About half a second a loop on one thread of a 3 GHz core.
   const long scalarIters = static_cast<long>(4e8 * scale);
@@ -138,24 +160,29 @@ int main(int argc, char** argv)
   for (long i = 0; i < n; ++i)
     a[i] = 0, b[i] = 1, c[i] = 2; // pages placed by the threads that use them
   double sink = 0;
-  std::printf("| threads | scalar ms | scalar efficiency | vector ms | vector efficiency | "
-              "triad GB/s | triad efficiency |\n|---:|---:|---:|---:|---:|---:|---:|\n");
-  double s1 = 0, v1 = 0, m1 = 0;
+  std::printf("| threads | scalar ms | scalar efficiency | avx2 ms | avx2 efficiency | avx512 ms | "
+              "avx512 efficiency | triad GB/s | triad efficiency |\n"
+              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  double s1 = 0, h1 = 0, v1 = 0, m1 = 0;
   for (int t : threads)
   {
     const double s = best(3, [&] { return timeSplit(t, scalarIters, scalarChains, sink); });
+    const double h =
+      avx2 ? best(3, [&] { return timeSplit(t, vectorIters, halfVectorChains, sink); }) : 0;
     const double v =
       avx512 ? best(3, [&] { return timeSplit(t, vectorIters, vectorChains, sink); }) : 0;
     const int rounds = 4;
     const double m = best(3, [&] { return triad(t, a, b, c, rounds); });
     const double gbs = 3.0 * 8 * n * rounds / m / 1e9;
     if (t == 1)
-      s1 = s, v1 = v, m1 = m;
-    char vcol[64] = "- | -";
+      s1 = s, h1 = h, v1 = v, m1 = m;
+    char hcol[64] = "- | -", vcol[64] = "- | -";
+    if (avx2)
+      std::snprintf(hcol, sizeof hcol, "%.0f | %.0f%%", 1e3 * h, 100 * h1 / (t * h));
     if (avx512)
       std::snprintf(vcol, sizeof vcol, "%.0f | %.0f%%", 1e3 * v, 100 * v1 / (t * v));
-    std::printf("| %d | %.0f | %.0f%% | %s | %.1f | %.0f%% |\n", t, 1e3 * s, 100 * s1 / (t * s),
-      vcol, gbs, 100 * m1 / (t * m));
+    std::printf("| %d | %.0f | %.0f%% | %s | %s | %.1f | %.0f%% |\n", t, 1e3 * s,
+      100 * s1 / (t * s), hcol, vcol, gbs, 100 * m1 / (t * m));
   }
   std::fprintf(stderr, "(checksum %g)\n", sink);
   return 0;

@@ -8,6 +8,7 @@
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
 //             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
 //             [--nodes N] [--sampled N] [--zoom Z] [--mesh-budgets 0,8192]
+//             [--cpu-target AVX2]
 //
 // --nodes N renders with an N-node colour map (a smooth preset's, see
 // scenes::denseColorMap) instead of the 5-node one: what the node count costs.
@@ -15,6 +16,9 @@
 // paper's method) instead of exactly.
 // --zoom Z narrows the view angle as vtkCamera::Zoom(Z) does: Z < 1 shows
 // the volume far (most tetrahedra smaller than a pixel), Z > 1 close.
+// --cpu-target NAME runs the CPU backend's vector kernels on that Highway
+// target (AVX2, AVX3, ...) instead of the widest this CPU has: what the
+// vector width does to the OpenMP backend's scaling with threads.
 // --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
 // mapper asks for them (RenderOptions::bytes: the device converts the image
 // to 8-bit RGBA and only that comes back; "bytes" beside the image size).
@@ -29,6 +33,7 @@
 // tetrahedra, E = 64 -> 10,485,760. Budgets are in MiB (0: the default, a quarter of the card).
 #include "Scenes.h"
 #include "cellproj/Backend.h"
+#include "cpu/RecordColors.h" // useRecordColorTarget
 
 #include <algorithm>
 #include <chrono>
@@ -393,6 +398,12 @@ int main(int argc, char** argv)
       o.meshBudgetsMiB = parseList(b);
     else if (a == "--zoom")
       o.zoom = std::max(1e-3, std::atof(b.c_str()));
+    else if (a == "--cpu-target" && !useRecordColorTarget(b))
+    {
+      std::fprintf(
+        stderr, "--cpu-target %s: not one of this build's and CPU's targets\n", b.c_str());
+      return 2;
+    }
   }
   std::string why;
   // --main openmp: the same frames without a GPU, to check the scene here.

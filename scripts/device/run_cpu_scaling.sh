@@ -12,9 +12,12 @@
 #   BENCH_GPU=program: a carried bench_gpu instead of building one (its
 #   folder's cpu_ceiling with it).
 #   BIND: OMP_PROC_BIND (default close, one thread a core; false: unpinned).
+#   CPU_TARGET: the vector kernels' Highway target (bench_gpu --cpu-target,
+#   e.g. AVX2; default the widest the CPU has).
 set -uo pipefail
 OUT=${OUT:-/tmp/cellproj-out}
 mkdir -p "$OUT"
+log="$OUT/cpu-scaling${CPU_TARGET:+-$CPU_TARGET}.log"
 build=${BUILD_DIR:-/tmp/cellproj-cpu}
 gen=()
 command -v ninja >/dev/null && gen=(-G Ninja)
@@ -26,18 +29,18 @@ if [ -n "${BENCH_GPU:-}" ]; then
   ceiling=$(dirname "$BENCH_GPU")/cpu_ceiling
   # shellcheck source=scripts/device/hwy_env.sh
   . scripts/device/hwy_env.sh
-  : >"$OUT/cpu-scaling.log"
+  : >"$log"
 elif ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CUDA=OFF \
          -DCMAKE_POLICY_VERSION_MINIMUM=3.5 -DCMAKE_PREFIX_PATH="$PWD/.device/hwy" &&
-       cmake --build "$build" -j "$(nproc)" --target bench_gpu cpu_ceiling; } >"$OUT/cpu-scaling.log" 2>&1; then
+       cmake --build "$build" -j "$(nproc)" --target bench_gpu cpu_ceiling; } >"$log" 2>&1; then
   echo "build FAILED"
-  tail -30 "$OUT/cpu-scaling.log"
+  tail -30 "$log"
   exit 1
 fi
 threads=${THREADS:-1 4 16}
-md="$OUT/cpu-scaling.md"
+md="$OUT/cpu-scaling${CPU_TARGET:+-$CPU_TARGET}.md"
 {
-  echo "OpenMP backend, bench_gpu --main openmp, ${RES:-512}^2, median of ${FRAMES:-3} frame(s),"
+  echo "OpenMP backend, bench_gpu --main openmp${CPU_TARGET:+ --cpu-target $CPU_TARGET}, ${RES:-512}^2, median of ${FRAMES:-3} frame(s),"
   echo "OMP_PROC_BIND=${BIND:-close}; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "after two warm-ups; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
   echo "($(lscpu 2>/dev/null | grep -E '^(Thread|Core|Socket|NUMA node)\(s\)' | tr -s ' ' | paste -sd ';'))"
@@ -50,8 +53,8 @@ for e in ${EXTENTS:-32 66}; do
   for t in $threads; do
     row=$(OMP_NUM_THREADS=$t OMP_PROC_BIND=${BIND:-close} OMP_PLACES=cores "$bench" \
       --main openmp --extents "$e" --res "${RES:-512}" --frames "${FRAMES:-3}" --cpu-frames 0 \
-      --budgets 0 --hires 0 --bytes 0 2>>"$OUT/cpu-scaling.log")
-    echo "E=$e threads=$t: $row" >>"$OUT/cpu-scaling.log"
+      --budgets 0 --hires 0 --bytes 0 ${CPU_TARGET:+--cpu-target "$CPU_TARGET"} 2>>"$log")
+    echo "E=$e threads=$t: $row" >>"$log"
     # The main table's row, then the CPU stages' row (bench_gpu's second table).
     main=$(echo "$row" | grep -m1 '^| [0-9]')
     stages=$(echo "$row" | grep '^| [0-9]' | tail -1)
@@ -70,7 +73,7 @@ done
   echo
   echo "The machine's ceiling (cpu_ceiling, same threads and binding):"
   echo
-  OMP_PROC_BIND=${BIND:-close} OMP_PLACES=cores "$ceiling" --threads "$threads" 2>>"$OUT/cpu-scaling.log" ||
+  OMP_PROC_BIND=${BIND:-close} OMP_PLACES=cores "$ceiling" --threads "$threads" 2>>"$log" ||
     echo "cpu_ceiling FAILED"
 } >>"$md"
 cat "$md"
