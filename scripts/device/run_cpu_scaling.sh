@@ -37,6 +37,9 @@ elif ! { cmake --preset engine-only -B "$build" "${gen[@]}" -DCELLPROJ_ENABLE_CU
   tail -30 "$log"
   exit 1
 fi
+for p in "$bench" "$ceiling"; do
+  [ -x "$p" ] || { echo "no program at $p (carried ones are unpacked first: unxz .device/bin/*.xz)"; exit 1; }
+done
 threads=${THREADS:-1 4 16}
 md="$OUT/cpu-scaling${CPU_TARGET:+-$CPU_TARGET}.md"
 {
