@@ -43,44 +43,39 @@ double scalarChains(long iterations)
   return s;
 }
 
+// The same chains on L-wide double vectors (GCC's vector extension), built
+// for the instruction set of the function it is inlined into.
+typedef double Vec4 __attribute__((vector_size(32)));
 typedef double Vec8 __attribute__((vector_size(64)));
 
-__attribute__((target("avx512f"))) double vectorChains(long iterations)
+template <class V, int L>
+__attribute__((always_inline)) inline double laneChains(long iterations)
 {
-  Vec8 x[Chains];
-  for (int c = 0; c < Chains; ++c)
-    for (int l = 0; l < 8; ++l)
+  V x[Chains], m, a;
+  for (int l = 0; l < L; ++l)
+  {
+    m[l] = 0.999999, a[l] = 1e-6;
+    for (int c = 0; c < Chains; ++c)
       x[c][l] = 1.0 + c * 1e-3 + l * 1e-4;
-  const Vec8 m = {0.999999, 0.999999, 0.999999, 0.999999, 0.999999, 0.999999, 0.999999, 0.999999};
-  const Vec8 a = {1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6};
+  }
   for (long i = 0; i < iterations; ++i)
     for (int c = 0; c < Chains; ++c)
       x[c] = x[c] * m + a;
   double s = 0;
   for (int c = 0; c < Chains; ++c)
-    for (int l = 0; l < 8; ++l)
+    for (int l = 0; l < L; ++l)
       s += x[c][l];
   return s;
 }
 
-typedef double Vec4 __attribute__((vector_size(32)));
-
 __attribute__((target("avx2,fma"))) double halfVectorChains(long iterations)
 {
-  Vec4 x[Chains];
-  for (int c = 0; c < Chains; ++c)
-    for (int l = 0; l < 4; ++l)
-      x[c][l] = 1.0 + c * 1e-3 + l * 1e-4;
-  const Vec4 m = {0.999999, 0.999999, 0.999999, 0.999999};
-  const Vec4 a = {1e-6, 1e-6, 1e-6, 1e-6};
-  for (long i = 0; i < iterations; ++i)
-    for (int c = 0; c < Chains; ++c)
-      x[c] = x[c] * m + a;
-  double s = 0;
-  for (int c = 0; c < Chains; ++c)
-    for (int l = 0; l < 4; ++l)
-      s += x[c][l];
-  return s;
+  return laneChains<Vec4, 4>(iterations);
+}
+
+__attribute__((target("avx512f"))) double vectorChains(long iterations)
+{
+  return laneChains<Vec8, 8>(iterations);
 }
 
 // Seconds for `total` iterations of f split over t threads (each thread's
