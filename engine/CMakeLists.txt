@@ -10,7 +10,8 @@ set(sources
   src/MeshCheck.cxx
   src/Plan.cxx)
 if(CELLPROJ_ENABLE_CUDA)
-  list(APPEND sources src/CudaBackend.cu)
+  # ParallelCopy: host code (OpenMP) that the CUDA backend calls.
+  list(APPEND sources src/CudaBackend.cu src/cuda/ParallelCopy.cxx)
 else()
   list(APPEND sources src/NoCudaBackend.cxx)
 endif()

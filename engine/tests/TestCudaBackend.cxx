@@ -449,6 +449,26 @@ TEST_P(CudaBackendTest, ManyRecords)
     scenes::makeView(256, 240, eye, Origin, true, 40.0), baseOptions());
 }
 
+// A mesh larger than both pinned upload buffers together (StagingPolicy in
+// cuda/Tuning.cuh: two of 64 MiB; 8.4M tetrahedra are 135 MB) goes up
+// through them in turn, each refilled once the copy before has left: the
+// same image as Serial, and again for the mesh's next version (sent again
+// through the same buffers).
+TEST_P(CudaBackendTest, LargeMeshUploadsThroughPinnedBuffers)
+{
+  if (GetParam() != "cuda")
+    GTEST_SKIP() << "the pinned uploads are the device's (the host pipeline copies)";
+  const auto m = smoothGrid(112, 0.25, 5);
+  cellproj::Mesh mv = m.view();
+  ASSERT_GT(mv.numTetrahedra * sizeof(cellproj::Tetrahedron), size_t(128) << 20);
+  const double eye[3] = {2.2, 1.5, 2.9};
+  const auto v = scenes::makeView(48, 44, eye, Origin, true, 40.0);
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 1.5f);
+  expectMatchesSerial(mv, cm, v, baseOptions());
+  mv.version = 1;
+  expectMatchesSerial(mv, cm, v, baseOptions());
+}
+
 TEST_P(CudaBackendTest, NoCracksInBox)
 {
   // Vertices on pixel centres, seen along an axis and along the cubes'

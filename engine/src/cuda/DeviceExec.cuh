@@ -8,11 +8,13 @@
 #include "FramePipeline.cuh"
 #include "WarpRaster.cuh"
 
+#include "ParallelCopy.h"
 #include "cellproj/Plan.h"
 
 #include <cub/cub.cuh>
 #include <cuda_runtime.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -302,10 +304,31 @@ public:
     if (bytes)
       check(cudaMemsetAsync(p, 0, bytes, Stream), "cudaMemsetAsync");
   }
+  // Host to device; src may change as soon as this returns. Large copies
+  // go through the pinned buffers (StagingPolicy), each filled while the
+  // one before is being sent, and not waited for here: the stream orders
+  // them before what follows.
   void upload(void* dst, const void* src, size_t bytes)
   {
-    if (bytes)
+    if (!bytes)
+      return;
+    if (bytes < StagingPolicy::MinBytes || !stagingReady())
+    {
       check(cudaMemcpyAsync(dst, src, bytes, cudaMemcpyHostToDevice, Stream), "upload");
+      return;
+    }
+    auto* d = static_cast<unsigned char*>(dst);
+    const auto* s = static_cast<const unsigned char*>(src);
+    for (size_t at = 0; at < bytes; at += StagingPolicy::BufferBytes)
+    {
+      const size_t n = std::min(StagingPolicy::BufferBytes, bytes - at);
+      StagingBuffer& b = Staging[NextStaging];
+      NextStaging = (NextStaging + 1) % StagingPolicy::Buffers;
+      check(cudaEventSynchronize(b.sent), "staging buffer"); // its last copy has left
+      parallelCopy(b.host, s + at, n);
+      check(cudaMemcpyAsync(d + at, b.host, n, cudaMemcpyHostToDevice, Stream), "upload");
+      check(cudaEventRecord(b.sent, Stream), "cudaEventRecord");
+    }
   }
   // Synchronous: kernel errors of the frame so far surface here.
   void download(void* dst, const void* src, size_t bytes)
@@ -375,10 +398,48 @@ private:
     check(cudaSetDevice(device), "cudaSetDevice");
     check(cudaStreamCreateWithFlags(&Stream, cudaStreamNonBlocking), "cudaStreamCreate");
   }
+  // The pinned buffers, made at the first large upload. False (pageable
+  // copies then) where the host will not pin that much.
+  bool stagingReady()
+  {
+    if (StagingFailed)
+      return false;
+    for (StagingBuffer& b : Staging)
+    {
+      if (b.host)
+        continue;
+      if (cudaMallocHost(&b.host, StagingPolicy::BufferBytes) != cudaSuccess ||
+        cudaEventCreateWithFlags(&b.sent, cudaEventDisableTiming) != cudaSuccess)
+      {
+        (void)cudaGetLastError();
+        releaseStaging();
+        StagingFailed = true;
+        return false;
+      }
+    }
+    return true;
+  }
+  void releaseStaging()
+  {
+    for (StagingBuffer& b : Staging)
+    {
+      if (b.sent)
+      {
+        cudaEventSynchronize(b.sent);
+        cudaEventDestroy(b.sent);
+      }
+      if (b.host)
+        cudaFreeHost(b.host);
+      b = StagingBuffer();
+    }
+    NextStaging = 0;
+  }
   void close()
   {
     if (Device >= 0)
       cudaSetDevice(Device);
+    releaseStaging();
+    StagingFailed = false;
     release(Temp);
     for (cudaEvent_t e : Events)
       cudaEventDestroy(e);
@@ -406,6 +467,14 @@ private:
     return NextEvent++;
   }
 
+  struct StagingBuffer
+  {
+    void* host = nullptr;
+    cudaEvent_t sent = nullptr; // after its last copy
+  };
+  StagingBuffer Staging[StagingPolicy::Buffers];
+  int NextStaging = 0;
+  bool StagingFailed = false;
   int Device = -1;
   cudaStream_t Stream = nullptr;
   Array<unsigned char> Temp;

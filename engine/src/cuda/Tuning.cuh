@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The CUDA kernels' tuning, in one place, as CUB keeps its policies: each a
+// The CUDA backend's tuning, in one place, as CUB keeps its policies: each a
 // struct of compile-time values. The defaults are the fastest measured on
 // the cards we test (the runs that chose them: bench/gpu/ARCHIVE.md). A
 // tuning build picks other values for a policy here and nowhere else
@@ -8,6 +8,8 @@
 //   -DCELLPROJ_PER_THREAD_RASTER  (the per-thread count and emit)
 // Host code includes this too (the GPU pipeline's host stand-in).
 #pragma once
+
+#include <cstddef>
 
 namespace cellproj
 {
@@ -55,6 +57,18 @@ struct RasterPolicy
 #else
   static constexpr bool WarpKernels = true;
 #endif
+};
+
+// Uploads from the caller's host memory, which is pageable, of at least
+// MinBytes go through Buffers pinned buffers of BufferBytes: the host's
+// threads fill one (ParallelCopy.h) while another is being sent. Pageable
+// memory goes through the driver's own staging a small piece at a time
+// (6.3-7.3 GB/s for the streamed mesh on an H100 host, bench/gpu/RESULTS.md).
+struct StagingPolicy
+{
+  static constexpr size_t MinBytes = size_t(8) << 20;
+  static constexpr size_t BufferBytes = size_t(64) << 20;
+  static constexpr int Buffers = 2;
 };
 
 } // namespace gpu
