@@ -303,14 +303,11 @@ struct Lines
     // walked up past those at or below s.
     const DI di;
     const VI one = hn::Set(di, 1), top = hn::Set(di, count);
-    const VF b = hn::Mul(hn::Sub(s, hn::Set(d, bucketFrom)), hn::Set(d, bucketScale));
-    const VF bucket =
-      hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), hn::Set(d, bucketLast));
     // NaN: no node is at or below it, so 0, where it stays.
     const auto number = hn::RebindMask(di, hn::Eq(s, s));
 #if HWY_TARGET != HWY_SCALAR
     VF below, first;
-    gatherPairs(d, buckets, hn::ConvertTo(di, bucket), below, first);
+    gatherPairs(d, buckets, bucketOf(d, s), below, first);
     const VI lower = hn::BitCast(di, below);
     const VI shared = hn::And(lower, hn::Set(di, IntervalTable::SharedBucket));
     VI k = hn::IfThenElseZero(number,
@@ -319,9 +316,7 @@ struct Lines
     if (hn::AllTrue(di, hn::Eq(shared, hn::Zero(di))))
       return k;
 #else
-    const VI at = hn::ShiftLeft<1>(hn::ConvertTo(di, bucket));
-    const VI lower = hn::GatherIndex(di, reinterpret_cast<const int32_t*>(buckets), at);
-    VI k = hn::IfThenElseZero(number, hn::AndNot(hn::Set(di, IntervalTable::SharedBucket), lower));
+    VI k = hn::IfThenElseZero(number, roughInterval(d, s));
 #endif
     for (;;)
     {
@@ -330,6 +325,22 @@ struct Lines
         return k;
       k = hn::Add(k, hn::IfThenElseZero(rise, one));
     }
+  }
+  // s's bucket (IntervalTable::bucketOf, the same float operations).
+  HWY_INLINE VI bucketOf(DF d, VF s) const
+  {
+    const VF b = hn::Mul(hn::Sub(s, hn::Set(d, bucketFrom)), hn::Set(d, bucketScale));
+    return hn::ConvertTo(
+      DI(), hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), hn::Set(d, bucketLast)));
+  }
+  // The nodes below s's bucket (IntervalTable::roughInterval); the table
+  // has buckets.
+  HWY_INLINE VI roughInterval(DF d, VF s) const
+  {
+    const DI di;
+    const VI at = hn::ShiftLeft<1>(bucketOf(d, s));
+    const VI lower = hn::GatherIndex(di, reinterpret_cast<const int32_t*>(buckets), at);
+    return hn::AndNot(hn::Set(di, IntervalTable::SharedBucket), lower);
   }
   // The node a ray in interval k meets next (up: node k, else k - 1), and
   // its scalar (that of the nearest node where there is none).
@@ -709,17 +720,8 @@ void CrossingClasses(const IntervalTable& t, size_t m, const uint32_t* ids, cons
   const DI di;
   const hn::Rebind<uint8_t, DI> d8;
   const size_t N = hn::Lanes(d);
-  const VF from = hn::Set(d, t.bucketFrom), scale = hn::Set(d, t.bucketScale),
-           last = hn::Set(d, static_cast<float>(t.buckets.size() / 2) - 1.0f);
-  const VI lowerOnly = hn::Set(di, ~IntervalTable::SharedBucket), top = hn::Set(di, classes - 1);
-  const int32_t* buckets = t.buckets.data();
-  // As IntervalTable::roughInterval: below the range (or NaN) bucket 0.
-  auto rough = [&](VF s) {
-    const VF b = hn::Mul(hn::Sub(s, from), scale);
-    const VF bucket = hn::Min(hn::IfThenElseZero(hn::Ge(b, hn::Zero(d)), b), last);
-    const VI at = hn::ShiftLeft<1>(hn::ConvertTo(di, bucket));
-    return hn::And(hn::GatherIndex(di, buckets, at), lowerOnly);
-  };
+  const VI top = hn::Set(di, classes - 1);
+  const Lines lines(d, t);
   size_t j = 0;
   for (; !t.buckets.empty() && j + N <= m; j += N)
   {
@@ -735,7 +737,8 @@ void CrossingClasses(const IntervalTable& t, size_t m, const uint32_t* ids, cons
       a = hn::LoadU(d, sIn + j);
       b = hn::LoadU(d, sOut + j);
     }
-    const VI span = hn::Min(hn::Abs(hn::Sub(rough(b), rough(a))), top);
+    const VI span =
+      hn::Min(hn::Abs(hn::Sub(lines.roughInterval(d, b), lines.roughInterval(d, a))), top);
     hn::StoreU(hn::DemoteTo(d8, span), d8, group + j);
   }
   for (; j < m; ++j)
@@ -863,6 +866,13 @@ HWY_EXPORT(CrossingClasses);
 namespace
 {
 
+// n records padded with empty ones to a whole number of the widest vectors
+// (16 floats), as the kernels take them.
+size_t wholeVectors(size_t n)
+{
+  return (n + 15) / 16 * 16;
+}
+
 #if CELLPROJ_HAVE_HWY
 void evaluate(const IntervalTable& table, int samples, size_t n, const float* sIn,
   const float* sOut, const float* length, float* const* out)
@@ -929,7 +939,7 @@ void orderByCrossings(const IntervalTable& table, RecordBatch& batch, const uint
 void evaluateInOrder(
   const IntervalTable& table, int samples, const uint32_t* order, size_t m, RecordBatch& batch)
 {
-  const size_t padded = (m + 15) / 16 * 16;
+  const size_t padded = wholeVectors(m);
   std::vector<float>* g = batch.grouped;
   for (int c = 0; c < 7; ++c)
     g[c].resize(padded);
@@ -956,8 +966,7 @@ void evaluateInOrder(
 
 void recordColors(const IntervalTable& table, RecordBatch& batch, int samples)
 {
-  // Padded with empty records to a whole number of the widest vectors.
-  const size_t n = batch.size(), padded = (n + 15) / 16 * 16;
+  const size_t n = batch.size(), padded = wholeVectors(n);
   for (size_t i = n; i < padded; ++i)
     batch.push(0.0f, 0.0f, 0.0f);
   for (int c = 0; c < 4; ++c)
