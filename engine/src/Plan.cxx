@@ -19,6 +19,11 @@ uint64_t deviceBytesPerTetrahedron(bool cellScalars)
   return 16 + (cellScalars ? 4 : 0) + 4 + 2 * 4 + 2 * 4;
 }
 
+uint64_t streamedBytesPerTetrahedron(bool cellScalars)
+{
+  return deviceBytesPerTetrahedron(cellScalars) + 16 + (cellScalars ? 4 : 0);
+}
+
 MeshResidency planMeshResidency(int64_t numVertices, int64_t numTetrahedra, bool cellScalars,
   uint64_t meshBudget, uint64_t workBudget)
 {
@@ -30,7 +35,8 @@ MeshResidency planMeshResidency(int64_t numVertices, int64_t numTetrahedra, bool
   if (nt <= MaxResidentTetrahedra && vertexBytes + nt * perTet <= meshBudget)
     return plan;
   plan.streamed = true;
-  const uint64_t least = vertexBytes + std::min(nt, MinChunkTetrahedra) * perTet;
+  const uint64_t perChunkTet = streamedBytesPerTetrahedron(cellScalars);
+  const uint64_t least = vertexBytes + std::min(nt, MinChunkTetrahedra) * perChunkTet;
   if (meshBudget < least)
   {
     plan.problem = "the mesh's " + std::to_string(nv) +
@@ -41,7 +47,7 @@ MeshResidency planMeshResidency(int64_t numVertices, int64_t numTetrahedra, bool
   const uint64_t byWork =
     std::max(MinChunkTetrahedra, workBudget / ChunkShareOfWorkBudget / FrameBytesPerTetrahedron);
   plan.chunkTetrahedra = std::min(
-    std::min(nt, MaxChunkTetrahedra), std::min((meshBudget - vertexBytes) / perTet, byWork));
+    std::min(nt, MaxChunkTetrahedra), std::min((meshBudget - vertexBytes) / perChunkTet, byWork));
   return plan;
 }
 

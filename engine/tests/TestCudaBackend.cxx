@@ -335,7 +335,10 @@ TEST_P(CudaBackendTest, SubPixelTetrahedraDropOutAfterTheFirstCount)
 
 // A mesh budget below the mesh (issue 18, item 3): the vertices stay on the
 // device and the tetrahedra go through it in chunks, once to plan and once
-// a pass, and every kind of frame still matches Serial.
+// a pass, each chunk sent beside the work on the one before; every kind of
+// frame still matches Serial. (On the host pipeline a chunk sent beside is
+// poisoned until awaited: drawing from it too early, or sending into the
+// buffers still drawn, changes the image.)
 TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
 {
   auto m = smoothGrid(20, 0.25, 5);
@@ -344,7 +347,7 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   const uint64_t chunk = 5000; // ten chunks
   auto streamed = [&](const cellproj::Mesh& mesh) {
     auto o = baseOptions();
-    o.meshBudget = vertexBytes + chunk * cellproj::deviceBytesPerTetrahedron(mesh.cellScalars);
+    o.meshBudget = vertexBytes + chunk * cellproj::streamedBytesPerTetrahedron(mesh.cellScalars);
     return o;
   };
   const double eye[3] = {2.2, 1.5, 2.9};
@@ -357,8 +360,10 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   expectMatchesSerial(mesh, cm, v, o, &s);
   EXPECT_EQ(s.meshSweeps, 2); // plan, and one pass
   EXPECT_GE(s.meshUploadBytes, tetBytes);
-  // What stays on the device: the vertices, one chunk and the colour map.
+  // What stays on the device: the vertices, two chunks and the colour map.
   EXPECT_LT(s.deviceBytes - s.peakWorkBytes, vertexBytes + tetBytes / 4);
+  if (GetParam() == "cuda")
+    EXPECT_GT(s.sendSeconds, 0.0) << "the chunks are sent beside the kernels";
   // Sent again next frame: nothing of the tetrahedra stays, and the device
   // memory is what the first frame took.
   const uint64_t firstBytes = s.deviceBytes;

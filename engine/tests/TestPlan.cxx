@@ -99,6 +99,10 @@ TEST(Plan, MeshResidency)
   const uint64_t perTet = cellproj::deviceBytesPerTetrahedron(false);
   EXPECT_EQ(perTet, 36u);
   EXPECT_EQ(cellproj::deviceBytesPerTetrahedron(true), 40u);
+  // A chunk's tetrahedra twice: one sent while the other is drawn.
+  const uint64_t perChunkTet = cellproj::streamedBytesPerTetrahedron(false);
+  EXPECT_EQ(perChunkTet, 52u);
+  EXPECT_EQ(cellproj::streamedBytesPerTetrahedron(true), 60u);
   const uint64_t work = 19 * GiB; // a quarter of the card
   const uint64_t card = cellproj::cudaDefaultMeshBudget(76 * GiB, 0, work);
   EXPECT_EQ(card, (57 * GiB) / 10 * 9);
@@ -121,27 +125,27 @@ TEST(Plan, MeshResidency)
   EXPECT_TRUE(four.problem.empty());
   EXPECT_EQ(four.chunkTetrahedra, byWork);
   const uint64_t vertexBytes = cellproj::DeviceBytesPerVertex * uint64_t(4 * billion / 5);
-  EXPECT_LE(vertexBytes + four.chunkTetrahedra * perTet, card);
+  EXPECT_LE(vertexBytes + four.chunkTetrahedra * perChunkTet, card);
   // A tighter mesh budget: chunks as large as what the vertices leave.
   const uint64_t tighter = vertexBytes + GiB;
   EXPECT_EQ(
     cellproj::planMeshResidency(4 * billion / 5, 4 * billion, false, tighter, work).chunkTetrahedra,
-    GiB / perTet);
+    GiB / perChunkTet);
 
   auto tight = cellproj::planMeshResidency(1000, 100000, true, 1000 * 32 + 10, work);
   EXPECT_TRUE(tight.streamed);
   EXPECT_NE(tight.problem.find("vertices"), std::string::npos) << tight.problem;
   // Chunks as large as the budget allows, and never below the smallest,
   // however small the working budget.
-  auto small = cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 4999 * perTet, work);
+  auto small = cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 3000 * perChunkTet, work);
   EXPECT_TRUE(small.streamed);
-  EXPECT_EQ(small.chunkTetrahedra, 4999u);
+  EXPECT_EQ(small.chunkTetrahedra, 3000u);
   EXPECT_EQ(
-    cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 4999 * perTet, 1).chunkTetrahedra,
+    cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 3000 * perChunkTet, 1).chunkTetrahedra,
     cellproj::MinChunkTetrahedra);
   EXPECT_FALSE(
     cellproj::planMeshResidency(10, 5000, false, 10 * 32 + 5000 * perTet, work).streamed);
   auto least = cellproj::planMeshResidency(
-    10, 5000, false, 10 * 32 + cellproj::MinChunkTetrahedra * perTet - 1, work);
+    10, 5000, false, 10 * 32 + cellproj::MinChunkTetrahedra * perChunkTet - 1, work);
   EXPECT_FALSE(least.problem.empty());
 }

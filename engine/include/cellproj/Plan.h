@@ -50,10 +50,13 @@ struct MeshResidency
 
 // Device bytes of a resident mesh per vertex (the vertex and its
 // projection) and per tetrahedron (its indices, a cell scalar, and the
-// frame's count, depth keys and order, double-buffered); a streamed chunk
-// costs the same per tetrahedron.
+// frame's count, depth keys and order, double-buffered).
 constexpr uint64_t DeviceBytesPerVertex = 32;
 uint64_t deviceBytesPerTetrahedron(bool cellScalars);
+// A streamed chunk's bytes per tetrahedron: as resident, and its indices and
+// cell scalar a second time, since the next chunk is sent into a second
+// buffer while this one is drawn.
+uint64_t streamedBytesPerTetrahedron(bool cellScalars);
 
 // The smallest chunk worth a sweep's launches.
 constexpr uint64_t MinChunkTetrahedra = uint64_t(1) << 10;

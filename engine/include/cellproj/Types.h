@@ -306,6 +306,9 @@ struct RenderStats
   uint64_t deviceBytes = 0;
   // Mesh bytes sent to the device this frame (0 while it stays resident).
   uint64_t meshUploadBytes = 0;
+  // GPU: device time spent sending a streamed mesh's chunks beside the
+  // kernels (transferSeconds has the part of it the kernels waited for).
+  double sendSeconds = 0;
   // GPU: times this frame sent the tetrahedra through the device (0: they
   // are resident; else 1 to plan the passes and 1 per pass).
   int meshSweeps = 0;

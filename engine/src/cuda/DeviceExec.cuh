@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The executor FramePipeline runs on in the CUDA backend: device arrays with
 // byte accounting, one generic kernel per item functor (with per-block
-// reduction of its tally), CUB scan and radix sort, copies on one stream,
-// and cudaEvent timers per stage. Every CUDA error becomes a CudaError.
+// reduction of its tally), CUB scan and radix sort, copies on the kernels'
+// stream or, sent beside them, on a stream of their own, and cudaEvent
+// timers per stage. Every CUDA error becomes a CudaError.
 #pragma once
 
 #include "FramePipeline.cuh"
@@ -16,6 +17,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <future>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -310,52 +312,85 @@ public:
   // them before what follows.
   void upload(void* dst, const void* src, size_t bytes)
   {
-    if (!bytes)
-      return;
-    if (bytes < StagingPolicy::MinBytes || !stagingReady())
-    {
-      check(cudaMemcpyAsync(dst, src, bytes, cudaMemcpyHostToDevice, Stream), "upload");
-      return;
-    }
-    auto* d = static_cast<unsigned char*>(dst);
-    const auto* s = static_cast<const unsigned char*>(src);
-    for (size_t at = 0; at < bytes; at += StagingPolicy::BufferBytes)
-    {
-      const size_t n = std::min(StagingPolicy::BufferBytes, bytes - at);
-      StagingBuffer& b = Staging[NextStaging];
-      NextStaging = (NextStaging + 1) % StagingPolicy::Buffers;
-      check(cudaEventSynchronize(b.sent), "staging buffer"); // its last copy has left
-      parallelCopy(b.host, s + at, n);
-      check(cudaMemcpyAsync(d + at, b.host, n, cudaMemcpyHostToDevice, Stream), "upload");
-      check(cudaEventRecord(b.sent, Stream), "cudaEventRecord");
-    }
+    if (bytes >= StagingPolicy::MinBytes)
+      awaitSend(); // the pinned buffers are one sender's at a time
+    copyIn(dst, src, bytes, Stream);
   }
-  // Synchronous: kernel errors of the frame so far surface here.
+  // Host to device on a stream of their own, from a host thread of its own
+  // (which fills the pinned buffers), so that the kernels queued meanwhile
+  // run beside the copies: a streamed mesh's next chunk (StreamedMesh.cuh).
+  // The copies wait for the work queued before this call, which may still
+  // read their destinations; awaitSend makes the work queued after it wait
+  // for them. One send at a time; the sources must stay until awaitSend.
+  void sendInBackground(const Send* sends, int n)
+  {
+    awaitSend();
+    check(cudaEventRecord(SendAfter, Stream), "cudaEventRecord");
+    if (NextSendTimer == static_cast<int>(SendTimers.size()))
+    {
+      Timer t;
+      check(cudaEventCreate(&t.from), "cudaEventCreate");
+      check(cudaEventCreate(&t.to), "cudaEventCreate");
+      SendTimers.push_back(t);
+    }
+    const Timer t = SendTimers[NextSendTimer++];
+    SendDone = t.to;
+    Sending = std::async(std::launch::async, [this, t, list = std::vector<Send>(sends, sends + n)] {
+      check(cudaSetDevice(Device), "cudaSetDevice");
+      check(cudaStreamWaitEvent(CopyStream, SendAfter, 0), "cudaStreamWaitEvent");
+      check(cudaEventRecord(t.from, CopyStream), "cudaEventRecord");
+      for (const Send& c : list)
+        copyIn(c.dst, c.src, c.bytes, CopyStream);
+      check(cudaEventRecord(t.to, CopyStream), "cudaEventRecord");
+    });
+  }
+  // Rethrows the sender's error.
+  void awaitSend()
+  {
+    if (!Sending.valid())
+      return;
+    std::future<void> f = std::move(Sending);
+    f.get();
+    check(cudaStreamWaitEvent(Stream, SendDone, 0), "cudaStreamWaitEvent");
+  }
+  // Synchronous: kernel errors of the frame so far surface here. While a
+  // send's thread fills the pinned buffers on every core, this thread
+  // sleeps rather than spins until the copy is done (a spinning thread cost
+  // the send a quarter of its rate).
   void download(void* dst, const void* src, size_t bytes)
   {
     if (bytes)
       check(cudaMemcpyAsync(dst, src, bytes, cudaMemcpyDeviceToHost, Stream), "download");
-    check(cudaStreamSynchronize(Stream), "frame");
+    if (!Sending.valid())
+    {
+      check(cudaStreamSynchronize(Stream), "frame");
+      return;
+    }
+    check(cudaEventRecord(Drained, Stream), "cudaEventRecord");
+    check(cudaEventSynchronize(Drained), "frame");
   }
 
   void beginFrame()
   {
     Marks.clear();
     NextEvent = 0;
+    NextSendTimer = 0;
     Peak = InUse;
   }
   // A stage's time runs from its begin to its end (end names it).
-  void begin(Stage)
-  {
-    OpenEvent = record();
-  }
-  void end(Stage s)
-  {
-    Marks.push_back({s, OpenEvent, record()});
-  }
+  void begin(Stage) { OpenEvent = record(); }
+  void end(Stage s) { Marks.push_back({s, OpenEvent, record()}); }
   void endFrame(RenderStats& stats)
   {
     check(cudaStreamSynchronize(Stream), "frame");
+    check(cudaStreamSynchronize(CopyStream), "frame's sends");
+    for (int i = 0; i < NextSendTimer; ++i)
+    {
+      float ms = 0.0f;
+      check(
+        cudaEventElapsedTime(&ms, SendTimers[i].from, SendTimers[i].to), "cudaEventElapsedTime");
+      stats.sendSeconds += 1e-3 * ms;
+    }
     for (const Mark& m : Marks)
     {
       float ms = 0.0f;
@@ -384,19 +419,66 @@ public:
       }
     }
   }
-  // After a failed frame: let the stream drain and drop a non-sticky error.
+  // After a failed frame: let the streams drain and drop a non-sticky error.
   void recover()
   {
+    drainSend();
     cudaStreamSynchronize(Stream);
     (void)cudaGetLastError();
   }
 
 private:
+  // Through the pinned buffers when large (StagingPolicy), each filled while
+  // the one before is being sent, and not waited for here: the stream
+  // orders them before what follows on it.
+  void copyIn(void* dst, const void* src, size_t bytes, cudaStream_t stream)
+  {
+    if (!bytes)
+      return;
+    if (bytes < StagingPolicy::MinBytes || !stagingReady())
+    {
+      check(cudaMemcpyAsync(dst, src, bytes, cudaMemcpyHostToDevice, stream), "upload");
+      return;
+    }
+    auto* d = static_cast<unsigned char*>(dst);
+    const auto* s = static_cast<const unsigned char*>(src);
+    for (size_t at = 0; at < bytes; at += StagingPolicy::BufferBytes)
+    {
+      const size_t n = std::min(StagingPolicy::BufferBytes, bytes - at);
+      StagingBuffer& b = Staging[NextStaging];
+      NextStaging = (NextStaging + 1) % StagingPolicy::Buffers;
+      check(cudaEventSynchronize(b.sent), "staging buffer"); // its last copy has left
+      parallelCopy(b.host, s + at, n);
+      check(cudaMemcpyAsync(d + at, b.host, n, cudaMemcpyHostToDevice, stream), "upload");
+      check(cudaEventRecord(b.sent, stream), "cudaEventRecord");
+    }
+  }
+  // A send that failed or that nobody awaits (a frame thrown out): waited
+  // for, its error dropped.
+  void drainSend()
+  {
+    if (Sending.valid())
+    {
+      try
+      {
+        Sending.get();
+      }
+      catch (const std::exception&)
+      {
+      }
+    }
+    if (CopyStream)
+      cudaStreamSynchronize(CopyStream);
+  }
   void open(int device)
   {
     Device = device;
     check(cudaSetDevice(device), "cudaSetDevice");
     check(cudaStreamCreateWithFlags(&Stream, cudaStreamNonBlocking), "cudaStreamCreate");
+    check(cudaStreamCreateWithFlags(&CopyStream, cudaStreamNonBlocking), "cudaStreamCreate");
+    check(cudaEventCreateWithFlags(&SendAfter, cudaEventDisableTiming), "cudaEventCreate");
+    check(cudaEventCreateWithFlags(&Drained, cudaEventDisableTiming | cudaEventBlockingSync),
+      "cudaEventCreate");
   }
   // The pinned buffers, made at the first large upload. False (pageable
   // copies then) where the host will not pin that much.
@@ -438,6 +520,7 @@ private:
   {
     if (Device >= 0)
       cudaSetDevice(Device);
+    drainSend();
     releaseStaging();
     StagingFailed = false;
     release(Temp);
@@ -445,6 +528,21 @@ private:
       cudaEventDestroy(e);
     Events.clear();
     NextEvent = 0;
+    for (const Timer& t : SendTimers)
+    {
+      cudaEventDestroy(t.from);
+      cudaEventDestroy(t.to);
+    }
+    SendTimers.clear();
+    NextSendTimer = 0;
+    if (SendAfter)
+      cudaEventDestroy(SendAfter);
+    if (Drained)
+      cudaEventDestroy(Drained);
+    SendAfter = Drained = nullptr;
+    if (CopyStream)
+      cudaStreamDestroy(CopyStream);
+    CopyStream = nullptr;
     if (Stream)
       cudaStreamDestroy(Stream);
     Stream = nullptr;
@@ -477,6 +575,18 @@ private:
   bool StagingFailed = false;
   int Device = -1;
   cudaStream_t Stream = nullptr;
+  // sendInBackground's: the copies' stream, the event they wait for, the
+  // host thread that fills the pinned buffers, and a timer a send;
+  // download's event to sleep on meanwhile.
+  cudaStream_t CopyStream = nullptr;
+  cudaEvent_t SendAfter = nullptr, SendDone = nullptr, Drained = nullptr;
+  std::future<void> Sending;
+  struct Timer
+  {
+    cudaEvent_t from, to;
+  };
+  std::vector<Timer> SendTimers;
+  int NextSendTimer = 0;
   Array<unsigned char> Temp;
   size_t InUse = 0, Peak = 0;
   uint64_t DefaultBudget = 0;

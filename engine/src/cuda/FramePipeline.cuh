@@ -56,6 +56,15 @@ enum class Stage
   Composite
 };
 
+// A copy from the host that an executor may make while the frame goes on
+// (sendInBackground, awaitSend).
+struct Send
+{
+  void* dst;
+  const void* src;
+  size_t bytes;
+};
+
 // Which mesh is resident: re-upload when any of it changes.
 struct MeshKey
 {
@@ -89,6 +98,8 @@ public:
     Ex.release(Vertices);
     Ex.release(Tets);
     Ex.release(CellScalars);
+    Ex.release(SpareTets);
+    Ex.release(SpareCellScalars);
     Ex.release(Nodes);
     Ex.release(VertexGrads);
     GradsOf = MeshKey();
@@ -146,8 +157,8 @@ private:
   }
   size_t residentBytes() const
   {
-    return Ex.bytes(Vertices) + Ex.bytes(Tets) + Ex.bytes(CellScalars) + Ex.bytes(Nodes) +
-      Ex.bytes(VertexGrads);
+    return Ex.bytes(Vertices) + Ex.bytes(Tets) + Ex.bytes(CellScalars) + Ex.bytes(SpareTets) +
+      Ex.bytes(SpareCellScalars) + Ex.bytes(Nodes) + Ex.bytes(VertexGrads);
   }
   // What a frame keeps for each tetrahedron and vertex (count, order keys,
   // order, projection): charged to the mesh budget (planMeshResidency,
@@ -170,7 +181,8 @@ private:
   void reserveRecords(uint64_t n, double slack, uint64_t capacity, bool shading);
   void emitRecords(const FrameState& st, const Region& r, uint32_t base, bool maxDepth);
   void compositePass(const FrameState& st, const Region& r, uint32_t n);
-  void loadChunk(FrameState& st, uint64_t chunk);
+  void sendChunk(FrameState& st, uint64_t chunk, int slot);
+  void loadChunk(FrameState& st, uint64_t chunk, int64_t next);
   void planStreamed(FrameState& st);
   bool sweepPass(FrameState& st, const Region& r, bool maxDepth, uint64_t& total);
   void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
@@ -193,6 +205,10 @@ private:
   Array<Vertex> Vertices;
   Array<Tetrahedron> Tets;
   Array<float> CellScalars;
+  // Streamed: a second chunk's buffers (slot 1; Tets and CellScalars are
+  // slot 0), which the next chunk is sent into while one is drawn.
+  Array<Tetrahedron> SpareTets;
+  Array<float> SpareCellScalars;
   Array<ColorMapNode> Nodes;
   MeshKey Resident;
   MeshResidency Residency;                    // of the resident mesh
@@ -252,6 +268,8 @@ void FramePipeline<Exec>::uploadMesh(
   // The old mesh's arrays go first, so that what is free counts them.
   Ex.release(Tets);
   Ex.release(CellScalars);
+  Ex.release(SpareTets);
+  Ex.release(SpareCellScalars);
   Ex.release(Vertices);
   const uint64_t budget =
     meshBudget ? meshBudget : cudaDefaultMeshBudget(Ex.freeBytes(), Ex.bytesInUse(), workBudget);
@@ -266,6 +284,11 @@ void FramePipeline<Exec>::uploadMesh(
   Ex.reserveExact(Vertices, nv);
   Ex.reserveExact(Tets, nt);
   Ex.reserveExact(CellScalars, mesh.cellScalars ? nt : 0);
+  if (Residency.streamed)
+  {
+    Ex.reserveExact(SpareTets, nt);
+    Ex.reserveExact(SpareCellScalars, mesh.cellScalars ? nt : 0);
+  }
   Ex.upload(Vertices.data(), mesh.vertices, nv * sizeof(Vertex));
   stats.meshUploadBytes = nv * sizeof(Vertex);
   if (!Residency.streamed)
@@ -357,6 +380,10 @@ struct FramePipeline<Exec>::FrameState
   // image, front to back, and what the frame sent and swept.
   const Mesh* mesh = nullptr;
   bool clip = false;
+  int slot = 0;         // the chunk buffers st.mv reads (SpareTets: 1)
+  int64_t sending = -1; // the chunk being sent into the other slot
+  int64_t loaded = -1;  // the chunk in slot
+
   struct ChunkAt
   {
     uint64_t index;
@@ -727,6 +754,7 @@ void FramePipeline<Exec>::finishImage(const FrameState& st, const RenderOptions&
 {
   const size_t npix = static_cast<size_t>(image.width) * image.height;
   const int rendered = merge ? st.planned : st.done;
+  Ex.awaitSend(); // a streamed chunk sent for a pass that did not need it
   if (merge)
   {
     Ex.begin(Stage::Transfer);

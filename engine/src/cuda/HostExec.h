@@ -206,11 +206,28 @@ public:
     if (bytes)
       std::memcpy(dst, src, bytes);
   }
+  // DeviceExec sends these while the frame goes on. Here the destinations
+  // are poisoned at once and filled only by awaitSend, so a frame that sends
+  // into an array it still reads, or reads one before awaiting it, draws
+  // the wrong image against Serial.
+  void sendInBackground(const cellproj::gpu::Send* sends, int n)
+  {
+    awaitSend();
+    Pending.assign(sends, sends + n);
+    for (const auto& c : Pending)
+      std::memset(c.dst, 0xA5, c.bytes);
+  }
+  void awaitSend()
+  {
+    for (const auto& c : Pending)
+      upload(c.dst, c.src, c.bytes);
+    Pending.clear();
+  }
   void beginFrame() { Peak = InUse; }
   void begin(Stage) {}
   void end(Stage) {}
   void endFrame(cellproj::RenderStats&) {}
-  void recover() {}
+  void recover() { Pending.clear(); }
 
   bool WarpRaster = true;
 
@@ -255,6 +272,7 @@ private:
   std::unique_ptr<cellproj::gpu::RasterShared> Warp;
 
   size_t InUse = 0, Peak = 0;
+  std::vector<cellproj::gpu::Send> Pending;
 };
 
 // FramePipeline<HostExec> behind the Backend interface, so tests can run the

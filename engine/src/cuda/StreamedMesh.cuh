@@ -14,21 +14,57 @@ namespace cellproj
 namespace gpu
 {
 
-// Sends chunk c of a streamed mesh's tetrahedra and clips it: st.mv and
-// st.ids then hold that chunk alone.
+// Tetrahedra of chunk c.
+inline uint64_t chunkSize(const MeshResidency& residency, const Mesh& mesh, uint64_t c)
+{
+  const uint64_t begin = c * residency.chunkTetrahedra;
+  return std::min<uint64_t>(
+    residency.chunkTetrahedra, static_cast<uint64_t>(mesh.numTetrahedra) - begin);
+}
+
+// Starts sending chunk c into the chunk buffers of `slot`, after the work
+// queued so far (which may still read them) and beside what follows.
 template <class Exec>
-void FramePipeline<Exec>::loadChunk(FrameState& st, uint64_t c)
+void FramePipeline<Exec>::sendChunk(FrameState& st, uint64_t c, int slot)
 {
   const Mesh& mesh = *st.mesh;
-  const uint64_t begin = c * Residency.chunkTetrahedra;
-  const uint64_t n = std::min<uint64_t>(
-    Residency.chunkTetrahedra, static_cast<uint64_t>(mesh.numTetrahedra) - begin);
-  Ex.begin(Stage::Transfer);
-  Ex.upload(Tets.data(), mesh.tetrahedra + begin, n * sizeof(Tetrahedron));
+  const uint64_t begin = c * Residency.chunkTetrahedra, n = chunkSize(Residency, mesh, c);
+  Send sends[2] = {
+    {(slot ? SpareTets : Tets).data(), mesh.tetrahedra + begin, n * sizeof(Tetrahedron)}, {}};
   if (mesh.cellScalars)
-    Ex.upload(CellScalars.data(), mesh.cellScalars + begin, n * sizeof(float));
-  Ex.end(Stage::Transfer);
+    sends[1] = {
+      (slot ? SpareCellScalars : CellScalars).data(), mesh.cellScalars + begin, n * sizeof(float)};
+  Ex.sendInBackground(sends, mesh.cellScalars ? 2 : 1);
   st.uploaded += n * (sizeof(Tetrahedron) + (mesh.cellScalars ? sizeof(float) : 0));
+  st.sending = static_cast<int64_t>(c);
+}
+
+// Makes chunk c of a streamed mesh's tetrahedra the one drawn (sent now
+// unless it was sent beside the chunk before, or is drawn already), starts
+// sending chunk `next` (-1: none) into the other buffers, and clips chunk c:
+// st.mv and st.ids then hold that chunk alone.
+template <class Exec>
+void FramePipeline<Exec>::loadChunk(FrameState& st, uint64_t c, int64_t next)
+{
+  const Mesh& mesh = *st.mesh;
+  const uint64_t n = chunkSize(Residency, mesh, c);
+  if (st.loaded != static_cast<int64_t>(c))
+  {
+    if (st.sending != static_cast<int64_t>(c))
+      sendChunk(st, c, 1 - st.slot);
+    // What the kernels wait for: the part of the send they did not hide.
+    Ex.begin(Stage::Transfer);
+    Ex.awaitSend();
+    Ex.end(Stage::Transfer);
+    st.slot = 1 - st.slot;
+    st.sending = -1;
+    st.loaded = static_cast<int64_t>(c);
+  }
+  st.mv.tetrahedra = (st.slot ? SpareTets : Tets).data();
+  st.mv.cellScalars =
+    mesh.cellScalars ? (st.slot ? SpareCellScalars : CellScalars).data() : nullptr;
+  if (next >= 0)
+    sendChunk(st, static_cast<uint64_t>(next), 1 - st.slot);
   st.mv.numTetrahedra = static_cast<int64_t>(n);
   st.mv.numPieces = 0;
   if (st.clip)
@@ -51,7 +87,7 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
   st.sweeps = 1;
   for (uint64_t c = 0; c < chunks; ++c)
   {
-    loadChunk(st, c);
+    loadChunk(st, c, c + 1 < chunks ? static_cast<int64_t>(c + 1) : -1);
     typename FrameState::ChunkAt at = {c, 0u};
     if (planIds(st, &at.front))
       st.chunks.push_back(at);
@@ -60,6 +96,9 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
     [](const typename FrameState::ChunkAt& a, const typename FrameState::ChunkAt& b) {
       return a.front < b.front;
     });
+  // The first pass starts with it: sent while the passes are planned.
+  if (!st.chunks.empty() && static_cast<int64_t>(st.chunks.front().index) != st.loaded)
+    sendChunk(st, st.chunks.front().index, 1 - st.slot);
 }
 
 // One pass of a streamed mesh: each chunk with records is sent again,
@@ -72,9 +111,11 @@ bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, bool maxDep
   reserveRecords(std::min<uint64_t>(st.capacity, st.plan.a), 1.0, st.capacity, false);
   ++st.sweeps;
   total = 0;
-  for (const auto& chunk : st.chunks)
+  for (size_t k = 0; k < st.chunks.size(); ++k)
   {
-    loadChunk(st, chunk.index);
+    const auto& chunk = st.chunks[k];
+    loadChunk(st, chunk.index,
+      k + 1 < st.chunks.size() ? static_cast<int64_t>(st.chunks[k + 1].index) : -1);
     Ex.begin(Stage::Extract);
     Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
     countIds(st, r, nullptr, TallyPass);
@@ -84,7 +125,11 @@ bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, bool maxDep
       continue;
     total += n;
     if (total > st.capacity)
+    {
+      Ex.awaitSend(); // the next chunk's send: its source is the caller's
+      st.sending = -1;
       return false;
+    }
     Ex.begin(Stage::Sort);
     orderLive(st);
     Ex.end(Stage::Sort);
