@@ -179,6 +179,7 @@ struct Row
   bool bytes = false;
   double sweeps = 0, sentMiB = 0, vsFirst = -1; // vsFirst: max diff against another budget's image
   double wall = 0, project = 0, extract = 0, effect = 0, sort = 0, composite = 0, transfer = 0;
+  double sentBeside = 0; // a streamed mesh's sends, beside the kernels (transfer: waited for)
   double records = 0, composited = 0, resorted = 0, passes = 0, deviceMiB = 0, cpu = 0, diff = -1;
   double bin = 0, tiles = 0; // the CPU backend's stages (--main openmp)
   int frames = 0, cpuFramesRun = 0;
@@ -228,7 +229,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   opt.meshBudget = meshBudgetMiB << 20;
   opt.bytes = bytes;
   row.bytes = bytes;
-  std::vector<double> wall, pr, ex, ef, so, co, tr, rec, comp, rsp, pa, dev, bi, ti, sw, sent;
+  std::vector<double> wall, pr, ex, ef, so, co, tr, sb, rec, comp, rsp, pa, dev, bi, ti, sw, sent;
   Image img, first;
   std::string error;
   for (int f = -2; f < frames; ++f)
@@ -262,6 +263,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     so.push_back(s.sortSeconds);
     co.push_back(s.compositeSeconds);
     tr.push_back(s.transferSeconds);
+    sb.push_back(s.sendSeconds);
     bi.push_back(s.binSeconds);
     ti.push_back(s.tileSeconds);
     rec.push_back(static_cast<double>(s.records));
@@ -282,6 +284,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   row.sort = median(so);
   row.composite = median(co);
   row.transfer = median(tr);
+  row.sentBeside = median(sb);
   row.bin = median(bi);
   row.tiles = median(ti);
   row.records = median(rec);
@@ -320,9 +323,11 @@ std::string markdown(const std::vector<Row>& rows)
   std::ostringstream o;
   o << "| tets | image | budget MiB | mesh budget MiB | sweeps | sent MiB | passes | records (M) | "
        "composited (M) | pixels re-sorted | GPU ms (wall) | project | "
-       "extract | effect | sort | composite | transfer | device MiB | OpenMP ms | speed-up | max "
+       "extract | effect | sort | composite | transfer | sent beside | device MiB | OpenMP ms | "
+       "speed-up | max "
        "diff | vs first |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|--"
+       "-|"
        "\n";
   char buf[512];
   for (const Row& r : rows)
@@ -330,14 +335,15 @@ std::string markdown(const std::vector<Row>& rows)
     std::snprintf(buf, sizeof buf,
       "| %.2fM | %d^2%s | %s | %s | %.0f | %.0f | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | "
       "%.2f | %.2f | %.2f "
-      "| %.2f | "
+      "| %.2f | %.2f | "
       "%.0f | %s | %s | %s | %s |\n",
       r.tets / 1e6, r.res, r.bytes ? " bytes" : "",
       r.budgetMiB ? std::to_string(r.budgetMiB).c_str() : "default",
       r.meshBudgetMiB ? std::to_string(r.meshBudgetMiB).c_str() : "default", r.sweeps, r.sentMiB,
       r.passes, r.records / 1e6, r.composited / 1e6, r.resorted, 1e3 * r.wall, 1e3 * r.project,
       1e3 * r.extract, 1e3 * r.effect, 1e3 * r.sort, 1e3 * r.composite, 1e3 * r.transfer,
-      r.deviceMiB, r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
+      1e3 * r.sentBeside, r.deviceMiB,
+      r.cpuFramesRun ? std::to_string(static_cast<int>(1e3 * r.cpu)).c_str() : "-",
       r.cpuFramesRun ? std::to_string(r.cpu / r.wall).substr(0, 6).c_str() : "-",
       r.diff >= 0 ? std::to_string(r.diff).substr(0, 8).c_str() : "-",
       r.vsFirst >= 0 ? std::to_string(r.vsFirst).substr(0, 8).c_str() : "-");
