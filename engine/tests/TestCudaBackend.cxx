@@ -364,12 +364,17 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   EXPECT_LT(s.deviceBytes - s.peakWorkBytes, vertexBytes + tetBytes / 4);
   if (GetParam() == "cuda")
     EXPECT_GT(s.sendSeconds, 0.0) << "the chunks are sent beside the kernels";
-  // Sent again next frame: nothing of the tetrahedra stays, and the device
-  // memory is what the first frame took.
-  const uint64_t firstBytes = s.deviceBytes;
+  // Sent again next frame: nothing of the tetrahedra stays. The records fit
+  // the room the first frame's make, so the planning sweep emits them: the
+  // mesh is sent once. The frame after takes the device memory this one did.
   expectMatchesSerial(mesh, cm, v, o, &s);
   EXPECT_GE(s.meshUploadBytes, tetBytes);
-  EXPECT_EQ(s.deviceBytes, firstBytes);
+  EXPECT_LT(s.meshUploadBytes, 2 * tetBytes);
+  EXPECT_EQ(s.meshSweeps, 1);
+  const uint64_t secondBytes = s.deviceBytes;
+  expectMatchesSerial(mesh, cm, v, o, &s);
+  EXPECT_EQ(s.meshSweeps, 1);
+  EXPECT_EQ(s.deviceBytes, secondBytes);
 
   // Passes, each a sweep of the chunks.
   o.memoryBudget = 1;
@@ -397,8 +402,10 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   // The camera inside: each chunk clips its own pieces; and cell scalars.
   const double inside[3] = {0.12, 0.07, 0.31}, target[3] = {-0.3, 0.1, -1.0};
   const auto near = scenes::makeView(64, 64, inside, target, true, 70.0, 0.05, 10.0);
+  // (Fewer records than the frame before: emitted by the planning sweep.
+  // With cell scalars the mesh is a new one, whose first frame sweeps twice.)
   expectMatchesSerial(mesh, cm, near, streamed(mesh), &s);
-  EXPECT_EQ(s.meshSweeps, 2);
+  EXPECT_EQ(s.meshSweeps, 1);
   scenes::addRandomCellScalars(m, 5, -0.5f, 1.6f);
   expectMatchesSerial(m.view(), cm, near, streamed(m.view()), &s);
   EXPECT_EQ(s.meshSweeps, 2);

@@ -214,6 +214,7 @@ private:
   MeshResidency Residency;                    // of the resident mesh
   uint64_t ResidentMeshBudget = 0;            // RenderOptions::meshBudget it was planned with
   MeshBounds Bounds = {{0, 0, 0}, {0, 0, 0}}; // of the resident mesh
+  uint64_t StreamedRecords = 0;               // the last streamed frame's: the next one's room
   std::vector<ColorMapNode> NodesHost;
   uint64_t NodesVersion = 0;
   bool NodesValid = false;
@@ -265,6 +266,7 @@ void FramePipeline<Exec>::uploadMesh(
   if (key == Resident && meshBudget == ResidentMeshBudget)
     return;
   Resident = MeshKey();
+  StreamedRecords = 0;
   // The old mesh's arrays go first, so that what is free counts them.
   Ex.release(Tets);
   Ex.release(CellScalars);
@@ -383,6 +385,13 @@ struct FramePipeline<Exec>::FrameState
   int slot = 0;         // the chunk buffers st.mv reads (SpareTets: 1)
   int64_t sending = -1; // the chunk being sent into the other slot
   int64_t loaded = -1;  // the chunk in slot
+  // Whether the frame is one pass over the whole image if its records fit,
+  // and so may be emitted by the planning sweep (planStreamed), and how
+  // many that sweep emitted.
+  bool onePass = false;
+  bool maxDepth = false;
+  uint64_t budget = 0;
+  uint64_t emittedInPlan = 0;
 
   struct ChunkAt
   {
@@ -696,6 +705,8 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     bool fits = true;
     if (r.pixels() == 0)
       total = 0;
+    else if (Residency.streamed && countsValid && st.emittedInPlan == st.plan.a)
+      fits = total <= st.capacity; // the planning sweep emitted them (planStreamed)
     else if (Residency.streamed)
       fits = sweepPass(st, r, view.maxDepth != nullptr, total);
     else
@@ -809,6 +820,10 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   FrameState st;
   st.blend = makeBlendParams(options, colorMap);
+  st.onePass = (!options.onBlock || layout.hashSide == 1) &&
+    layout.blocksToRender == layout.hashSide * layout.hashSide;
+  st.maxDepth = view.maxDepth != nullptr;
+  st.budget = layout.budget;
   prepareFrame(mesh, colorMap, view, layout, options.meshBudget, st, stats);
   if (st.blend.shade.on)
     prepareNormals(mesh, options.shading.gradient, st);

@@ -78,26 +78,55 @@ void FramePipeline<Exec>::loadChunk(FrameState& st, uint64_t c, int64_t next)
 
 // The planning sweep of a streamed mesh: every chunk's records over the
 // whole image (the total and rows plan the passes, as resident), and the
-// chunks that have any, front to back.
+// chunks that have any, front to back. A frame that will be one pass of the
+// whole image if its records fit has them emitted here too, while they fit
+// a quarter more than the last streamed frame's records (the mesh's first
+// frame, or one with more, sweeps again for them): then the frame sends the
+// mesh once, not twice. This sweep's chunks go in mesh order, not front to back,
+// so more of a pixel's records are out of depth order; the composite puts
+// them in order, so the image is the same.
 template <class Exec>
 void FramePipeline<Exec>::planStreamed(FrameState& st)
 {
   const uint64_t nt = static_cast<uint64_t>(st.mesh->numTetrahedra);
   const uint64_t chunks = (nt + Residency.chunkTetrahedra - 1) / Residency.chunkTetrahedra;
+  const Region whole = fullImageRegion(st.f.width, st.f.height);
+  uint64_t room = 0;
+  if (st.onePass && StreamedRecords > 0)
+  {
+    const size_t pixels = whole.pixels();
+    const uint64_t capacity = passCapacity(st.budget, pixels, pixels, false);
+    // A quarter more than the last frame's, for the next frames of a turn.
+    reserveRecords(std::min(StreamedRecords + StreamedRecords / 4, capacity), 1.0, capacity, false);
+    room = std::min<uint64_t>(capacity, Segments.capacity());
+  }
+  bool emitting = room > 0;
   st.sweeps = 1;
   for (uint64_t c = 0; c < chunks; ++c)
   {
     loadChunk(st, c, c + 1 < chunks ? static_cast<int64_t>(c + 1) : -1);
     typename FrameState::ChunkAt at = {c, 0u};
-    if (planIds(st, &at.front))
-      st.chunks.push_back(at);
+    const uint64_t before = st.plan.a;
+    if (!planIds(st, &at.front))
+      continue;
+    st.chunks.push_back(at);
+    const uint64_t n = st.plan.a - before;
+    emitting = emitting && st.emittedInPlan + n <= room;
+    if (emitting)
+    {
+      emitRecords(st, whole, static_cast<uint32_t>(st.emittedInPlan), st.maxDepth);
+      st.emittedInPlan += n;
+    }
   }
+  if (!emitting)
+    st.emittedInPlan = 0; // the passes sweep for them
+  StreamedRecords = st.plan.a;
   std::stable_sort(st.chunks.begin(), st.chunks.end(),
     [](const typename FrameState::ChunkAt& a, const typename FrameState::ChunkAt& b) {
       return a.front < b.front;
     });
   // The first pass starts with it: sent while the passes are planned.
-  if (!st.chunks.empty() && static_cast<int64_t>(st.chunks.front().index) != st.loaded)
+  if (!st.chunks.empty() && !emitting && static_cast<int64_t>(st.chunks.front().index) != st.loaded)
     sendChunk(st, st.chunks.front().index, 1 - st.slot);
 }
 
