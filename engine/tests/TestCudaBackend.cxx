@@ -376,11 +376,31 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   EXPECT_EQ(s.meshSweeps, 1);
   EXPECT_EQ(s.deviceBytes, secondBytes);
 
-  // Passes, each a sweep of the chunks.
+  // Passes, each a sweep of the chunks that reach its strip of the image.
   o.memoryBudget = 1;
   expectMatchesSerial(mesh, cm, v, o, &s);
   EXPECT_GT(s.passes, 2);
   EXPECT_GE(s.meshSweeps, s.passes + 1);
+  // Stored in slabs of z, each chunk reaches most rows of this view. Stored
+  // in slabs of y (the view's up), a strip's pass sends only its own slabs.
+  auto slabs = m;
+  std::stable_sort(slabs.tetrahedra.begin(), slabs.tetrahedra.end(),
+    [&](const cellproj::Tetrahedron& a, const cellproj::Tetrahedron& b) {
+      auto y = [&](const cellproj::Tetrahedron& t) {
+        return slabs.vertices[t.v[0]].y + slabs.vertices[t.v[1]].y + slabs.vertices[t.v[2]].y +
+          slabs.vertices[t.v[3]].y;
+      };
+      return y(a) < y(b);
+    });
+  expectMatchesSerial(slabs.view(), cm, v, o, &s);
+  EXPECT_GT(s.passes, 2);
+  // (Sending every chunk with records, a sweep sent the whole mesh; those
+  // that reach the strips, 0.48.)
+  EXPECT_LT(s.meshUploadBytes, s.meshSweeps * tetBytes * 6 / 10)
+    << "strips send the chunks they reach";
+  std::cout << "[" << GetParam() << "] slabs of y: " << s.passes << " passes, " << s.meshSweeps
+            << " sweeps, " << s.meshUploadBytes << " bytes sent, the mesh's tetrahedra " << tetBytes
+            << "\n";
   // Hash blocks watched one by one, and the frame stopped after three.
   o = streamed(mesh);
   o.hashBlocks = 4;

@@ -154,6 +154,7 @@ private:
     Ex.release(MaxDepth);
     Ex.release(RowRecords);
     Ex.release(Tallies);
+    Ex.release(ChunkRows);
   }
   size_t residentBytes() const
   {
@@ -240,6 +241,7 @@ private:
   Array<float> MaxDepth;
   Array<unsigned long long> RowRecords;
   Array<Tally> Tallies;
+  Array<uint32_t> ChunkRows; // RowSpanItem's, of a streamed chunk
 };
 
 // Tally slots.
@@ -396,7 +398,8 @@ struct FramePipeline<Exec>::FrameState
   struct ChunkAt
   {
     uint64_t index;
-    uint32_t front; // depth key of its nearest tetrahedron with records
+    uint32_t front;     // depth key of its nearest tetrahedron with records
+    int y0 = 0, y1 = 0; // the image rows of those tetrahedra's pixel boxes
   };
   std::vector<ChunkAt> chunks;
   uint64_t liveTotal = 0, uploaded = 0;

@@ -48,6 +48,15 @@ CP_INLINE void atomicAddU64(unsigned long long* p, unsigned long long v)
 #endif
 }
 
+CP_INLINE void atomicMaxU32(uint32_t* p, uint32_t v)
+{
+#if defined(__CUDA_ARCH__)
+  atomicMax(p, v);
+#else
+  *p = *p > v ? *p : v;
+#endif
+}
+
 // A record's clipped segment and an image pixel: 16 bytes, aligned, so each
 // moves as one vector access.
 struct alignas(16) Seg4
@@ -286,6 +295,30 @@ struct DepthOrderItem
     }
     keys[k] = key;
     ids[k] = id;
+  }
+};
+
+// The image rows that the pixel boxes of the tetrahedra order[0, n) span,
+// as two maxima so that zeroed memory starts them: rows[0] the greatest
+// height - 1 - first row, rows[1] the greatest last row. A pass whose rows
+// miss a streamed chunk's has none of its records (StreamedMesh.cuh).
+struct RowSpanItem
+{
+  MeshView m;
+  const uint32_t* order;
+  int width, height;
+  uint32_t* rows;
+  CP_HD void operator()(uint32_t k, Tally&) const
+  {
+    ProjectedVertex v[4];
+    float cell;
+    if (!gatherTet(m, order[k], v, cell))
+      return;
+    const PixelBox b = pixelBox(v, width, height);
+    if (b.empty())
+      return;
+    atomicMaxU32(&rows[0], static_cast<uint32_t>(height - 1 - b.y0));
+    atomicMaxU32(&rows[1], static_cast<uint32_t>(b.y1));
   }
 };
 

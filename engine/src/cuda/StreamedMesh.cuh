@@ -109,6 +109,16 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
     const uint64_t before = st.plan.a;
     if (!planIds(st, &at.front))
       continue;
+    uint32_t rows[2] = {0u, 0u};
+    Ex.begin(Stage::Extract);
+    Ex.reserve(ChunkRows, 2);
+    Ex.zero(ChunkRows.data(), sizeof rows);
+    Ex.forEach(
+      RowSpanItem{st.mv, st.order, st.f.width, st.f.height, ChunkRows.data()}, st.live, nullptr);
+    Ex.download(rows, ChunkRows.data(), sizeof rows);
+    Ex.end(Stage::Extract);
+    at.y0 = st.f.height - 1 - static_cast<int>(rows[0]);
+    at.y1 = static_cast<int>(rows[1]);
     st.chunks.push_back(at);
     const uint64_t n = st.plan.a - before;
     emitting = emitting && st.emittedInPlan + n <= room;
@@ -130,8 +140,9 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
     sendChunk(st, st.chunks.front().index, 1 - st.slot);
 }
 
-// One pass of a streamed mesh: each chunk with records is sent again,
-// counted in r, ordered and emitted after the chunks before it. False, with
+// One pass of a streamed mesh: each chunk with records in r's rows is sent
+// again, counted in r, ordered and emitted after the chunks before it (a
+// pass of a screen strip sends only the chunks that reach it). False, with
 // the records so far, as soon as they pass the capacity.
 template <class Exec>
 bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, bool maxDepth, uint64_t& total)
@@ -140,11 +151,13 @@ bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, bool maxDep
   reserveRecords(std::min<uint64_t>(st.capacity, st.plan.a), 1.0, st.capacity, false);
   ++st.sweeps;
   total = 0;
-  for (size_t k = 0; k < st.chunks.size(); ++k)
+  std::vector<uint64_t> reach;
+  for (const auto& chunk : st.chunks)
+    if (boxMeetsRows(PixelBox{0, 0, chunk.y0, chunk.y1}, r))
+      reach.push_back(chunk.index);
+  for (size_t k = 0; k < reach.size(); ++k)
   {
-    const auto& chunk = st.chunks[k];
-    loadChunk(st, chunk.index,
-      k + 1 < st.chunks.size() ? static_cast<int64_t>(st.chunks[k + 1].index) : -1);
+    loadChunk(st, reach[k], k + 1 < reach.size() ? static_cast<int64_t>(reach[k + 1]) : -1);
     Ex.begin(Stage::Extract);
     Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
     countIds(st, r, nullptr, TallyPass);
