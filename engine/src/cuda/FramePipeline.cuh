@@ -180,12 +180,16 @@ private:
   void orderLive(FrameState& st, uint32_t* front = nullptr);
   bool planIds(FrameState& st, uint32_t* front);
   void reserveRecords(uint64_t n, double slack, uint64_t capacity, bool shading);
-  void emitRecords(const FrameState& st, const Region& r, uint32_t base, bool maxDepth);
+  void emitRecords(const FrameState& st, const Region& r, uint32_t base);
   void compositePass(const FrameState& st, const Region& r, uint32_t n);
+  // A streamed mesh's chunk buffers: slot 0 Tets and CellScalars, 1 the
+  // spares.
+  Tetrahedron* chunkTets(int slot) const { return (slot ? SpareTets : Tets).data(); }
+  float* chunkScalars(int slot) const { return (slot ? SpareCellScalars : CellScalars).data(); }
   void sendChunk(FrameState& st, uint64_t chunk, int slot);
   void loadChunk(FrameState& st, uint64_t chunk, int64_t next);
   void planStreamed(FrameState& st);
-  bool sweepPass(FrameState& st, const Region& r, bool maxDepth, uint64_t& total);
+  bool sweepPass(FrameState& st, const Region& r, uint64_t& total);
   void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
     const FramePlan& layout, uint64_t meshBudget, FrameState& st, RenderStats& stats);
   uint64_t passCapacity(uint64_t budget, size_t pixels, uint64_t records, bool shading);
@@ -384,12 +388,12 @@ struct FramePipeline<Exec>::FrameState
   // image, front to back, and what the frame sent and swept.
   const Mesh* mesh = nullptr;
   bool clip = false;
-  int slot = 0;         // the chunk buffers st.mv reads (SpareTets: 1)
+  int slot = 0;         // the chunk buffers st.mv reads (chunkTets)
   int64_t sending = -1; // the chunk being sent into the other slot
   int64_t loaded = -1;  // the chunk in slot
   // Whether the frame is one pass over the whole image if its records fit,
   // and so may be emitted by the planning sweep (planStreamed), and how
-  // many that sweep emitted.
+  // many that sweep emitted; whether the view has a depth buffer.
   bool onePass = false;
   bool maxDepth = false;
   uint64_t budget = 0;
@@ -499,8 +503,7 @@ void FramePipeline<Exec>::reserveRecords(uint64_t n, double slack, uint64_t capa
 // Scan and emit: the records of st.order's tetrahedra in region r, at slots
 // from base on.
 template <class Exec>
-void FramePipeline<Exec>::emitRecords(
-  const FrameState& st, const Region& r, uint32_t base, bool maxDepth)
+void FramePipeline<Exec>::emitRecords(const FrameState& st, const Region& r, uint32_t base)
 {
   Ex.begin(Stage::Extract);
   Ex.zero(st.counts + st.live, sizeof(uint32_t));
@@ -508,7 +511,7 @@ void FramePipeline<Exec>::emitRecords(
   Ex.end(Stage::Extract);
   Ex.begin(Stage::Effect);
   Ex.forEach(EmitItem{st.f, st.mv, r, st.constant, st.order, st.counts, base,
-               maxDepth ? MaxDepth.data() : nullptr, Keys[0].data(), Values[0].data(),
+               st.maxDepth ? MaxDepth.data() : nullptr, Keys[0].data(), Values[0].data(),
                Segments.data(), st.blend.shade.on ? RecordTets.data() : nullptr},
     st.live, nullptr);
   Ex.end(Stage::Effect);
@@ -711,7 +714,7 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     else if (Residency.streamed && countsValid && st.emittedInPlan == st.plan.a)
       fits = total <= st.capacity; // the planning sweep emitted them (planStreamed)
     else if (Residency.streamed)
-      fits = sweepPass(st, r, view.maxDepth != nullptr, total);
+      fits = sweepPass(st, r, total);
     else
     {
       if (!countsValid)
@@ -727,7 +730,7 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
       if (fits && total > 0)
       {
         reserveRecords(total, 1.25, st.capacity, st.blend.shade.on != 0);
-        emitRecords(st, r, 0, view.maxDepth != nullptr);
+        emitRecords(st, r, 0);
       }
     }
     countsValid = false;
@@ -823,25 +826,24 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
 
   FrameState st;
   st.blend = makeBlendParams(options, colorMap);
-  st.onePass = (!options.onBlock || layout.hashSide == 1) &&
-    layout.blocksToRender == layout.hashSide * layout.hashSide;
-  st.maxDepth = view.maxDepth != nullptr;
-  st.budget = layout.budget;
-  prepareFrame(mesh, colorMap, view, layout, options.meshBudget, st, stats);
-  if (st.blend.shade.on)
-    prepareNormals(mesh, options.shading.gradient, st);
   // Hash blocks as planned; where the budget is short, the passes are cut
   // into screen strips (see PassPlan.cuh), not into more blocks.
   st.side = layout.hashSide;
   st.blocks = st.side * st.side;
   const int rendered = layout.blocksToRender;
   st.planned = rendered;
-  st.capacity = passCapacity(layout.budget, npix, st.plan.a, st.blend.shade.on != 0);
-
   // All blocks at once when nobody watches them one by one: then strips
   // (side 1) touch fewer tetrahedra per pass than hash blocks would.
   const bool merge = !options.onBlock || st.blocks == 1;
-  const int planSide = (merge && rendered == st.blocks) ? 1 : st.side;
+  st.onePass = merge && rendered == st.blocks;
+  st.maxDepth = view.maxDepth != nullptr;
+  st.budget = layout.budget;
+  prepareFrame(mesh, colorMap, view, layout, options.meshBudget, st, stats);
+  if (st.blend.shade.on)
+    prepareNormals(mesh, options.shading.gradient, st);
+  st.capacity = passCapacity(layout.budget, npix, st.plan.a, st.blend.shade.on != 0);
+
+  const int planSide = st.onePass ? 1 : st.side;
   const int planBlocks = planSide == 1 ? 1 : rendered;
   std::vector<unsigned long long> rows;
   if (!(planSide == 1 && st.plan.a <= st.capacity))
@@ -854,7 +856,7 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
   image.height = H;
   // Bytes alone come from the device, the floats then staying there, unless
   // the host needs the floats (per block, or to fill blocks not rendered).
-  const bool bytesOnly = merge && options.bytes && rendered == st.blocks;
+  const bool bytesOnly = st.onePass && options.bytes;
   if (bytesOnly)
     image.rgba.clear();
   else

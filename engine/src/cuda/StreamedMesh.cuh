@@ -29,11 +29,9 @@ void FramePipeline<Exec>::sendChunk(FrameState& st, uint64_t c, int slot)
 {
   const Mesh& mesh = *st.mesh;
   const uint64_t begin = c * Residency.chunkTetrahedra, n = chunkSize(Residency, mesh, c);
-  Send sends[2] = {
-    {(slot ? SpareTets : Tets).data(), mesh.tetrahedra + begin, n * sizeof(Tetrahedron)}, {}};
+  Send sends[2] = {{chunkTets(slot), mesh.tetrahedra + begin, n * sizeof(Tetrahedron)}, {}};
   if (mesh.cellScalars)
-    sends[1] = {
-      (slot ? SpareCellScalars : CellScalars).data(), mesh.cellScalars + begin, n * sizeof(float)};
+    sends[1] = {chunkScalars(slot), mesh.cellScalars + begin, n * sizeof(float)};
   Ex.sendInBackground(sends, mesh.cellScalars ? 2 : 1);
   st.uploaded += n * (sizeof(Tetrahedron) + (mesh.cellScalars ? sizeof(float) : 0));
   st.sending = static_cast<int64_t>(c);
@@ -60,9 +58,8 @@ void FramePipeline<Exec>::loadChunk(FrameState& st, uint64_t c, int64_t next)
     st.sending = -1;
     st.loaded = static_cast<int64_t>(c);
   }
-  st.mv.tetrahedra = (st.slot ? SpareTets : Tets).data();
-  st.mv.cellScalars =
-    mesh.cellScalars ? (st.slot ? SpareCellScalars : CellScalars).data() : nullptr;
+  st.mv.tetrahedra = chunkTets(st.slot);
+  st.mv.cellScalars = mesh.cellScalars ? chunkScalars(st.slot) : nullptr;
   if (next >= 0)
     sendChunk(st, static_cast<uint64_t>(next), 1 - st.slot);
   st.mv.numTetrahedra = static_cast<int64_t>(n);
@@ -101,6 +98,9 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
     room = std::min<uint64_t>(capacity, Segments.capacity());
   }
   bool emitting = room > 0;
+  // Each chunk's rows (RowSpanItem), read back once after the sweep.
+  Ex.reserve(ChunkRows, 2 * chunks);
+  Ex.zero(ChunkRows.data(), 2 * chunks * sizeof(uint32_t));
   st.sweeps = 1;
   for (uint64_t c = 0; c < chunks; ++c)
   {
@@ -109,28 +109,29 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
     const uint64_t before = st.plan.a;
     if (!planIds(st, &at.front))
       continue;
-    uint32_t rows[2] = {0u, 0u};
     Ex.begin(Stage::Extract);
-    Ex.reserve(ChunkRows, 2);
-    Ex.zero(ChunkRows.data(), sizeof rows);
-    Ex.forEach(
-      RowSpanItem{st.mv, st.order, st.f.width, st.f.height, ChunkRows.data()}, st.live, nullptr);
-    Ex.download(rows, ChunkRows.data(), sizeof rows);
+    Ex.forEach(RowSpanItem{st.mv, st.order, st.f.width, st.f.height, ChunkRows.data() + 2 * c},
+      st.live, nullptr);
     Ex.end(Stage::Extract);
-    at.y0 = st.f.height - 1 - static_cast<int>(rows[0]);
-    at.y1 = static_cast<int>(rows[1]);
     st.chunks.push_back(at);
     const uint64_t n = st.plan.a - before;
     emitting = emitting && st.emittedInPlan + n <= room;
     if (emitting)
     {
-      emitRecords(st, whole, static_cast<uint32_t>(st.emittedInPlan), st.maxDepth);
+      emitRecords(st, whole, static_cast<uint32_t>(st.emittedInPlan));
       st.emittedInPlan += n;
     }
   }
   if (!emitting)
     st.emittedInPlan = 0; // the passes sweep for them
   StreamedRecords = st.plan.a;
+  std::vector<uint32_t> rows(2 * chunks);
+  Ex.download(rows.data(), ChunkRows.data(), rows.size() * sizeof(uint32_t));
+  for (auto& at : st.chunks)
+  {
+    at.y0 = st.f.height - 1 - static_cast<int>(rows[2 * at.index]);
+    at.y1 = static_cast<int>(rows[2 * at.index + 1]);
+  }
   std::stable_sort(st.chunks.begin(), st.chunks.end(),
     [](const typename FrameState::ChunkAt& a, const typename FrameState::ChunkAt& b) {
       return a.front < b.front;
@@ -145,7 +146,7 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
 // pass of a screen strip sends only the chunks that reach it). False, with
 // the records so far, as soon as they pass the capacity.
 template <class Exec>
-bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, bool maxDepth, uint64_t& total)
+bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, uint64_t& total)
 {
   // The whole image's records bound every pass's.
   reserveRecords(std::min<uint64_t>(st.capacity, st.plan.a), 1.0, st.capacity, false);
@@ -175,7 +176,7 @@ bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, bool maxDep
     Ex.begin(Stage::Sort);
     orderLive(st);
     Ex.end(Stage::Sort);
-    emitRecords(st, r, static_cast<uint32_t>(total - n), maxDepth);
+    emitRecords(st, r, static_cast<uint32_t>(total - n));
   }
   return true;
 }
