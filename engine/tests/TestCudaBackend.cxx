@@ -381,6 +381,22 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   expectMatchesSerial(mesh, cm, v, o, &s);
   EXPECT_GT(s.passes, 2);
   EXPECT_GE(s.meshSweeps, s.passes + 1);
+  // The next frame's planning sweep emits the first strip's records too:
+  // the mesh is sent once less.
+  const int firstSweeps = s.meshSweeps;
+  expectMatchesSerial(mesh, cm, v, o, &s);
+  EXPECT_GT(s.passes, 2);
+  EXPECT_GE(s.meshSweeps, s.passes);
+  EXPECT_LT(s.meshSweeps, firstSweeps);
+  std::cout << "[" << GetParam() << "] slabs of z: " << s.passes << " passes, " << s.meshSweeps
+            << " sweeps (the frame before " << firstSweeps << ")\n";
+  // The camera turned a little: the new strips start from the old first
+  // one, whose records the planning sweep emitted.
+  const double turned[3] = {2.25, 1.45, 2.9};
+  expectMatchesSerial(mesh, cm, scenes::makeView(96, 90, turned, Origin, true, 42.0), o, &s);
+  EXPECT_GT(s.passes, 2);
+  EXPECT_GE(s.meshSweeps, s.passes);
+  EXPECT_LT(s.meshSweeps, s.passes + 1);
   // Stored in slabs of z, each chunk reaches most rows of this view. Stored
   // in slabs of y (the view's up), a strip's pass sends only its own slabs.
   auto slabs = m;

@@ -188,6 +188,7 @@ private:
   float* chunkScalars(int slot) const { return (slot ? SpareCellScalars : CellScalars).data(); }
   void sendChunk(FrameState& st, uint64_t chunk, int slot);
   void loadChunk(FrameState& st, uint64_t chunk, int64_t next);
+  uint64_t countPass(FrameState& st, const Region& r);
   void planStreamed(FrameState& st);
   bool sweepPass(FrameState& st, const Region& r, uint64_t& total);
   void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
@@ -220,6 +221,7 @@ private:
   uint64_t ResidentMeshBudget = 0;            // RenderOptions::meshBudget it was planned with
   MeshBounds Bounds = {{0, 0, 0}, {0, 0, 0}}; // of the resident mesh
   uint64_t StreamedRecords = 0;               // the last streamed frame's: the next one's room
+  int StreamedFirstRows = 0;                  // and the rows its first pass took (0: none)
   std::vector<ColorMapNode> NodesHost;
   uint64_t NodesVersion = 0;
   bool NodesValid = false;
@@ -273,6 +275,7 @@ void FramePipeline<Exec>::uploadMesh(
     return;
   Resident = MeshKey();
   StreamedRecords = 0;
+  StreamedFirstRows = 0;
   // The old mesh's arrays go first, so that what is free counts them.
   Ex.release(Tets);
   Ex.release(CellScalars);
@@ -391,12 +394,15 @@ struct FramePipeline<Exec>::FrameState
   int slot = 0;         // the chunk buffers st.mv reads (chunkTets)
   int64_t sending = -1; // the chunk being sent into the other slot
   int64_t loaded = -1;  // the chunk in slot
-  // Whether the frame is one pass over the whole image if its records fit,
-  // and so may be emitted by the planning sweep (planStreamed), and how
-  // many that sweep emitted; whether the view has a depth buffer.
+  // Whether the frame's passes are screen strips (one, the whole image, if
+  // its records fit), and so may have the first one's records emitted by the
+  // planning sweep (planStreamed): then planEmitted, the pass planRegion and
+  // how many that sweep emitted. Whether the view has a depth buffer.
   bool onePass = false;
   bool maxDepth = false;
   uint64_t budget = 0;
+  bool planEmitted = false;
+  Region planRegion = {0, 0, 1, 0, 0, 0};
   uint64_t emittedInPlan = 0;
 
   struct ChunkAt
@@ -711,8 +717,12 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
     bool fits = true;
     if (r.pixels() == 0)
       total = 0;
-    else if (Residency.streamed && countsValid && st.emittedInPlan == st.plan.a)
-      fits = total <= st.capacity; // the planning sweep emitted them (planStreamed)
+    else if (Residency.streamed && st.planEmitted && sameRegion(r, st.planRegion))
+    {
+      // The planning sweep emitted them (planStreamed).
+      total = st.emittedInPlan;
+      fits = total <= st.capacity;
+    }
     else if (Residency.streamed)
       fits = sweepPass(st, r, total);
     else
@@ -734,6 +744,7 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
       }
     }
     countsValid = false;
+    st.planEmitted = false;
     if (!fits)
     {
       Region a, b;
@@ -744,6 +755,8 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
       queue.push_front(a);
       continue;
     }
+    if (Residency.streamed && st.onePass && st.passes == 0)
+      StreamedFirstRows = r.ly1; // the next frame's planning sweep emits these rows
     ++st.passes;
     st.records += total;
     if (total > 0)
@@ -861,8 +874,17 @@ void FramePipeline<Exec>::render(const Mesh& mesh, const ColorMap& colorMap, con
     image.rgba.clear();
   else
     image.rgba.resize(npix * 4);
-  runPasses(st, view, options, planPasses(W, H, planSide, planBlocks, st.plan.a, rows, st.capacity),
-    merge, image);
+  std::deque<Region> passes;
+  if (st.planEmitted && st.planRegion.ly1 < H && st.plan.a > st.capacity &&
+    st.emittedInPlan <= st.capacity)
+  {
+    // The planning sweep emitted the first strip's records: it stays one pass.
+    passes = planPasses(W, H, 1, 1, st.plan.a, rows, st.capacity, st.planRegion.ly1);
+    passes.push_front(st.planRegion);
+  }
+  else
+    passes = planPasses(W, H, planSide, planBlocks, st.plan.a, rows, st.capacity);
+  runPasses(st, view, options, passes, merge, image);
   finishImage(st, options, merge, bytesOnly, image, stats);
 }
 

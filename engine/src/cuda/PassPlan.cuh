@@ -40,11 +40,13 @@ inline int latticeCount(int n, int b, int s)
 // rowRecords: records per image row (estimate); capacity: records a pass may
 // hold; blocks: how many hash blocks to render, 1..side*side. Every block
 // gets at least one pass, in order, so a caller can tell when one is done.
+// firstRow (side 1): the strips start there, the rows above it being a pass
+// the caller has already.
 inline std::deque<Region> planPasses(int width, int height, int side, int blocks, uint64_t total,
-  const std::vector<unsigned long long>& rowRecords, uint64_t capacity)
+  const std::vector<unsigned long long>& rowRecords, uint64_t capacity, int firstRow = 0)
 {
   std::deque<Region> passes;
-  if (side == 1 && total <= capacity)
+  if (side == 1 && total <= capacity && firstRow == 0)
   {
     passes.push_back(fullImageRegion(width, height));
     return passes;
@@ -62,9 +64,9 @@ inline std::deque<Region> planPasses(int width, int height, int side, int blocks
       passes.push_back(Region{bx, by, side, 0, 0, 0}); // a block past the image: no pixels
       continue;
     }
-    int start = 0;
+    int start = side == 1 ? std::min(firstRow, lh) : 0;
     double acc = 0.0;
-    for (int ly = 0; ly < lh; ++ly)
+    for (int ly = start; ly < lh; ++ly)
     {
       const int y = by + ly * side;
       const double est =
@@ -80,6 +82,12 @@ inline std::deque<Region> planPasses(int width, int height, int side, int blocks
     passes.push_back(Region{bx, by, side, start, lh, lw});
   }
   return passes;
+}
+
+inline bool sameRegion(const Region& a, const Region& b)
+{
+  return a.bx == b.bx && a.by == b.by && a.side == b.side && a.ly0 == b.ly0 && a.ly1 == b.ly1 &&
+    a.lw == b.lw && a.lx0 == b.lx0 && a.lx1 == b.lx1;
 }
 
 // Halves a band that did not fit; false when it is a single lattice row.

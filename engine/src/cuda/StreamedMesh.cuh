@@ -14,6 +14,18 @@ namespace cellproj
 namespace gpu
 {
 
+// The records of the loaded chunk's tetrahedra in region r (in Counts).
+template <class Exec>
+uint64_t FramePipeline<Exec>::countPass(FrameState& st, const Region& r)
+{
+  Ex.begin(Stage::Extract);
+  Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
+  countIds(st, r, nullptr, TallyPass);
+  const uint64_t n = readTally(TallyPass).a;
+  Ex.end(Stage::Extract);
+  return n;
+}
+
 // Tetrahedra of chunk c.
 inline uint64_t chunkSize(const MeshResidency& residency, const Mesh& mesh, uint64_t c)
 {
@@ -75,26 +87,31 @@ void FramePipeline<Exec>::loadChunk(FrameState& st, uint64_t c, int64_t next)
 
 // The planning sweep of a streamed mesh: every chunk's records over the
 // whole image (the total and rows plan the passes, as resident), and the
-// chunks that have any, front to back. A frame that will be one pass of the
-// whole image if its records fit has them emitted here too, while they fit
-// a quarter more than the last streamed frame's records (the mesh's first
-// frame, or one with more, sweeps again for them): then the frame sends the
-// mesh once, not twice. This sweep's chunks go in mesh order, not front to back,
-// so more of a pixel's records are out of depth order; the composite puts
-// them in order, so the image is the same.
+// chunks that have any, front to back. A frame whose passes are screen
+// strips has the first one's records emitted here too, so that the mesh is
+// sent once less: the whole image's while they fit a quarter more than the
+// last streamed frame's records, or, where that frame took several strips,
+// those of its first strip while they fit a pass (the mesh's first frame, or
+// one with more, sweeps again for them). This sweep's chunks go in mesh
+// order, not front to back, so more of a pixel's records are out of depth
+// order; the composite puts them in order, so the image is the same.
 template <class Exec>
 void FramePipeline<Exec>::planStreamed(FrameState& st)
 {
   const uint64_t nt = static_cast<uint64_t>(st.mesh->numTetrahedra);
   const uint64_t chunks = (nt + Residency.chunkTetrahedra - 1) / Residency.chunkTetrahedra;
-  const Region whole = fullImageRegion(st.f.width, st.f.height);
+  Region region = fullImageRegion(st.f.width, st.f.height);
+  const bool strip = StreamedFirstRows > 0 && StreamedFirstRows < region.ly1;
+  if (strip)
+    region.ly1 = StreamedFirstRows;
   uint64_t room = 0;
   if (st.onePass && StreamedRecords > 0)
   {
-    const size_t pixels = whole.pixels();
+    const size_t pixels = region.pixels();
     const uint64_t capacity = passCapacity(st.budget, pixels, pixels, false);
     // A quarter more than the last frame's, for the next frames of a turn.
-    reserveRecords(std::min(StreamedRecords + StreamedRecords / 4, capacity), 1.0, capacity, false);
+    reserveRecords(strip ? capacity : std::min(StreamedRecords + StreamedRecords / 4, capacity),
+      1.0, capacity, false);
     room = std::min<uint64_t>(capacity, Segments.capacity());
   }
   bool emitting = room > 0;
@@ -114,14 +131,27 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
       st.live, nullptr);
     Ex.end(Stage::Extract);
     st.chunks.push_back(at);
-    const uint64_t n = st.plan.a - before;
-    emitting = emitting && st.emittedInPlan + n <= room;
-    if (emitting)
+    if (!emitting)
+      continue;
+    uint64_t n = st.plan.a - before;
+    if (strip)
     {
-      emitRecords(st, whole, static_cast<uint32_t>(st.emittedInPlan));
-      st.emittedInPlan += n;
+      n = countPass(st, region); // and ordered below, as a pass's (sweepPass)
     }
+    emitting = st.emittedInPlan + n <= room;
+    if (!emitting || n == 0)
+      continue;
+    if (strip)
+    {
+      Ex.begin(Stage::Sort);
+      orderLive(st);
+      Ex.end(Stage::Sort);
+    }
+    emitRecords(st, region, static_cast<uint32_t>(st.emittedInPlan));
+    st.emittedInPlan += n;
   }
+  st.planEmitted = emitting;
+  st.planRegion = region;
   if (!emitting)
     st.emittedInPlan = 0; // the passes sweep for them
   StreamedRecords = st.plan.a;
@@ -159,11 +189,7 @@ bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, uint64_t& t
   for (size_t k = 0; k < reach.size(); ++k)
   {
     loadChunk(st, reach[k], k + 1 < reach.size() ? static_cast<int64_t>(reach[k + 1]) : -1);
-    Ex.begin(Stage::Extract);
-    Ex.zero(Tallies.data() + TallyPass, sizeof(Tally));
-    countIds(st, r, nullptr, TallyPass);
-    const uint64_t n = readTally(TallyPass).a;
-    Ex.end(Stage::Extract);
+    const uint64_t n = countPass(st, r);
     if (n == 0)
       continue;
     total += n;
