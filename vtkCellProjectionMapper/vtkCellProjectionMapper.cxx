@@ -421,8 +421,8 @@ void vtkCellProjectionMapper::Display(vtkRenderer* ren, vtkVolume* vol, FrameSet
       << (this->MemoryBudget ? std::to_string(this->MemoryBudget) + " bytes"
                              : std::string("default"))
       << ") cannot be met at " << frame.ViewportSize[0] << " x " << frame.ViewportSize[1]
-      << " even with the smallest tiles and most hash blocks; this frame used "
-      << frame.Stats.peakWorkBytes << " bytes of working memory.");
+      << " by any tile size or number of hash blocks; this frame used " << frame.Stats.peakWorkBytes
+      << " bytes of working memory.");
   }
   I.BudgetShort = frame.Stats.budgetExceeded;
 

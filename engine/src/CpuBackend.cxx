@@ -933,10 +933,14 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   const uint64_t budget = plan.budget;
   const double pixels = static_cast<double>(fd.frame.width) * fd.frame.height;
   const double depth = std::max(1.0, 0.5 * fd.bboxPixels / pixels);
-  // The frame's own arrays; the tile lists grow as tiles shrink (a
-  // tetrahedron lands in more of them).
-  const double fixedBase = fd.projected.size() * (sizeof(ProjectedVertex) + 1.0) + pixels * 16.0 +
-    (fd.normals.size() + fd.vertexGrads.size()) * 4.0 + fd.tileRange.size() * 8.0;
+  // What the frame keeps for each vertex and tetrahedron (meshFrameBytes)
+  // grows with the mesh whatever the layout, so it is not charged to the
+  // working memory (on the GPU the mesh budget takes it): charged are the
+  // image, the growth of the tile lists as tiles shrink (a tetrahedron lands
+  // in more of them) and the tiles' working sets. Were it charged, a large
+  // mesh would push every frame into the smallest tiles, the most hash
+  // blocks and one thread, none of which makes those arrays smaller.
+  const double fixedBase = pixels * 16.0;
   // One tile's working set: effects in flight (and their carry, list entry
   // and key), the vertices and order of the tetrahedra overlapping it (a
   // tetrahedron of bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2
@@ -957,7 +961,8 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     const uint64_t tiles = static_cast<uint64_t>((fd.frame.width + tile - 1) / tile) *
       static_cast<uint64_t>((fd.frame.height + tile - 1) / tile);
     const double fixed = fixedBase +
-      4.0 * std::max(listed, static_cast<double>(fd.tileTets.size())) + 4.0 * (tiles + 1) +
+      4.0 * std::max(0.0, std::max(listed, static_cast<double>(fd.tileTets.size())) - tets) +
+      4.0 * (tiles + 1) +
       4.0 * binRanges(fd.tileRange.size(), threads, tiles) * binCountStride(tiles);
     perThread = (static_cast<double>(budget) - fixed) / threads;
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
@@ -968,7 +973,9 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
         (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0) <=
       perThread;
   };
-  while (!fits() && (tile > 16 || (plan.sideMayGrow && side < 8) || threads > 1))
+  // Where even that part is above the budget, no layout fits: the frame
+  // keeps the asked one and says so (budgetExceeded).
+  while (!fits() && perThread > 0 && (tile > 16 || (plan.sideMayGrow && side < 8) || threads > 1))
   {
     if (tile > 16)
       tile /= 2;
@@ -982,7 +989,11 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   }
   stats.budgetExceeded = !fits();
   fd.blockSide = side;
-  fd.scratchBudget = perThread > 0 ? static_cast<size_t>(perThread) : 0;
+  // Where no layout fits, the working sets are kept: dropping them each
+  // frame would save nothing.
+  fd.scratchBudget = stats.budgetExceeded ? std::numeric_limits<size_t>::max()
+    : perThread > 0                       ? static_cast<size_t>(perThread)
+                                          : 0;
   if (tile != fd.tileSize)
   {
     // Re-bin with the smaller tiles.
@@ -1136,9 +1147,14 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   stats.hashBlocks = blocks;
   stats.blocksRendered = done;
 
-  size_t work = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
-    (fd.normals.capacity() + fd.vertexGrads.capacity()) * 4 + fd.tileTets.capacity() * 4 +
-    fd.tileRange.capacity() * 8 + fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
+  // What chooseLayout charges to the budget: not the frame's arrays of each
+  // vertex and tetrahedron (meshFrameBytes), nor one tile-list entry each.
+  const size_t tets = static_cast<size_t>(mesh.numTetrahedra);
+  size_t work = (fd.tileTets.capacity() - std::min(fd.tileTets.capacity(), tets)) * 4 +
+    fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
+  stats.meshFrameBytes = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
+    (fd.normals.capacity() + fd.vertexGrads.capacity()) * 4 + fd.tileRange.capacity() * 8 +
+    std::min(fd.tileTets.capacity(), tets) * 4;
   for (const auto& sc : Scratches)
   {
     stats.records += sc.records;

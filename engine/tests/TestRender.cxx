@@ -11,6 +11,8 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <string>
 
 namespace
 {
@@ -361,26 +363,76 @@ TEST(Progressive, CallbackStopsAfterABlock)
   EXPECT_EQ(stats.blocksRendered, 3);
 }
 
+namespace
+{
+// The budget tests' frame: a square view of the unit grid and the OpenMP
+// backend.
+struct BudgetFrame
+{
+  cellproj::View view;
+  cellproj::ColorMap cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
+  std::unique_ptr<cellproj::Backend> backend;
+  explicit BudgetFrame(int size)
+  {
+    const double eye[3] = {1.2, 0.8, 3.0}, target[3] = {0, 0, 0};
+    view = scenes::makeView(size, size, eye, target, true, 45.0);
+    std::string why;
+    backend = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+  }
+};
+} // namespace
+
 TEST(MemoryBudget, SmallBudgetSameImage)
 {
   const auto m = smoothGrid(6, 0.2, 14);
-  const double eye[3] = {1.2, 0.8, 3.0}, target[3] = {0, 0, 0};
-  const auto view = scenes::makeView(200, 200, eye, target, true, 45.0);
-  const auto cm = scenes::rampColorMap(-0.5, 1.6, 3.0f);
-  std::string why, error;
-  auto backend = cellproj::createBackend(cellproj::BackendKind::OpenMP, why);
+  BudgetFrame frame(200);
+  std::string error;
   cellproj::RenderOptions opt;
   cellproj::Image a, b;
   cellproj::RenderStats sa, sb;
-  ASSERT_TRUE(backend->render(m.view(), cm, view, opt, a, sa, error));
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, a, sa, error));
   // A little more than the image (640 kB) and the lists: small tiles and blocks.
   opt.memoryBudget = 800 * 1000;
-  ASSERT_TRUE(backend->render(m.view(), cm, view, opt, b, sb, error));
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, b, sb, error));
   EXPECT_EQ(compare(a, b).max, 0.0);
   EXPECT_GT(sb.hashBlocks, 1);
   EXPECT_LE(sb.peakWorkBytes, opt.memoryBudget);
   std::cout << "budget " << opt.memoryBudget << ": " << sb.hashBlocks << " blocks, work "
             << sb.peakWorkBytes << " bytes (default layout: " << sa.peakWorkBytes << ")\n";
+}
+
+// What a frame keeps for each vertex and tetrahedron (5.8 MB here) grows
+// with the mesh and no layout makes it smaller, so the budget does not
+// count it. Counted, a 16 MB budget took 4 hash blocks (twice the time) and
+// one of 8 MB or less took 64 on one thread (26 times; an 84M-tetrahedron
+// frame under the default budget went from 13 s to beyond ten minutes). A
+// budget below what is counted keeps the asked layout, and says so.
+TEST(MemoryBudget, MeshArraysDoNotShrinkTheLayout)
+{
+  const auto m = smoothGrid(40, 0.2, 3); // 384k tetrahedra
+  BudgetFrame frame(256);
+  std::string error;
+  cellproj::RenderOptions opt;
+  opt.numThreads = 2;
+  cellproj::Image a, b;
+  cellproj::RenderStats s;
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, a, s, error));
+  opt.memoryBudget = 16 * 1000 * 1000;
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, b, s, error));
+  EXPECT_EQ(compare(a, b).max, 0.0);
+  EXPECT_GT(s.meshFrameBytes, 5 * 1000 * 1000);
+  EXPECT_EQ(s.hashBlocks, 1);
+  EXPECT_FALSE(s.budgetExceeded);
+  EXPECT_LE(s.peakWorkBytes, opt.memoryBudget);
+  std::cout << m.tetrahedra.size() << " tetrahedra, budget " << opt.memoryBudget << ": work "
+            << s.peakWorkBytes << " bytes, the frame's mesh arrays " << s.meshFrameBytes
+            << " bytes, " << s.hashBlocks << " hash block(s)\n";
+  // Below the image and the tile lists: no layout fits.
+  opt.memoryBudget = 2 * 1000 * 1000;
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, b, s, error));
+  EXPECT_EQ(compare(a, b).max, 0.0);
+  EXPECT_TRUE(s.budgetExceeded);
+  EXPECT_EQ(s.hashBlocks, 1);
 }
 
 // Tetrahedra whose scalars all lie where the extinction is zero are skipped

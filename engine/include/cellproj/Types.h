@@ -296,10 +296,14 @@ struct RenderStats
   // the ones its passes count and emit again.
   uint64_t tetrahedraWithRecords = 0;
   int64_t skippedTetrahedra = 0; // degenerate / culled
+  // The working memory that RenderOptions::memoryBudget bounds; beside it
+  // (CPU backends) what the frame keeps for each vertex and tetrahedron,
+  // which grows with the mesh and is not charged to the budget.
   uint64_t peakWorkBytes = 0;
+  uint64_t meshFrameBytes = 0;
   int64_t transparentTetrahedra = 0; // all scalars where extinction is zero: skipped
   int hashBlocks = 1, blocksRendered = 1, passes = 1;
-  bool budgetExceeded = false; // even the smallest layout needs more memory
+  bool budgetExceeded = false; // no layout fits the budget
   // Backends with device timers fill these (seconds).
   double extractSeconds = 0, effectSeconds = 0, sortSeconds = 0, compositeSeconds = 0,
          transferSeconds = 0;
