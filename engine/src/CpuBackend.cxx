@@ -271,7 +271,8 @@ struct CpuBackend::FrameData
   // Records evaluated a tetrahedron's pixels at a time, on vectors (tetRecords:
   // the scalar ones bit for bit; OpenMP, CpuRecords::Vector).
   bool vectorGeometry = false;
-  double bboxPixels = 0;   // sum of the tetrahedra's bounding-box areas
+  double bboxPixels = 0;   // sum of the binned tetrahedra's bounding-box areas
+  uint64_t binned = 0;     // tetrahedra with a pixel centre in their box, not transparent
   int64_t transparent = 0; // tetrahedra skipped: zero extinction over their scalars
   int blockSide = 1;
   bool rebin = false;
@@ -467,12 +468,14 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
   // Summed in range order afterwards: the layout reads the total, and it
   // must not depend on which thread took which range.
   std::vector<double> rangeArea(static_cast<size_t>(ranges), 0.0);
+  std::vector<uint64_t> rangeBoxes(static_cast<size_t>(ranges), 0);
   int64_t transparentCount = 0;
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1) reduction(+ : transparentCount)
   for (int r = 0; r < ranges; ++r)
   {
     uint32_t* c = &count[static_cast<size_t>(r) * stride];
     double area = 0; // kept local: neighbouring ranges' sums share cache lines
+    uint64_t boxes = 0;
     for (uint32_t id = firstId(r); id < firstId(r + 1); ++id)
     {
       uint64_t& range = fd.tileRange[id];
@@ -491,6 +494,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
       if (b.x1 < b.x0 || b.y1 < b.y0)
         continue;
       area += (b.x1 - b.x0 + 1.0) * (b.y1 - b.y0 + 1.0);
+      ++boxes;
       const uint64_t tx0 = b.x0 / fd.tileSize, tx1 = b.x1 / fd.tileSize;
       const uint64_t ty0 = b.y0 / fd.tileSize, ty1 = b.y1 / fd.tileSize;
       range = tx0 | ty0 << 16 | tx1 << 32 | ty1 << 48;
@@ -499,11 +503,15 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
           ++c[ty * fd.tilesX + tx];
     }
     rangeArea[static_cast<size_t>(r)] = area;
+    rangeBoxes[static_cast<size_t>(r)] = boxes;
   }
   double area = 0;
   for (double a : rangeArea)
     area += a;
   fd.bboxPixels = area;
+  fd.binned = 0;
+  for (uint64_t b : rangeBoxes)
+    fd.binned += b;
   fd.transparent = transparentCount;
   // Each range's first slot in each tile.
   fd.tileStart.assign(nTiles + 1, 0);
@@ -949,11 +957,13 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     (fd.vectorRecords
         ? 2 * sizeof(Rgba) + RecordBatch::bytesPerRecord(fd.intervals, fd.recordSamples())
         : 0);
-  const double tets = static_cast<double>(fd.tileStart.empty() ? 0 : fd.mesh->numTetrahedra);
+  // The tetrahedra in the tile lists (a pixel centre in their box): at a
+  // billion tetrahedra most have none.
+  const double tets = fd.tileStart.empty() ? 0.0 : static_cast<double>(fd.binned);
   const double meanSide = tets > 0 ? std::sqrt(fd.bboxPixels / tets) : 0;
   int side = plan.hashSide;
   int tile = std::max(8, options.tileSize);
-  double perThread = 0;
+  double perThread = 0, need = 0, recordsNeed = 0;
   auto fits = [&] {
     const double t = tile;
     const double listed = tets * (meanSide + t) * (meanSide + t) / (t * t);
@@ -967,25 +977,28 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     perThread = (static_cast<double>(budget) - fixed) / threads;
     const double overlapping = tets * (meanSide + t) * (meanSide + t) / pixels;
     // Twice the estimate: vectors grow by doubling.
-    return 2.0 *
-      (t * t * depth / (side * side) * perRecord +
-        overlapping * (4 * sizeof(ProjectedVertex) + 24.0) +
-        (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0) <=
-      perThread;
+    recordsNeed = 2.0 * t * t * depth / (side * side) * perRecord;
+    need = recordsNeed +
+      2.0 *
+        (overlapping * (4 * sizeof(ProjectedVertex) + 24.0) +
+          (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0);
+    return need <= perThread;
   };
   // Where even that part is above the budget, no layout fits: the frame
   // keeps the asked one and says so (budgetExceeded).
-  while (!fits() && perThread > 0 && (tile > 16 || (plan.sideMayGrow && side < 8) || threads > 1))
+  while (!fits() && perThread > 0)
   {
     if (tile > 16)
       tile /= 2;
-    else if (plan.sideMayGrow && side < 8)
+    // More hash blocks make only the records in flight fewer, and each block
+    // takes every tetrahedron again: worth it where those records are most
+    // of the working set (not for a tile's many small tetrahedra).
+    else if (plan.sideMayGrow && side < 8 && recordsNeed >= 0.5 * need)
       side *= 2;
+    else if (threads > 1)
+      threads = (threads + 1) / 2; // fewer working sets at once
     else
-    {
-      // Smallest tiles and blocks already: fewer working sets at once.
-      threads = (threads + 1) / 2;
-    }
+      break;
   }
   stats.budgetExceeded = !fits();
   fd.blockSide = side;
@@ -1148,8 +1161,9 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   stats.blocksRendered = done;
 
   // What chooseLayout charges to the budget: not the frame's arrays of each
-  // vertex and tetrahedron (meshFrameBytes), nor one tile-list entry each.
-  const size_t tets = static_cast<size_t>(mesh.numTetrahedra);
+  // vertex and tetrahedron (meshFrameBytes), nor one tile-list entry for
+  // each binned one.
+  const size_t tets = static_cast<size_t>(fd.binned);
   size_t work = (fd.tileTets.capacity() - std::min(fd.tileTets.capacity(), tets)) * 4 +
     fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
   stats.meshFrameBytes = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
