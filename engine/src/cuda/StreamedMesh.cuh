@@ -133,11 +133,8 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
     st.chunks.push_back(at);
     if (!emitting)
       continue;
-    uint64_t n = st.plan.a - before;
-    if (strip)
-    {
-      n = countPass(st, region); // and ordered below, as a pass's (sweepPass)
-    }
+    // A strip's own count, ordered below as a pass's (sweepPass).
+    const uint64_t n = strip ? countPass(st, region) : st.plan.a - before;
     emitting = st.emittedInPlan + n <= room;
     if (!emitting || n == 0)
       continue;
