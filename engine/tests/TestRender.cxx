@@ -404,9 +404,10 @@ TEST(MemoryBudget, SmallBudgetSameImage)
 // What a frame keeps for each vertex and tetrahedron (5.8 MB here) grows
 // with the mesh and no layout makes it smaller, so the budget does not
 // count it. Counted, a 16 MB budget took 4 hash blocks (twice the time) and
-// one of 8 MB or less took 64 on one thread (26 times; an 84M-tetrahedron
-// frame under the default budget went from 13 s to beyond ten minutes). A
-// budget below what is counted keeps the asked layout, and says so.
+// one of 8 MB or less 64 (26 times the time); an 84M-tetrahedron frame
+// under the default budget ran for more than ten minutes, against 13 s
+// uncounted. A budget below what is counted keeps the asked layout, and
+// says so.
 TEST(MemoryBudget, MeshArraysDoNotShrinkTheLayout)
 {
   const auto m = smoothGrid(40, 0.2, 3); // 384k tetrahedra
