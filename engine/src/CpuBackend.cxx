@@ -911,10 +911,6 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
     extractChunk(fd, rect, block, live < blockPixels, s);
     live -= compositeChunk(fd, rect, boundary, s);
   }
-  // A tile that turned opaque early still counts its degenerate tetrahedra
-  // (a chunk at a time, as the budget plans the set-ups).
-  for (; c < n; c += chunk)
-    setupChunk(fd, rect, c, std::min(n, c + chunk), s);
   for (int p = 0; p < np; ++p)
   {
     const int x = rect.x0 + p % tw, y = rect.y0 + p / tw;

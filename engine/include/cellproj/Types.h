@@ -295,7 +295,10 @@ struct RenderStats
   // GPU: tetrahedra (and near-clipped pieces) with records in the frame:
   // the ones its passes count and emit again.
   uint64_t tetrahedraWithRecords = 0;
-  int64_t skippedTetrahedra = 0; // degenerate / culled
+  // Degenerate in this view (no area or volume) / culled; the CPU backends
+  // count them among the tetrahedra they set up, not behind a tile that is
+  // already opaque.
+  int64_t skippedTetrahedra = 0;
   // The working memory that RenderOptions::memoryBudget bounds; beside it
   // (CPU backends) what the frame keeps for each vertex and tetrahedron,
   // which grows with the mesh and is not charged to the budget.
