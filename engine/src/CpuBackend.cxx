@@ -100,11 +100,11 @@ struct Item
 // Per-thread working memory, kept across tiles and frames.
 struct Scratch
 {
-  // The tile's tetrahedra (ids, projected vertices, cell scalars, nearest
-  // vertex depths) and their front-to-back order; set up a chunk at a time.
+  // The tile's tetrahedra (ids, nearest vertex depths) and their front-to-
+  // back order; set up a chunk at a time, their vertices gathered again then
+  // (a copy of them here would take 64 bytes a tetrahedron, most of a tile's
+  // working set where the tetrahedra are smaller than a pixel).
   std::vector<uint32_t> ids;
-  std::vector<ProjectedVertex> verts; // 4 per tetrahedron
-  std::vector<float> cells;
   std::vector<float> nearest;
   std::vector<uint32_t> order;
   std::vector<TetSetup> setups; // the chunk's, in order
@@ -128,9 +128,9 @@ struct Scratch
   int64_t degenerate = 0;
   size_t bytes() const
   {
-    return setups.capacity() * sizeof(TetSetup) + verts.capacity() * sizeof(ProjectedVertex) +
-      (ids.capacity() + cells.capacity() + order.capacity() + nearest.capacity() +
-        setupIds.capacity() + counts.capacity()) *
+    return setups.capacity() * sizeof(TetSetup) +
+      (ids.capacity() + order.capacity() + nearest.capacity() + setupIds.capacity() +
+        counts.capacity()) *
       4 +
       touched.capacity() * 8 + (items.capacity() + carry.capacity()) * sizeof(Item) +
       keys.capacity() * 8 + (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) +
@@ -559,16 +559,12 @@ void countDegenerate(const Frame& f, const TileRect& rect, const ProjectedVertex
 // however many tetrahedra the tile holds.
 void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
 {
-  const bool constant = fd.mesh->cellScalars != nullptr;
-  const size_t n = fd.tileStart[tile + 1] - fd.tileStart[tile];
   s.ids.clear();
-  s.verts.resize(4 * n);
-  s.cells.resize(constant ? n : 0);
   s.nearest.clear();
   for (uint32_t k = fd.tileStart[tile]; k < fd.tileStart[tile + 1]; ++k)
   {
     const uint32_t id = fd.tileTets[k];
-    ProjectedVertex* v = &s.verts[4 * s.ids.size()];
+    ProjectedVertex v[4];
     float cell;
     gather(fd, id, v, cell);
     const double nearest = nearestRelativeDepth(v, fd.frame.dm);
@@ -578,8 +574,6 @@ void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, 
       countDegenerate(fd.frame, rect, v, s);
       continue;
     }
-    if (constant)
-      s.cells[s.ids.size()] = cell;
     s.ids.push_back(id);
     s.nearest.push_back(static_cast<float>(nearest));
   }
@@ -621,29 +615,40 @@ constexpr size_t SetupPrefetch = 16;
 void CpuBackend::setupChunk(
   const FrameData& fd, const TileRect& rect, size_t begin, size_t end, Scratch& s) const
 {
-  const bool constant = fd.mesh->cellScalars != nullptr;
+  const Mesh& m = *fd.mesh;
+  const bool constant = m.cellScalars != nullptr;
   s.setups.resize(end - begin);
   s.setupIds.clear();
   size_t n = 0;
   for (size_t k = begin; k < end; ++k)
   {
-    // The vertices are read in depth order, all over the tile's list: ask
-    // for them ahead, so that the misses overlap.
+    // The tetrahedra are read in depth order, all over the tile's list: ask
+    // for one's vertex ids ahead, and for its vertices when half way there
+    // (the ids have come by then), so that the misses overlap.
     if (k + SetupPrefetch < end)
     {
-      const ProjectedVertex* ahead = &s.verts[4 * static_cast<size_t>(s.order[k + SetupPrefetch])];
-      prefetch(ahead);
-      prefetch(ahead + 3);
+      const uint32_t ahead = s.ids[s.order[k + SetupPrefetch]];
+      if (ahead < m.numTetrahedra)
+        prefetch(&m.tetrahedra[ahead]);
     }
-    const uint32_t i = s.order[k];
-    const ProjectedVertex* v = &s.verts[4 * static_cast<size_t>(i)];
-    if (setupCoverage(v, fd.frame.dm, constant, constant ? s.cells[i] : 0.0f, s.setups[n]) !=
-      SetupOk)
+    if (k + SetupPrefetch / 2 < end)
+    {
+      const uint32_t ahead = s.ids[s.order[k + SetupPrefetch / 2]];
+      if (ahead < m.numTetrahedra)
+        for (const int32_t vi : m.tetrahedra[ahead].v)
+          if (vi >= 0 && vi < m.numVertices)
+            prefetch(&fd.projected[vi]);
+    }
+    const uint32_t id = s.ids[s.order[k]];
+    ProjectedVertex v[4];
+    float cell;
+    gather(fd, id, v, cell);
+    if (setupCoverage(v, fd.frame.dm, constant, cell, s.setups[n]) != SetupOk)
     {
       countDegenerate(fd.frame, rect, v, s);
       continue;
     }
-    s.setupIds.push_back(s.ids[i]);
+    s.setupIds.push_back(id);
     ++n;
   }
   s.setups.resize(n);
@@ -946,7 +951,7 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
   // blocks and one thread, none of which makes those arrays smaller.
   const double fixedBase = pixels * 16.0;
   // One tile's working set: effects in flight (and their carry, list entry
-  // and key), the vertices and order of the tetrahedra overlapping it (a
+  // and key), the ids, depths and order of the tetrahedra overlapping it (a
   // tetrahedron of bounding-box area a overlaps about (sqrt(a) + t)^2 / t^2
   // tiles of side t), one chunk's set-ups, and per-pixel state.
   const double perRecord = 2 * sizeof(Item) + 4 + 8 +
@@ -975,9 +980,7 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     // Twice the estimate: vectors grow by doubling.
     recordsNeed = 2.0 * t * t * depth / (side * side) * perRecord;
     need = recordsNeed +
-      2.0 *
-        (overlapping * (4 * sizeof(ProjectedVertex) + 24.0) +
-          (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0);
+      2.0 * (overlapping * 20.0 + (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0);
     return need <= perThread;
   };
   // Where even that part is above the budget, no layout fits: the frame

@@ -436,6 +436,30 @@ TEST(MemoryBudget, MeshArraysDoNotShrinkTheLayout)
   EXPECT_EQ(s.hashBlocks, 1);
 }
 
+// Where the tetrahedra are smaller than a pixel, a tile's working set is
+// mostly its list of tetrahedra: it keeps their ids, depths and order, and
+// gathers their vertices again a chunk at a time, rather than a 64-byte copy
+// of each one's vertices (which made a billion-tetrahedron frame run on half
+// of 16 threads to fit the default budget).
+TEST(MemoryBudget, TileKeepsNoCopyOfItsVertices)
+{
+  const auto m = smoothGrid(60, 0.2, 5); // 1.3M tetrahedra, on about 40 x 40 pixels
+  BudgetFrame frame(64);
+  std::string error;
+  cellproj::RenderOptions opt;
+  opt.numThreads = 1;
+  opt.tileSize = 64; // one tile: all of them in one working set
+  cellproj::Image img;
+  cellproj::RenderStats s;
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, img, s, error));
+  std::cout << m.tetrahedra.size() << " tetrahedra, " << s.records << " records: work "
+            << s.peakWorkBytes << " bytes\n";
+  EXPECT_FALSE(s.budgetExceeded);
+  // Ids, depths, sort keys and order take 20 bytes a listed tetrahedron;
+  // the copy took 64 more (74.8 MB here, against 24.7 MB without it).
+  EXPECT_LT(s.peakWorkBytes, 24 * m.tetrahedra.size());
+}
+
 // Tetrahedra whose scalars all lie where the extinction is zero are skipped
 // (exact empty-space skipping): the image must still match the reference,
 // which integrates every tetrahedron, and be bit-identical to a render in
