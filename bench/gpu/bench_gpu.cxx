@@ -185,6 +185,14 @@ struct Row
   int frames = 0, cpuFramesRun = 0;
 };
 
+// The layout a CPU frame's budget left, to stderr (the frame's log).
+void printLayout(const char* backend, const RenderStats& s)
+{
+  std::cerr << backend << " layout: " << s.tileSize << "-pixel tiles, " << s.hashBlocks
+            << " hash block(s), " << s.threads << " thread(s)"
+            << (s.budgetExceeded ? ", over the budget" : "") << "\n";
+}
+
 double maxDiff(const Image& a, const Image& b)
 {
   double d = 0;
@@ -248,6 +256,8 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     if (f == 0)
     {
       first = img;
+      if (s.threads > 0) // a CPU backend (--main openmp)
+        printLayout("OpenMP", s);
       if (bytes && first.rgba.empty() && !gpu.readFloatImage(first.rgba))
       {
         std::cerr << "the bytes-only frame's float image is not on the device\n";
@@ -310,7 +320,10 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
       }
       ct.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       if (f == 0)
+      {
         row.diff = maxDiff(first, c);
+        printLayout("OpenMP", s);
+      }
     }
     row.cpu = median(ct);
     row.cpuFramesRun = static_cast<int>(ct.size());

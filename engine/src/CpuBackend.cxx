@@ -1157,6 +1157,8 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
     fillImageBytes(image);
   stats.tileSeconds = since(t2);
   stats.hashBlocks = blocks;
+  stats.tileSize = fd.tileSize;
+  stats.threads = used;
   stats.blocksRendered = done;
 
   // What chooseLayout charges to the budget: not the frame's arrays of each

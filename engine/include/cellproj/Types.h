@@ -306,6 +306,8 @@ struct RenderStats
   uint64_t meshFrameBytes = 0;
   int64_t transparentTetrahedra = 0; // all scalars where extinction is zero: skipped
   int hashBlocks = 1, blocksRendered = 1, passes = 1;
+  // CPU backends: the layout the budget left (tile side in pixels, threads).
+  int tileSize = 0, threads = 0;
   bool budgetExceeded = false; // no layout fits the budget
   // Backends with device timers fill these (seconds).
   double extractSeconds = 0, effectSeconds = 0, sortSeconds = 0, compositeSeconds = 0,
