@@ -219,10 +219,10 @@ private:
   void prepareNormals(FrameData& fd, Gradient gradient, int threads);
   void binTetrahedra(FrameData& fd, int threads);
   void orderTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const;
-  void setupChunk(
-    const FrameData& fd, const TileRect& rect, size_t begin, size_t end, Scratch& s) const;
-  void extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
+  void setupChunk(const FrameData& fd, const TileRect& rect, size_t begin, size_t end,
     bool someOpaque, Scratch& s) const;
+  void extractChunk(
+    const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s) const;
   int compositeChunk(const FrameData& fd, const TileRect& rect, double boundary, Scratch& s) const;
   void processTile(const FrameData& fd, int tile, const TileRect& rect, const BlockOffset& block,
     Scratch& s, Image& image) const;
@@ -610,10 +610,11 @@ bool boxDone(const PixelBox& b, const TileRect& rect, const std::vector<uint8_t>
 
 // Set up tetrahedra order[begin, end) of the tile, in that order, as far as
 // coverage needs: the planes follow with a tetrahedron's first record (most
-// tetrahedra of a far view have none).
+// tetrahedra of a far view have none). Where some pixels are done, those
+// whose box holds only done pixels are left out before their set-up.
 constexpr size_t SetupPrefetch = 16;
-void CpuBackend::setupChunk(
-  const FrameData& fd, const TileRect& rect, size_t begin, size_t end, Scratch& s) const
+void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t begin, size_t end,
+  bool someOpaque, Scratch& s) const
 {
   const Mesh& m = *fd.mesh;
   const bool constant = m.cellScalars != nullptr;
@@ -643,6 +644,8 @@ void CpuBackend::setupChunk(
     ProjectedVertex v[4];
     float cell;
     gather(fd, id, v, cell);
+    if (someOpaque && boxDone(pixelBox(v, fd.frame.width, fd.frame.height), rect, s.done))
+      continue;
     if (setupCoverage(v, fd.frame.dm, constant, cell, s.setups[n]) != SetupOk)
     {
       countDegenerate(fd.frame, rect, v, s);
@@ -675,8 +678,8 @@ inline void keepRecord(const Frame& f, const View& view, int x, int y, uint32_t 
 
 // The intersection records of the chunk's set-ups in the tile's block pixels
 // that are not yet opaque, evaluated into effects.
-void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const BlockOffset& block,
-  bool someOpaque, Scratch& s) const
+void CpuBackend::extractChunk(
+  const FrameData& fd, const TileRect& rect, const BlockOffset& block, Scratch& s) const
 {
   const int S = fd.blockSide;
   const int tw = rect.x1 - rect.x0 + 1;
@@ -697,8 +700,6 @@ void CpuBackend::extractChunk(const FrameData& fd, const TileRect& rect, const B
   {
     TetSetup& t = s.setups[k];
     const PixelBox box = pixelBox(t.v, f.width, f.height);
-    if (someOpaque && boxDone(box, rect, s.done))
-      continue;
     const uint32_t id = s.setupIds[k];
     if (box.empty())
       continue; // most tetrahedra of a far view cover no pixel centre
@@ -912,8 +913,8 @@ void CpuBackend::processTile(const FrameData& fd, int tile, const TileRect& rect
     const size_t end = std::min(n, c + chunk);
     const double boundary =
       end < n ? s.nearest[s.order[end]] : std::numeric_limits<double>::infinity();
-    setupChunk(fd, rect, c, end, s);
-    extractChunk(fd, rect, block, live < blockPixels, s);
+    setupChunk(fd, rect, c, end, live < blockPixels, s);
+    extractChunk(fd, rect, block, s);
     live -= compositeChunk(fd, rect, boundary, s);
   }
   for (int p = 0; p < np; ++p)
