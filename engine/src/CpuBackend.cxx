@@ -100,11 +100,12 @@ struct Item
 // Per-thread working memory, kept across tiles and frames.
 struct Scratch
 {
-  // The tile's tetrahedra (ids, nearest vertex depths) and their front-to-
-  // back order; set up a chunk at a time, their vertices gathered again then
-  // (a copy of them here would take 64 bytes a tetrahedron, most of a tile's
-  // working set where the tetrahedra are smaller than a pixel).
+  // The tile's tetrahedra (ids, nearest vertex depths, and where
+  // FrameData::copyVertices says so their projected vertices and cell
+  // scalars) and their front-to-back order; set up a chunk at a time.
   std::vector<uint32_t> ids;
+  std::vector<ProjectedVertex> verts; // 4 per tetrahedron
+  std::vector<float> cells;
   std::vector<float> nearest;
   std::vector<uint32_t> order;
   std::vector<TetSetup> setups; // the chunk's, in order
@@ -128,9 +129,9 @@ struct Scratch
   int64_t degenerate = 0;
   size_t bytes() const
   {
-    return setups.capacity() * sizeof(TetSetup) +
-      (ids.capacity() + order.capacity() + nearest.capacity() + setupIds.capacity() +
-        counts.capacity()) *
+    return setups.capacity() * sizeof(TetSetup) + verts.capacity() * sizeof(ProjectedVertex) +
+      (ids.capacity() + cells.capacity() + order.capacity() + nearest.capacity() +
+        setupIds.capacity() + counts.capacity()) *
       4 +
       touched.capacity() * 8 + (items.capacity() + carry.capacity()) * sizeof(Item) +
       keys.capacity() * 8 + (acc.capacity() + own.capacity() + carryOwn.capacity()) * sizeof(Rgba) +
@@ -275,6 +276,13 @@ struct CpuBackend::FrameData
   uint64_t binned = 0;     // tetrahedra with a pixel centre in their box, not transparent
   int64_t transparent = 0; // tetrahedra skipped: zero extinction over their scalars
   int blockSide = 1;
+  // A tile keeps a copy of its tetrahedra's vertices (64 bytes each), which
+  // its set-ups then read in depth order; without it they gather them again
+  // from the mesh. The copy is faster on some CPUs (one line a tetrahedron
+  // instead of five), but of tetrahedra smaller than a pixel it is most of a
+  // tile's working set: chooseLayout drops it before the budget would shrink
+  // the layout.
+  bool copyVertices = true;
   bool rebin = false;
   size_t scratchBudget = 0; // bytes of per-thread working memory allowed
 };
@@ -559,12 +567,22 @@ void countDegenerate(const Frame& f, const TileRect& rect, const ProjectedVertex
 // however many tetrahedra the tile holds.
 void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, Scratch& s) const
 {
+  const bool copy = fd.copyVertices, constant = fd.mesh->cellScalars != nullptr;
+  const size_t n = fd.tileStart[tile + 1] - fd.tileStart[tile];
   s.ids.clear();
   s.nearest.clear();
+  s.verts.resize(copy ? 4 * n : 0);
+  s.cells.resize(copy && constant ? n : 0);
+  if (!copy) // dropped to fit the budget: its memory too
+  {
+    s.verts.shrink_to_fit();
+    s.cells.shrink_to_fit();
+  }
   for (uint32_t k = fd.tileStart[tile]; k < fd.tileStart[tile + 1]; ++k)
   {
     const uint32_t id = fd.tileTets[k];
-    ProjectedVertex v[4];
+    ProjectedVertex local[4];
+    ProjectedVertex* v = copy ? &s.verts[4 * s.ids.size()] : local;
     float cell;
     gather(fd, id, v, cell);
     const double nearest = nearestRelativeDepth(v, fd.frame.dm);
@@ -574,6 +592,8 @@ void CpuBackend::orderTile(const FrameData& fd, int tile, const TileRect& rect, 
       countDegenerate(fd.frame, rect, v, s);
       continue;
     }
+    if (copy && constant)
+      s.cells[s.ids.size()] = cell;
     s.ids.push_back(id);
     s.nearest.push_back(static_cast<float>(nearest));
   }
@@ -617,22 +637,29 @@ void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t be
   bool someOpaque, Scratch& s) const
 {
   const Mesh& m = *fd.mesh;
-  const bool constant = m.cellScalars != nullptr;
+  const bool constant = m.cellScalars != nullptr, copy = fd.copyVertices;
   s.setups.resize(end - begin);
   s.setupIds.clear();
   size_t n = 0;
   for (size_t k = begin; k < end; ++k)
   {
     // The tetrahedra are read in depth order, all over the tile's list: ask
-    // for one's vertex ids ahead, and for its vertices when half way there
-    // (the ids have come by then), so that the misses overlap.
-    if (k + SetupPrefetch < end)
+    // for their vertices ahead, so that the misses overlap (without the
+    // copy, for a tetrahedron's vertex ids first, and for its vertices when
+    // half way there: the ids have come by then).
+    if (copy && k + SetupPrefetch < end)
+    {
+      const ProjectedVertex* ahead = &s.verts[4 * static_cast<size_t>(s.order[k + SetupPrefetch])];
+      prefetch(ahead);
+      prefetch(ahead + 3);
+    }
+    if (!copy && k + SetupPrefetch < end)
     {
       const uint32_t ahead = s.ids[s.order[k + SetupPrefetch]];
       if (ahead < m.numTetrahedra)
         prefetch(&m.tetrahedra[ahead]);
     }
-    if (k + SetupPrefetch / 2 < end)
+    if (!copy && k + SetupPrefetch / 2 < end)
     {
       const uint32_t ahead = s.ids[s.order[k + SetupPrefetch / 2]];
       if (ahead < m.numTetrahedra)
@@ -640,10 +667,12 @@ void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t be
           if (vi >= 0 && vi < m.numVertices)
             prefetch(&fd.projected[vi]);
     }
-    const uint32_t id = s.ids[s.order[k]];
-    ProjectedVertex v[4];
-    float cell;
-    gather(fd, id, v, cell);
+    const uint32_t i = s.order[k], id = s.ids[i];
+    ProjectedVertex local[4];
+    const ProjectedVertex* v = copy ? &s.verts[4 * static_cast<size_t>(i)] : local;
+    float cell = copy && constant ? s.cells[i] : 0.0f;
+    if (!copy)
+      gather(fd, id, local, cell);
     if (someOpaque && boxDone(pixelBox(v, fd.frame.width, fd.frame.height), rect, s.done))
       continue;
     if (setupCoverage(v, fd.frame.dm, constant, cell, s.setups[n]) != SetupOk)
@@ -981,11 +1010,16 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     // Twice the estimate: vectors grow by doubling.
     recordsNeed = 2.0 * t * t * depth / (side * side) * perRecord;
     need = recordsNeed +
-      2.0 * (overlapping * 20.0 + (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0);
+      2.0 *
+        (overlapping * (20.0 + (fd.copyVertices ? 4 * sizeof(ProjectedVertex) + 4 : 0)) +
+          (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0);
     return need <= perThread;
   };
   // Where even that part is above the budget, no layout fits: the frame
   // keeps the asked one and says so (budgetExceeded).
+  fd.copyVertices = true;
+  if (!fits())
+    fd.copyVertices = false;
   while (!fits() && perThread > 0)
   {
     if (tile > 16)

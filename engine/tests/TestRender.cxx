@@ -436,12 +436,11 @@ TEST(MemoryBudget, MeshArraysDoNotShrinkTheLayout)
   EXPECT_EQ(s.hashBlocks, 1);
 }
 
-// Where the tetrahedra are smaller than a pixel, a tile's working set is
-// mostly its list of tetrahedra: it keeps their ids, depths and order, and
-// gathers their vertices again a chunk at a time, rather than a 64-byte copy
-// of each one's vertices (which made a billion-tetrahedron frame run on half
-// of 16 threads to fit the default budget).
-TEST(MemoryBudget, TileKeepsNoCopyOfItsVertices)
+// Where the tetrahedra are smaller than a pixel, a tile's copy of their
+// vertices (64 bytes each) is most of its working set. It is kept where the
+// budget allows it; where it would not, the tile gathers them again from the
+// mesh instead of taking smaller tiles, more hash blocks or fewer threads.
+TEST(MemoryBudget, TileDropsItsVertexCopyBeforeTheLayout)
 {
   const auto m = smoothGrid(60, 0.2, 5); // 1.3M tetrahedra, on about 40 x 40 pixels
   BudgetFrame frame(64);
@@ -449,15 +448,26 @@ TEST(MemoryBudget, TileKeepsNoCopyOfItsVertices)
   cellproj::RenderOptions opt;
   opt.numThreads = 1;
   opt.tileSize = 64; // one tile: all of them in one working set
-  cellproj::Image img;
+  cellproj::Image a, b;
   cellproj::RenderStats s;
-  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, img, s, error));
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, a, s, error));
+  // The default budget holds the copy (74.8 MB here).
+  EXPECT_GT(s.peakWorkBytes, 48 * m.tetrahedra.size());
+  // Ids, depths, sort keys and order take 20 bytes a listed tetrahedron
+  // (24.7 MB here). By the layout's estimate (records and vectors grown by
+  // doubling counted at their most) the tile needs 251 MB with the copy and
+  // 145 MB without it: 160 MB holds it without.
+  opt.memoryBudget = 160 * 1000 * 1000;
+  ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, b, s, error));
   std::cout << m.tetrahedra.size() << " tetrahedra, " << s.records << " records: work "
-            << s.peakWorkBytes << " bytes\n";
+            << s.peakWorkBytes << " bytes in " << s.tileSize << "-pixel tiles, " << s.hashBlocks
+            << " hash block(s)\n";
+  EXPECT_EQ(compare(a, b).max, 0.0);
   EXPECT_FALSE(s.budgetExceeded);
-  // Ids, depths, sort keys and order take 20 bytes a listed tetrahedron;
-  // the copy took 64 more (74.8 MB here, against 24.7 MB without it).
   EXPECT_LT(s.peakWorkBytes, 24 * m.tetrahedra.size());
+  EXPECT_EQ(s.tileSize, 64);
+  EXPECT_EQ(s.hashBlocks, 1);
+  EXPECT_EQ(s.threads, 1);
 }
 
 // Tetrahedra whose scalars all lie where the extinction is zero are skipped
