@@ -1015,11 +1015,13 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
           (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0);
     return need <= perThread;
   };
-  // Where even that part is above the budget, no layout fits: the frame
-  // keeps the asked one and says so (budgetExceeded).
+  // The tiles' vertex copy goes before any of the layout
+  // (FrameData::copyVertices).
   fd.copyVertices = true;
   if (!fits())
     fd.copyVertices = false;
+  // Where even that part is above the budget, no layout fits: the frame
+  // keeps the asked one and says so (budgetExceeded).
   while (!fits() && perThread > 0)
   {
     if (tile > 16)
