@@ -296,8 +296,8 @@ struct RenderStats
   // the ones its passes count and emit again.
   uint64_t tetrahedraWithRecords = 0;
   // Degenerate in this view (no area or volume) / culled; the CPU backends
-  // count them among the tetrahedra they set up, not behind a tile that is
-  // already opaque.
+  // count them among the tetrahedra they set up, not those whose pixels are
+  // all opaque already.
   int64_t skippedTetrahedra = 0;
   // The working memory that RenderOptions::memoryBudget bounds; beside it
   // (CPU backends) what the frame keeps for each vertex and tetrahedron,
