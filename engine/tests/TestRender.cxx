@@ -456,7 +456,7 @@ TEST(MemoryBudget, TileDropsItsVertexCopyBeforeTheLayout)
   // Ids, depths, sort keys and order take 20 bytes a listed tetrahedron
   // (24.7 MB here). By the layout's estimate (records and vectors grown by
   // doubling counted at their most) the tile needs 251 MB with the copy and
-  // 145 MB without it: 160 MB holds it without.
+  // 141 MB without it: 160 MB holds it without.
   opt.memoryBudget = 160 * 1000 * 1000;
   ASSERT_TRUE(frame.backend->render(m.view(), frame.cm, frame.view, opt, b, s, error));
   std::cout << m.tetrahedra.size() << " tetrahedra, " << s.records << " records: work "
