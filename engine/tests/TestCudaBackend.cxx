@@ -694,9 +694,7 @@ TEST(CudaBackendDevice, BadOrdinalFailsCleanly)
 // The composite's depth order: one pixel's records handed over sorted,
 // moved by less than the window, shuffled, reversed and with depth ties.
 // Each must give the colour of the sorted walk exactly; only the ones the
-// window cannot order may fall back to sorting the pixel's range. The same
-// with the segments copied into the keys' order by the pixel bounds pass
-// (CompositePolicy::SegmentsInPlace), whichever the policy is.
+// window cannot order may fall back to sorting the pixel's range.
 TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
 {
   using namespace cellproj::gpu;
@@ -724,25 +722,16 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
   // The kernel of the frame's kind (compositeKind), or the blend modes' and
   // the shaded one, which must give the same pixel.
   auto compositeAs = [&](auto kind, const std::vector<uint32_t>& order, float opaque, int exact,
-                       Tally& t, bool inPlace = false) {
+                       Tally& t) {
     std::vector<uint32_t> keys(n, 0u);
     std::vector<uint32_t> values = order;
-    uint32_t first = 0, last = 0;
-    std::vector<Seg4> sorted(inPlace ? n : 0);
-    const BoundaryItem bounds{keys.data(), n, 1, &first, &last, values.data(), segs.data(),
-      inPlace ? sorted.data() : nullptr};
-    for (uint32_t i = 0; i < n; ++i)
-      bounds(i, t);
-    EXPECT_EQ(first, 0u);
-    EXPECT_EQ(last, n);
-    for (uint32_t i = 0; inPlace && i < n; ++i)
-      EXPECT_EQ(sorted[i].dIn, segs[order[i]].dIn);
+    const uint32_t first = 0, last = n;
     Pixel4 px;
     cellproj::BlendParams bp;
     bp.opaque = opaque;
     bp.exact = exact;
-    CompositeItem<decltype(kind)::value> c{f, r, cm, bp, keys.data(), values.data(),
-      inPlace ? sorted.data() : segs.data(), nullptr, {}, &first, &last, &px, inPlace};
+    CompositeItem<decltype(kind)::value> c{
+      f, r, cm, bp, keys.data(), values.data(), segs.data(), nullptr, {}, &first, &last, &px};
     c(0, t);
     return px;
   };
@@ -754,12 +743,11 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
       cellproj::BlendParams frame;
       frame.exact = exact;
       ASSERT_EQ(compositeKind(frame), exact ? CompositeKind::Exact : CompositeKind::Sampled);
-      auto composite = [&](const std::vector<uint32_t>& order, float o, Tally& t,
-                         bool inPlace = false) {
+      auto composite = [&](const std::vector<uint32_t>& order, float o, Tally& t) {
         return exact ? compositeAs(std::integral_constant<CompositeKind, CompositeKind::Exact>(),
-                         order, o, exact, t, inPlace)
+                         order, o, exact, t)
                      : compositeAs(std::integral_constant<CompositeKind, CompositeKind::Sampled>(),
-                         order, o, exact, t, inPlace);
+                         order, o, exact, t);
       };
       std::vector<uint32_t> sorted(n);
       std::iota(sorted.begin(), sorted.end(), 0u);
@@ -789,16 +777,15 @@ TEST(CudaComposite, RecordsAnyOrderCompositeInDepthOrder)
       std::rotate(late.begin() + 10, late.begin() + 11, late.begin() + 31);
       const std::vector<uint32_t>* cases[] = {&near, &shuffled, &reversed, &late};
       for (int k = 0; k < 4; ++k)
-        for (const bool inPlace : {false, true})
-        {
-          Tally t;
-          const Pixel4 got = composite(*cases[k], opaque, t, inPlace);
-          EXPECT_EQ(got.r, want.r) << "case " << k << ", in place " << inPlace;
-          EXPECT_EQ(got.g, want.g) << "case " << k << ", in place " << inPlace;
-          EXPECT_EQ(got.b, want.b) << "case " << k << ", in place " << inPlace;
-          EXPECT_EQ(got.a, want.a) << "case " << k << ", in place " << inPlace;
-          EXPECT_EQ(t.a, ts.a) << "case " << k << ": records composited";
-          EXPECT_EQ(t.b, k == 0 ? 0u : 1u) << "case " << k << ": pixels sorted again";
-        }
+      {
+        Tally t;
+        const Pixel4 got = composite(*cases[k], opaque, t);
+        EXPECT_EQ(got.r, want.r) << "case " << k;
+        EXPECT_EQ(got.g, want.g) << "case " << k;
+        EXPECT_EQ(got.b, want.b) << "case " << k;
+        EXPECT_EQ(got.a, want.a) << "case " << k;
+        EXPECT_EQ(t.a, ts.a) << "case " << k << ": records composited";
+        EXPECT_EQ(t.b, k == 0 ? 0u : 1u) << "case " << k << ": pixels sorted again";
+      }
     }
 }

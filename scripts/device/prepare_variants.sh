@@ -1,15 +1,14 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Run here: builds bench_gpu once per composite policy (engine/src/cuda/
-# Tuning.cuh: CELLPROJ_COMPOSITE_WINDOW, _MIN_BLOCKS, _THREADS, _TILE, _IN_PLACE) for sm_90
+# Tuning.cuh: CELLPROJ_COMPOSITE_WINDOW, _MIN_BLOCKS, _THREADS, _TILE) for sm_90
 # into .device/variants/bench_gpu_<name>, for a same-call comparison on the
 # GPU machine (bench/gpu/ARCHIVE.md, runs 4-10). Then call the device tool with
 # carry [".device/variants"] and run each program with the same arguments.
 #
-#   prepare_variants.sh [name:window:blocks[:threads[:tile[:inplace]]] ...]
+#   prepare_variants.sh [name:window:blocks[:threads[:tile]] ...]
 #     (default: run 4's a b c d; threads per composite block, default 256;
-#     tile: the width of a warp's tile of pixels, default 8; 0 for rows;
-#     inplace: 1 to copy the segments into the sorted order, default 0)
+#     tile: the width of a warp's tile of pixels, default 8; 0 for rows)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 specs=("$@")
@@ -17,11 +16,10 @@ specs=("$@")
 rm -rf .device/variants
 mkdir -p .device/variants
 for spec in "${specs[@]}"; do
-  IFS=: read -r name window blocks threads tile inplace <<<"$spec"
+  IFS=: read -r name window blocks threads tile <<<"$spec"
   dir="build-variant-$name"
   flags="-DCELLPROJ_COMPOSITE_WINDOW=$window -DCELLPROJ_COMPOSITE_MIN_BLOCKS=$blocks"
   flags="$flags -DCELLPROJ_COMPOSITE_THREADS=${threads:-256} -DCELLPROJ_COMPOSITE_TILE=${tile:-8}"
-  flags="$flags -DCELLPROJ_COMPOSITE_IN_PLACE=${inplace:-0}"
   cmake --preset engine-only -B "$dir" -DCELLPROJ_GTEST_DIR="${GTEST_SOURCES:-/usr/src/googletest}" \
     "-DCMAKE_CUDA_FLAGS=$flags" >/dev/null
   cmake --build "$dir" -j"$(nproc)" --target bench_gpu >/dev/null

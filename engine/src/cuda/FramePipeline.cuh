@@ -146,7 +146,6 @@ private:
       Ex.release(Order[i]);
     }
     Ex.release(Segments);
-    Ex.release(SortedSegments);
     Ex.release(First);
     Ex.release(Last);
     Ex.release(ImageBuf);
@@ -200,10 +199,6 @@ private:
     std::deque<Region> queue, bool merge, Image& image);
   void finishImage(const FrameState& st, const RenderOptions& options, bool merge, bool bytesOnly,
     Image& image, RenderStats& stats);
-  // Whether the composite reads its segments in the sorted order
-  // (CompositePolicy::SegmentsInPlace; a shaded frame finds its records'
-  // tetrahedra by slot, so it gathers).
-  static bool segmentsInPlace(bool shading) { return CompositePolicy::SegmentsInPlace && !shading; }
   Tally readTally(int slot)
   {
     Tally t;
@@ -244,7 +239,6 @@ private:
   Array<uint32_t> Values[2];
   Array<uint32_t> OrderKeys[2], Order[2];
   Array<Seg4> Segments;
-  Array<Seg4> SortedSegments; // CompositePolicy::SegmentsInPlace, unshaded
   Array<uint32_t> First, Last;
   Array<Pixel4> ImageBuf;
   Array<uint32_t> ImageBytes;
@@ -508,8 +502,6 @@ void FramePipeline<Exec>::reserveRecords(uint64_t n, double slack, uint64_t capa
     Ex.reserve(Values[i], n, slack, capacity);
   }
   Ex.reserve(Segments, n, slack, capacity);
-  if (segmentsInPlace(shading))
-    Ex.reserve(SortedSegments, n, slack, capacity);
   if (shading)
     Ex.reserve(RecordTets, n, slack, capacity);
 }
@@ -555,17 +547,12 @@ void FramePipeline<Exec>::compositePass(const FrameState& st, const Region& r, u
   Ex.reserve(Last, pixels);
   Ex.zero(First.data(), size_t(pixels) * sizeof(uint32_t));
   Ex.zero(Last.data(), size_t(pixels) * sizeof(uint32_t));
-  const bool inPlace = segmentsInPlace(normals != nullptr);
-  Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data(),
-               inPlace ? values[current] : nullptr, Segments.data(),
-               inPlace ? SortedSegments.data() : nullptr},
-    n, nullptr);
+  Ex.forEach(BoundaryItem{keys[current], n, pixels, First.data(), Last.data()}, n, nullptr);
   auto composite = [&](auto kind) {
     using Item = CompositeItem<decltype(kind)::value>;
     Ex.forEach(
-      Item{f, r, st.cm, st.blend, keys[current], values[current],
-        inPlace ? SortedSegments.data() : Segments.data(), recordTets,
-        normals ? *normals : NormalSource(), First.data(), Last.data(), ImageBuf.data(), inPlace},
+      Item{f, r, st.cm, st.blend, keys[current], values[current], Segments.data(), recordTets,
+        normals ? *normals : NormalSource(), First.data(), Last.data(), ImageBuf.data()},
       Item::items(r), Tallies.data() + TallyComposite);
   };
   switch (compositeKind(st.blend))
@@ -689,10 +676,10 @@ void FramePipeline<Exec>::prepareNormals(const Mesh& mesh, Gradient gradient, Fr
 
 // Records a pass may hold: the budget less the frame's fixed arrays (not
 // those of the mesh's tetrahedra and vertices, meshFrameBytes), at 32
-// bytes a record (keys and values double-buffered, segment; 48 with the
-// segments in place, segmentsInPlace; 36 shaded, with its tetrahedron), plus the pass's pixel
-// bounds (8 bytes a pixel; a pass's share of the pixels is about its share of the records) and the
-// sort's scratch.
+// bytes a record (keys and values double-buffered, segment; 36 shaded, with
+// its tetrahedron), plus the pass's pixel bounds (8 bytes a pixel; a pass's
+// share of the pixels is about its share of the records) and the sort's
+// scratch.
 template <class Exec>
 uint64_t FramePipeline<Exec>::passCapacity(
   uint64_t budget, size_t pixels, uint64_t records, bool shading)
@@ -700,10 +687,9 @@ uint64_t FramePipeline<Exec>::passCapacity(
   const uint64_t fixedBytes = Ex.bytesInUse() - residentBytes() - meshFrameBytes() -
     Ex.scratchBytes() -
     (Ex.bytes(Keys[0]) + Ex.bytes(Keys[1]) + Ex.bytes(Values[0]) + Ex.bytes(Values[1]) +
-      Ex.bytes(Segments) + Ex.bytes(SortedSegments) + Ex.bytes(RecordTets) + Ex.bytes(First) +
-      Ex.bytes(Last));
+      Ex.bytes(Segments) + Ex.bytes(RecordTets) + Ex.bytes(First) + Ex.bytes(Last));
   const double perRecord = 2 * sizeof(uint32_t) + 2 * sizeof(uint32_t) + sizeof(Seg4) +
-    (segmentsInPlace(shading) ? sizeof(Seg4) : 0) + (shading ? sizeof(uint32_t) : 0) +
+    (shading ? sizeof(uint32_t) : 0) +
     2 * sizeof(uint32_t) *
       std::min(1.0, static_cast<double>(pixels) / std::max<uint64_t>(1, records));
   const uint64_t avail = budget > fixedBytes ? budget - fixedBytes : 0;

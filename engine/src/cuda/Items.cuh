@@ -487,9 +487,7 @@ struct EmitItem
 
 // ---------------------------------------------------------------------------
 // Per-pixel segments of the sorted keys: [first[p], last[p]) (both zeroed
-// before, so pixels without records stay empty). With sorted set, the
-// records' segments too, in the keys' order (CompositePolicy::
-// SegmentsInPlace): sorted[i] = segments[values[i]].
+// before, so pixels without records stay empty).
 struct BoundaryItem
 {
   const uint32_t* keys;
@@ -497,16 +495,11 @@ struct BoundaryItem
   uint32_t pixels;
   uint32_t* first;
   uint32_t* last;
-  const uint32_t* values = nullptr;
-  const Seg4* segments = nullptr;
-  Seg4* sorted = nullptr;
   CP_HD void operator()(uint32_t i, Tally&) const
   {
     const uint32_t p = keys[i];
     if (p >= pixels)
       return;
-    if (sorted)
-      sorted[i] = segments[values[i]];
     if (i == 0 || keys[i - 1] != p)
       first[p] = i;
     if (i + 1 == n || keys[i + 1] != p)
@@ -638,11 +631,6 @@ struct CompositeItem
   const uint32_t* first;
   const uint32_t* last;
   Pixel4* image;
-  // Segments in the keys' order (BoundaryItem's sorted): the k-th record's
-  // slot is k, which orders ties as its slot would (the sort is stable).
-  bool inPlace = false;
-
-  CP_HD uint32_t slotAt(uint32_t k) const { return inPlace ? k : values[k]; }
 
   // The pixel centre's ray.
   struct Ray
@@ -680,14 +668,14 @@ struct CompositeItem
     // The next record's loads go out before this one is placed and
     // integrated, so the value -> depth chain overlaps the arithmetic.
     Pending next;
-    next.slot = slotAt(b);
+    next.slot = values[b];
     next.dIn = segments[next.slot].dIn;
     for (uint32_t k = b; k < e; ++k)
     {
       const Pending p = next;
       if (k + 1 < e)
       {
-        next.slot = slotAt(k + 1);
+        next.slot = values[k + 1];
         next.dIn = segments[next.slot].dIn;
       }
       if (any && before(p, released))
@@ -778,11 +766,7 @@ struct CompositeItem
         tally.b += 1;
         acc = Rgba{0.0f, 0.0f, 0.0f, 0.0f};
         for (uint32_t k = b; k < e; ++k)
-        {
-          const uint32_t slot = slotAt(k);
-          keys[k] = orderedBits(segments[slot].dIn);
-          values[k] = slot; // in place, the values the sort left are not read
-        }
+          keys[k] = orderedBits(segments[values[k]].dIn);
         sortRange(keys + b, values + b, e - b);
         for (uint32_t k = b; k < e; ++k)
           if (integrate(values[k], ray, acc, tally))

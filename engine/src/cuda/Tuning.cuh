@@ -4,7 +4,7 @@
 // the cards we test (the runs that chose them: bench/gpu/ARCHIVE.md). A
 // tuning build picks other values for a policy here and nowhere else
 // (scripts/device/prepare_variants.sh makes such builds):
-//   -DCELLPROJ_COMPOSITE_WINDOW= _MIN_BLOCKS= _THREADS= _TILE= _IN_PLACE=
+//   -DCELLPROJ_COMPOSITE_WINDOW= _MIN_BLOCKS= _THREADS= _TILE=
 //   -DCELLPROJ_PER_THREAD_RASTER  (the per-thread count and emit)
 // Host code includes this too (the GPU pipeline's host stand-in).
 #pragma once
@@ -22,20 +22,14 @@ namespace gpu
 // fit a multiprocessor, which caps registers (it waits on gathers: warps in
 // flight matter, but not at any price in registers); a warp takes a Tile x
 // (32 / Tile) tile of pixels (0: 32 pixels of a row), so its lanes have more
-// alike record counts and share more tetrahedra. InPlace: the pixel
-// bounds pass also copies each record's segment into the sorted order
-// (16 more bytes a record), so that the composite walks its pixel's
-// segments in place instead of gathering each through its slot, a load
-// that waits on the load before it (shaded frames gather: their records'
-// tetrahedra are found by slot).
-template <int Window, int MinBlocks, int Threads, int Tile, int InPlace>
+// alike record counts and share more tetrahedra.
+template <int Window, int MinBlocks, int Threads, int Tile>
 struct CompositePolicyValues
 {
   static constexpr int WindowSize = Window;
   static constexpr int MinBlocksPerSM = MinBlocks;
   static constexpr int ThreadsPerBlock = Threads;
   static constexpr int TileWidth = Tile;
-  static constexpr bool SegmentsInPlace = InPlace != 0;
 };
 #ifndef CELLPROJ_COMPOSITE_WINDOW
 #define CELLPROJ_COMPOSITE_WINDOW 2
@@ -49,12 +43,8 @@ struct CompositePolicyValues
 #ifndef CELLPROJ_COMPOSITE_TILE
 #define CELLPROJ_COMPOSITE_TILE 8
 #endif
-#ifndef CELLPROJ_COMPOSITE_IN_PLACE
-#define CELLPROJ_COMPOSITE_IN_PLACE 0
-#endif
-using CompositePolicy =
-  CompositePolicyValues<CELLPROJ_COMPOSITE_WINDOW, CELLPROJ_COMPOSITE_MIN_BLOCKS,
-    CELLPROJ_COMPOSITE_THREADS, CELLPROJ_COMPOSITE_TILE, CELLPROJ_COMPOSITE_IN_PLACE>;
+using CompositePolicy = CompositePolicyValues<CELLPROJ_COMPOSITE_WINDOW,
+  CELLPROJ_COMPOSITE_MIN_BLOCKS, CELLPROJ_COMPOSITE_THREADS, CELLPROJ_COMPOSITE_TILE>;
 
 // Counting and emitting records: a warp walks a tetrahedron's face rows
 // (WarpRaster.cuh), or, as the reference the warp kernels are timed
