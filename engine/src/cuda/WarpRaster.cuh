@@ -64,24 +64,54 @@ __device__ inline uint32_t laneScan(uint32_t v, unsigned lane, uint32_t& total)
   return incl - v;
 }
 
-// The warp's walk over its lanes' work, 32 face rows at a time, each lane
-// finding one row's run (locateRow). Count: add the runs to their
-// tetrahedra (sh.cursor). Emit: spread the step's runs over the lanes, 32
-// pixels at a time; pixels of one tetrahedron in a step get consecutive
-// slots (ballot, match), so stores coalesce, in the order coverPixels visits
-// them.
+// Each lane holds a range [start, start + n) of a list the warp walks 32
+// items at a time, the ranges ascending in lane order; an item belongs to
+// the last range with items that starts at or before it (lastStartingBy's
+// answer, without its search: in the count and emit kernels that search
+// took a fifth of the issue slots). rankRanges lists the lanes with items
+// in lane order; rangeOf then gives, for item base + lane, the lane whose
+// range holds it: the ranges starting in [base, base + 32) as bits (one
+// warp reduction), those up to the item counted, plus the ranges that
+// started before base (`before`, which it advances). All 32 lanes call both.
+__device__ inline void rankRanges(uint32_t n, unsigned lane, uint32_t* lanes)
+{
+  const unsigned has = __ballot_sync(0xffffffffu, n > 0);
+  if (n > 0)
+    lanes[__popc(has & ((1u << lane) - 1u))] = lane;
+  __syncwarp();
+}
+
+__device__ inline int rangeOf(
+  uint32_t start, uint32_t n, uint32_t base, unsigned lane, const uint32_t* lanes, uint32_t& before)
+{
+  const bool here = n > 0 && start >= base && start - base < 32u;
+  const unsigned starts = __reduce_or_sync(0xffffffffu, here ? 1u << (start - base) : 0u);
+  const int k = static_cast<int>(before + __popc(starts & ((2u << lane) - 1u))) - 1;
+  before += static_cast<uint32_t>(__popc(starts));
+  return k >= 0 ? static_cast<int>(lanes[k]) : 0;
+}
+
+// The warp's walk over its lanes' work (each lane's `work` rows from
+// sh.start[lane]), 32 face rows at a time, each lane finding one row's run
+// (ownedRow). Count: add the runs to their tetrahedra (sh.cursor). Emit:
+// spread the step's runs over the lanes, 32 pixels at a time; pixels of
+// one tetrahedron in a step get consecutive slots (ballot, match), so
+// stores coalesce, in the order coverPixels visits them.
 template <bool Emit>
-__device__ inline void walkWork(
-  const Frame& f, const Region& r, uint32_t total, RasterShared& sh, const EmitTarget& out)
+__device__ inline void walkWork(const Frame& f, const Region& r, uint32_t total, uint32_t work,
+  RasterShared& sh, const EmitTarget& out)
 {
   const unsigned lane = threadIdx.x & 31u;
+  const uint32_t workStart = sh.start[lane];
+  uint32_t rowsBefore = 0;
   for (uint32_t base = 0; base < total; base += 32)
   {
     const uint32_t item = base + lane;
     RowRun run = {0, 0u};
-    int owner = 0, ly = 0;
+    int ly = 0;
+    const int owner = rangeOf(workStart, work, base, lane, sh.workLanes, rowsBefore);
     if (item < total)
-      run = locateRow(sh, r, item, owner, ly);
+      run = ownedRow(sh, r, item, owner, ly);
     if constexpr (!Emit)
     {
       if (run.n)
@@ -91,19 +121,21 @@ __device__ inline void walkWork(
     else
     {
       uint32_t pixels = 0;
-      sh.runs.start[lane] = laneScan(run.n, lane, pixels);
-      sh.runs.lx0[lane] = run.lx0;
-      sh.runs.ly[lane] = ly;
-      sh.runs.owner[lane] = owner;
-      __syncwarp();
+      const uint32_t runStart = laneScan(run.n, lane, pixels);
+      rankRanges(run.n, lane, sh.runLanes);
+      uint32_t runsBefore = 0;
       for (uint32_t pb = 0; pb < pixels; pb += 32)
       {
         const uint32_t p = pb + lane;
         const bool active = p < pixels;
-        int x = 0, y = 0, o = 0;
-        uint32_t pixel = 0;
-        if (active)
-          o = locateRunPixel(sh.runs, r, p, x, y, pixel);
+        // The run holding pixel p, from the lane that found it.
+        const int j = rangeOf(runStart, run.n, pb, lane, sh.runLanes, runsBefore);
+        const uint32_t jStart = __shfl_sync(0xffffffffu, runStart, j);
+        const int lx = __shfl_sync(0xffffffffu, run.lx0, j) + static_cast<int>(p - jStart);
+        const int jly = __shfl_sync(0xffffffffu, ly, j);
+        const int o = __shfl_sync(0xffffffffu, owner, j);
+        const int x = r.x(lx), y = r.y(jly);
+        const uint32_t pixel = r.index(lx, jly);
         const unsigned live = __ballot_sync(0xffffffffu, active);
         if (active)
         {
@@ -125,11 +157,13 @@ __device__ inline void walkWork(
 }
 
 // Where each lane's work starts in the warp's concatenated list (an
-// exclusive scan over the lanes, into sh.start); returns the warp's total.
+// exclusive scan over the lanes, into sh.start) and which lanes have any;
+// returns the warp's total.
 __device__ inline uint32_t listWork(uint32_t work, unsigned lane, RasterShared& sh)
 {
   uint32_t total = 0;
   sh.start[lane] = laneScan(work, lane, total);
+  rankRanges(work, lane, sh.workLanes);
   return total;
 }
 
@@ -148,7 +182,7 @@ __global__ void __launch_bounds__(RasterWarps * 32)
   const uint32_t total = listWork(work, lane, sh);
   sh.cursor[lane] = 0;
   __syncwarp();
-  walkWork<false>(c.f, c.r, total, sh, EmitTarget{});
+  walkWork<false>(c.f, c.r, total, work, sh, EmitTarget{});
   Tally t;
   if (id < n)
   {
@@ -185,7 +219,7 @@ __global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e,
   sh.end[lane] = end;
   __syncwarp();
   walkWork<true>(
-    e.f, e.r, total, sh, EmitTarget{e.maxDepth, e.keys, e.values, e.segments, e.recordTets});
+    e.f, e.r, total, work, sh, EmitTarget{e.maxDepth, e.keys, e.values, e.segments, e.recordTets});
   for (uint32_t s = sh.cursor[lane]; s < end; ++s)
     padRecord(s, e.keys, e.values);
 }

@@ -22,20 +22,15 @@ struct LaneTet
   uint8_t faces;
 };
 
-// One step's rows as the emit kernel spreads their pixels over the lanes.
-struct StepRuns
-{
-  uint32_t start[32]; // exclusive prefix of the rows' pixel counts
-  int lx0[32], ly[32], owner[32];
-};
-
 struct RasterShared
 {
   LaneTet tet[32];
   uint32_t start[32];  // exclusive prefix of the lanes' work
   uint32_t cursor[32]; // count: hits so far; emit: next slot
   uint32_t end[32];    // emit: the slot after the last
-  StepRuns runs;
+  // The lanes with work, and a step's lanes whose rows have pixels, in
+  // lane order (WarpRaster.cuh: rankRanges, rangeOf).
+  uint32_t workLanes[32], runLanes[32];
 };
 
 // Sets up tetrahedron id and lists its work in region r; returns the number
@@ -94,14 +89,12 @@ CP_INLINE int lastStartingBy(const uint32_t* start, uint32_t v)
   return lo - 1;
 }
 
-// Work item `item` of the warp: which lane's tetrahedron owns it (the last
-// lane whose work starts at or before it; lanes without work share the next
-// lane's start and are passed over), the lattice row, and the run of that
-// row the face covers (coverRow, as coverPixels finds it).
-CP_INLINE RowRun locateRow(
-  const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& ly)
+// Work item `item` of the warp, which lane `owner`'s tetrahedron owns: the
+// lattice row, and the run of that row the face covers (coverRow, as
+// coverPixels finds it).
+CP_INLINE RowRun ownedRow(
+  const RasterShared& sh, const Region& r, uint32_t item, int owner, int& ly)
 {
-  owner = lastStartingBy(sh.start, item);
   const LaneTet& lt = sh.tet[owner];
   const uint32_t local = item - sh.start[owner];
   int k = 0;
@@ -114,18 +107,15 @@ CP_INLINE RowRun locateRow(
   return coverRow(makeFaceRows(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]], b), r, ly);
 }
 
-// Pixel `p` of a step's runs: the run holding it (as locateRow finds lanes),
-// its owner and pixel.
-CP_INLINE int locateRunPixel(
-  const StepRuns& runs, const Region& r, uint32_t p, int& x, int& y, uint32_t& pixel)
+// The same, with the owner found in the lanes' work starts: the last lane
+// whose work starts at or before the item (lanes without work share the
+// next lane's start and are passed over). The host's walk (HostExec.h);
+// the kernels find the owner with warp votes instead (rangeOf).
+CP_INLINE RowRun locateRow(
+  const RasterShared& sh, const Region& r, uint32_t item, int& owner, int& ly)
 {
-  const int j = lastStartingBy(runs.start, p);
-  const int lx = runs.lx0[j] + static_cast<int>(p - runs.start[j]);
-  const int ly = runs.ly[j];
-  x = r.x(lx);
-  y = r.y(ly);
-  pixel = r.index(lx, ly);
-  return runs.owner[j];
+  owner = lastStartingBy(sh.start, item);
+  return ownedRow(sh, r, item, owner, ly);
 }
 
 } // namespace gpu
