@@ -7,7 +7,7 @@
 # carry [".device/variants"] and run each program with the same arguments.
 #
 #   prepare_variants.sh [name:window:blocks[:threads[:tile]] ...]
-#     (default: run 4's a b c d; threads per composite block, default 256;
+#     (default: run 4's a b c d; threads per composite block, default 128;
 #     tile: the width of a warp's tile of pixels, default 8; 0 for rows)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -19,7 +19,7 @@ for spec in "${specs[@]}"; do
   IFS=: read -r name window blocks threads tile <<<"$spec"
   dir="build-variant-$name"
   flags="-DCELLPROJ_COMPOSITE_WINDOW=$window -DCELLPROJ_COMPOSITE_MIN_BLOCKS=$blocks"
-  flags="$flags -DCELLPROJ_COMPOSITE_THREADS=${threads:-256} -DCELLPROJ_COMPOSITE_TILE=${tile:-8}"
+  flags="$flags -DCELLPROJ_COMPOSITE_THREADS=${threads:-128} -DCELLPROJ_COMPOSITE_TILE=${tile:-8}"
   cmake --preset engine-only -B "$dir" -DCELLPROJ_GTEST_DIR="${GTEST_SOURCES:-/usr/src/googletest}" \
     "-DCMAKE_CUDA_FLAGS=$flags" >/dev/null
   cmake --build "$dir" -j"$(nproc)" --target bench_gpu >/dev/null

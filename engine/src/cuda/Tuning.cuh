@@ -18,11 +18,12 @@ namespace gpu
 
 // The composite: Window records held back to restore each pixel's depth
 // order (the fewest registers that order every pixel of the benchmark's
-// frames without a re-sort); Threads a block and MinBlocks blocks that must
-// fit a multiprocessor, which caps registers (it waits on gathers: warps in
-// flight matter, but not at any price in registers); a warp takes a Tile x
-// (32 / Tile) tile of pixels (0: 32 pixels of a row), so its lanes have more
-// alike record counts and share more tetrahedra.
+// frames without a re-sort); Threads a block (fewer warps wait at the
+// block's end for its slowest pixel) and MinBlocks blocks of 256 threads
+// that must fit a multiprocessor, which caps registers (it waits on
+// gathers: warps in flight matter, but not at any price in registers); a
+// warp takes a Tile x (32 / Tile) tile of pixels (0: 32 pixels of a row), so
+// its lanes have more alike record counts and share more tetrahedra.
 template <int Window, int MinBlocks, int Threads, int Tile>
 struct CompositePolicyValues
 {
@@ -38,7 +39,7 @@ struct CompositePolicyValues
 #define CELLPROJ_COMPOSITE_MIN_BLOCKS 3
 #endif
 #ifndef CELLPROJ_COMPOSITE_THREADS
-#define CELLPROJ_COMPOSITE_THREADS 256
+#define CELLPROJ_COMPOSITE_THREADS 128
 #endif
 #ifndef CELLPROJ_COMPOSITE_TILE
 #define CELLPROJ_COMPOSITE_TILE 8
