@@ -6,6 +6,7 @@
 // (scripts/device/prepare_variants.sh makes such builds):
 //   -DCELLPROJ_COMPOSITE_WINDOW= _MIN_BLOCKS= _THREADS= _TILE=
 //   -DCELLPROJ_PER_THREAD_RASTER  (the per-thread count and emit)
+//   -DCELLPROJ_RASTER_MIN_BLOCKS=
 // Host code includes this too (the GPU pipeline's host stand-in).
 #pragma once
 
@@ -50,7 +51,12 @@ using CompositePolicy = CompositePolicyValues<CELLPROJ_COMPOSITE_WINDOW,
 // Counting and emitting records: a warp walks a tetrahedron's face rows
 // (WarpRaster.cuh), or, as the reference the warp kernels are timed
 // against, one thread a tetrahedron (the functors the host stand-in also
-// runs).
+// runs). MinBlocks: blocks of the warp kernels that must fit a
+// multiprocessor, which caps their registers (7: 72; with 1 the compiler
+// took so many that the emit was a third slower).
+#ifndef CELLPROJ_RASTER_MIN_BLOCKS
+#define CELLPROJ_RASTER_MIN_BLOCKS 7
+#endif
 struct RasterPolicy
 {
 #ifdef CELLPROJ_PER_THREAD_RASTER
@@ -58,6 +64,7 @@ struct RasterPolicy
 #else
   static constexpr bool WarpKernels = true;
 #endif
+  static constexpr int MinBlocksPerSM = CELLPROJ_RASTER_MIN_BLOCKS;
 };
 
 // Uploads from the caller's host memory, which is pageable, of at least

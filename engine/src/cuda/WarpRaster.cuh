@@ -167,7 +167,7 @@ __device__ inline uint32_t listWork(uint32_t work, unsigned lane, RasterShared& 
   return total;
 }
 
-__global__ void __launch_bounds__(RasterWarps * 32)
+__global__ void __launch_bounds__(RasterWarps * 32, RasterPolicy::MinBlocksPerSM)
   countKernel(const CountItem c, uint32_t n, Tally* tally)
 {
   __shared__ RasterShared shared[RasterWarps];
@@ -197,7 +197,8 @@ __global__ void __launch_bounds__(RasterWarps * 32)
     reduceTally<RasterWarps * 32>(t, tally);
 }
 
-__global__ void __launch_bounds__(RasterWarps * 32) emitKernel(const EmitItem e, uint32_t n)
+__global__ void __launch_bounds__(RasterWarps * 32, RasterPolicy::MinBlocksPerSM)
+  emitKernel(const EmitItem e, uint32_t n)
 {
   __shared__ RasterShared shared[RasterWarps];
   const unsigned lane = threadIdx.x & 31u, warp = threadIdx.x >> 5;
