@@ -81,11 +81,23 @@ __device__ inline void rankRanges(uint32_t n, unsigned lane, uint32_t* lanes)
   __syncwarp();
 }
 
+// The OR of v over the warp's lanes (one instruction from sm_80 on).
+__device__ inline unsigned warpOr(unsigned v)
+{
+#if defined(__CUDA_ARCH__) && __CUDA_ARCH__ >= 800
+  return __reduce_or_sync(0xffffffffu, v);
+#else
+  for (int o = 16; o > 0; o >>= 1)
+    v |= __shfl_xor_sync(0xffffffffu, v, o);
+  return v;
+#endif
+}
+
 __device__ inline int rangeOf(
   uint32_t start, uint32_t n, uint32_t base, unsigned lane, const uint32_t* lanes, uint32_t& before)
 {
   const bool here = n > 0 && start >= base && start - base < 32u;
-  const unsigned starts = __reduce_or_sync(0xffffffffu, here ? 1u << (start - base) : 0u);
+  const unsigned starts = warpOr(here ? 1u << (start - base) : 0u);
   const int k = static_cast<int>(before + __popc(starts & ((2u << lane) - 1u))) - 1;
   before += static_cast<uint32_t>(__popc(starts));
   return k >= 0 ? static_cast<int>(lanes[k]) : 0;
