@@ -426,15 +426,30 @@ struct Segment
   float dIn, length, sIn, sOut;
 };
 
-CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double px, double py)
+// evaluateRecord on the set-up's values as a caller holds them: the planes
+// as TetSetup keeps them (float) or widened once (double, the GPU's warp
+// emit: a conversion at every record cost it a tenth of its time). The same
+// values either way, so the same segment bit for bit.
+struct RecordSetup
 {
-  const double X = px - t.v[0].x, Y = py - t.v[0].y;
+  double ox, oy, oz, zmin, zmax;
+  const uint8_t* kind;
+  const float* grad;
+  bool constant;
+  float cellScalar;
+};
+
+template <class Real>
+CP_INLINE Segment evaluateRecordOn(
+  const RecordSetup& t, const Real (&plane)[4][3], const DepthMap& dm, double px, double py)
+{
+  const double X = px - t.ox, Y = py - t.oy;
   double zin = t.zmax, zout = t.zmin;
   for (int f = 0; f < 4; ++f)
   {
     if (!t.kind[f])
       continue;
-    const double z = t.plane[f][0] * X + t.plane[f][1] * Y + t.plane[f][2];
+    const double z = plane[f][0] * X + plane[f][1] * Y + plane[f][2];
     if (t.kind[f] == 1)
       zin = z < zin ? z : zin;
     else
@@ -443,7 +458,7 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double p
   zin = zin < t.zmin ? t.zmin : zin;
   zout = zout > t.zmax ? t.zmax : zout;
   zout = zout > zin ? zin : zout;
-  const double oz = t.v[0].z;
+  const double oz = t.oz;
   Segment s;
   // 1 / q at entry and exit (depth / ref); 1 for parallel projections.
   double rin = 1.0, rout = 1.0;
@@ -468,6 +483,13 @@ CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double p
     s.sOut = static_cast<float>((base + t.grad[2] * zout) * rout);
   }
   return s;
+}
+
+CP_INLINE Segment evaluateRecord(const TetSetup& t, const DepthMap& dm, double px, double py)
+{
+  const RecordSetup r = {
+    t.v[0].x, t.v[0].y, t.v[0].z, t.zmin, t.zmax, t.kind, t.grad, t.constant != 0, t.cellScalar};
+  return evaluateRecordOn(r, t.plane, dm, px, py);
 }
 
 // Relative depth (as Segment::dIn) of a tetrahedron's nearest vertex, from

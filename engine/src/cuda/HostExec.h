@@ -154,8 +154,10 @@ public:
           const int lx = run.lx0 + static_cast<int>(i);
           const uint32_t slot = Warp->cursor[owner]++;
           if (slot < Warp->end[owner])
-            emitRecord(Warp->tet[owner].t, Warp->tet[owner].id, e.f, e.maxDepth, e.r.x(lx),
-              e.r.y(ly), e.r.index(lx, ly), slot, e.keys, e.values, e.segments, e.recordTets);
+            emitRecord(
+              cellproj::gpu::laneRecord(Warp->tet[owner], e.f.dm, e.r.x(lx) + 0.5, e.r.y(ly) + 0.5),
+              Warp->tet[owner].id, e.f, e.maxDepth, e.r.x(lx), e.r.y(ly), e.r.index(lx, ly), slot,
+              e.keys, e.values, e.segments, e.recordTets);
         }
       });
       for (int lane = 0; lane < 32; ++lane)

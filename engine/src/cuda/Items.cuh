@@ -398,15 +398,14 @@ struct CountItem
 // The key of a record clipped away (and of padding): after every pixel.
 constexpr uint32_t NoPixel = ~0u;
 
-// One record of tetrahedron t at pixel (x, y), written to `slot`: key (pixel
-// in pass), value (the slot itself, which the composite breaks depth ties
-// with), the clipped segment and, when shading (recordTets set), the
-// tetrahedron's id.
-CP_INLINE void emitRecord(const TetSetup& t, uint32_t id, const Frame& f, const float* maxDepth,
-  int x, int y, uint32_t pixel, uint32_t slot, uint32_t* keys, uint32_t* values, Seg4* segments,
+// One record of tetrahedron `id` at pixel (x, y), its segment s (evaluateRecord
+// at the pixel's centre), written to `slot`: key (pixel in pass), value (the
+// slot itself, which the composite breaks depth ties with), the clipped
+// segment and, when shading (recordTets set), the tetrahedron's id.
+CP_INLINE void emitRecord(Segment s, uint32_t id, const Frame& f, const float* maxDepth, int x,
+  int y, uint32_t pixel, uint32_t slot, uint32_t* keys, uint32_t* values, Seg4* segments,
   uint32_t* recordTets)
 {
-  Segment s = evaluateRecord(t, f.dm, x + 0.5, y + 0.5);
   double nearDepth = f.nearDepth;
   double farDepth = maxDepth ? static_cast<double>(maxDepth[static_cast<size_t>(y) * f.width + x])
                              : static_cast<double>(INFINITY);
@@ -447,7 +446,8 @@ struct EmitPixel
   {
     if (next >= end)
       return;
-    emitRecord(*t, id, *f, maxDepth, x, y, pixel, next, keys, values, segments, recordTets);
+    emitRecord(evaluateRecord(*t, f->dm, x + 0.5, y + 0.5), id, *f, maxDepth, x, y, pixel, next,
+      keys, values, segments, recordTets);
     ++next;
   }
 };

@@ -158,8 +158,8 @@ __device__ inline void walkWork(const Frame& f, const Region& r, uint32_t total,
             sh.cursor[o] = c + static_cast<uint32_t>(__popc(peers));
           const uint32_t slot = c + static_cast<uint32_t>(__popc(peers & ((1u << lane) - 1u)));
           if (slot < sh.end[o])
-            emitRecord(sh.tet[o].t, sh.tet[o].id, f, out.maxDepth, x, y, pixel, slot, out.keys,
-              out.values, out.segments, out.recordTets);
+            emitRecord(laneRecord(sh.tet[o], f.dm, x + 0.5, y + 0.5), sh.tet[o].id, f, out.maxDepth,
+              x, y, pixel, slot, out.keys, out.values, out.segments, out.recordTets);
         }
         __syncwarp();
       }

@@ -11,16 +11,41 @@ namespace cellproj
 namespace gpu
 {
 
-// A lane's tetrahedron as the warp reads it.
+// A lane's tetrahedron as the warp reads it: what its faces' rows and its
+// records need of its set-up (TetSetup), the planes widened to double once
+// (evaluateRecordOn), in at most 224 bytes, so that a block's four warps
+// still leave room for seven blocks a multiprocessor.
 struct LaneTet
 {
-  TetSetup t;
-  uint32_t id;           // its tetrahedron (or piece)
-  FaceBox box[3];        // a tetrahedron has at most three coverage faces
-  uint32_t faceStart[3]; // work items (rows) before face k
+  double plane[4][3];
+  float x[4], y[4]; // the projected vertices
+  float oz, zmin, zmax;
+  float grad[4];
+  float cellScalar;
+  uint32_t id;    // its tetrahedron (or piece)
+  FaceBox box[3]; // a tetrahedron has at most three coverage faces
+  uint8_t kind[4];
   uint8_t face[3];
   uint8_t faces;
+  uint8_t constant;
 };
+static_assert(sizeof(LaneTet) <= 224, "seven blocks of the warp kernels must fit a multiprocessor");
+
+// Vertex i of a lane's tetrahedron, as the coverage functions take it (they
+// read x and y alone).
+CP_INLINE ProjectedVertex laneVertex(const LaneTet& lt, int i)
+{
+  return ProjectedVertex{lt.x[i], lt.y[i], 0.0f, 0.0f};
+}
+
+// The segment of a lane's tetrahedron at pixel centre (px, py):
+// evaluateRecord's, bit for bit.
+CP_INLINE Segment laneRecord(const LaneTet& lt, const DepthMap& dm, double px, double py)
+{
+  const RecordSetup s = {
+    lt.x[0], lt.y[0], lt.oz, lt.zmin, lt.zmax, lt.kind, lt.grad, lt.constant != 0, lt.cellScalar};
+  return evaluateRecordOn(s, lt.plane, dm, px, py);
+}
 
 struct RasterShared
 {
@@ -47,25 +72,39 @@ CP_INLINE uint32_t prepareLane(const Frame& f, const MeshView& m, const Region& 
   pbox = pixelBox(v, f.width, f.height);
   if (!boxMeetsRows(pbox, r))
     return 0;
-  if (setupTetrahedron(v, f.dm, constant, cell, lt.t) != SetupOk)
+  TetSetup t;
+  if (setupTetrahedron(v, f.dm, constant, cell, t) != SetupOk)
   {
     degenerate = true;
     return 0;
   }
+  for (int i = 0; i < 4; ++i)
+  {
+    lt.x[i] = t.v[i].x;
+    lt.y[i] = t.v[i].y;
+    lt.grad[i] = t.grad[i];
+    lt.kind[i] = t.kind[i];
+    for (int c = 0; c < 3; ++c)
+      lt.plane[i][c] = t.plane[i][c];
+  }
+  lt.oz = t.v[0].z;
+  lt.zmin = t.zmin;
+  lt.zmax = t.zmax;
+  lt.constant = t.constant;
+  lt.cellScalar = t.cellScalar;
   uint32_t work = 0;
   int k = 0;
   for (int face = 0; face < 4; ++face)
   {
-    if (!(lt.t.cover & (1u << face)))
+    if (!(t.cover & (1u << face)))
       continue;
     int fv[3];
     faceVertices(face, fv);
     FaceBox b;
-    if (k < 3 && faceBox(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]], f.width, f.height, r, b))
+    if (k < 3 && faceBox(t.v[fv[0]], t.v[fv[1]], t.v[fv[2]], f.width, f.height, r, b))
     {
       lt.box[k] = b;
       lt.face[k] = static_cast<uint8_t>(face);
-      lt.faceStart[k] = work;
       work += static_cast<uint32_t>(b.ny);
       ++k;
     }
@@ -96,15 +135,17 @@ CP_INLINE RowRun ownedRow(
   const RasterShared& sh, const Region& r, uint32_t item, int owner, int& ly)
 {
   const LaneTet& lt = sh.tet[owner];
-  const uint32_t local = item - sh.start[owner];
+  // The item's face: the rows of the faces before it come first.
+  uint32_t local = item - sh.start[owner];
   int k = 0;
-  while (k + 1 < lt.faces && local >= lt.faceStart[k + 1])
-    ++k;
+  while (k + 1 < lt.faces && local >= static_cast<uint32_t>(lt.box[k].ny))
+    local -= static_cast<uint32_t>(lt.box[k++].ny);
   const FaceBox& b = lt.box[k];
-  ly = b.ly0 + static_cast<int>(local - lt.faceStart[k]);
+  ly = b.ly0 + static_cast<int>(local);
   int fv[3];
   faceVertices(lt.face[k], fv);
-  return coverRow(makeFaceRows(lt.t.v[fv[0]], lt.t.v[fv[1]], lt.t.v[fv[2]], b), r, ly);
+  return coverRow(
+    makeFaceRows(laneVertex(lt, fv[0]), laneVertex(lt, fv[1]), laneVertex(lt, fv[2]), b), r, ly);
 }
 
 // The same, with the owner found in the lanes' work starts: the last lane
