@@ -428,8 +428,8 @@ struct Segment
 
 // evaluateRecord on the set-up's values as a caller holds them: the planes
 // as TetSetup keeps them (float) or widened once (double, the GPU's warp
-// emit: a conversion at every record cost it a tenth of its time). The same
-// values either way, so the same segment bit for bit.
+// emit: converting them at every record drew a tenth of its stall samples).
+// The same values either way, so the same segment bit for bit.
 struct RecordSetup
 {
   double ox, oy, oz, zmin, zmax;

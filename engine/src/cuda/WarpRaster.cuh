@@ -67,8 +67,8 @@ __device__ inline uint32_t laneScan(uint32_t v, unsigned lane, uint32_t& total)
 // Each lane holds a range [start, start + n) of a list the warp walks 32
 // items at a time, the ranges ascending in lane order; an item belongs to
 // the last range with items that starts at or before it (lastStartingBy's
-// answer, without its search: in the count and emit kernels that search
-// took a fifth of the issue slots). rankRanges lists the lanes with items
+// answer, without its search, which was the emit's most executed code:
+// nearly a tenth of its instructions). rankRanges lists the lanes with items
 // in lane order; rangeOf then gives, for item base + lane, the lane whose
 // range holds it: the ranges starting in [base, base + 32) as bits (one
 // warp reduction), those up to the item counted, plus the ranges that
