@@ -20,9 +20,6 @@ import shlex
 import subprocess
 import time
 
-COLUMNS = ["GPU ms (wall)", "extract", "effect", "sort", "composite", "device MiB"]
-
-
 def table_rows(text):
     """bench_gpu's first table, as dicts by column name."""
     header, rows = None, []
@@ -81,7 +78,9 @@ def main():
                     text = p.stdout
                 except subprocess.TimeoutExpired as e:
                     text = e.stdout.decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
-                log.write(f"$ {' '.join(cmd)}\n{text}\n")
+                # Paths under $OUT as $OUT: the log names no machine's folders.
+                shown = " ".join(cmd).replace(out.rstrip("/") + "/", "$OUT/")
+                log.write(f"$ {shown}\n{text}\n")
                 log.flush()
                 for row in table_rows(text):
                     key = (row.get("tets"), row.get("image"))
