@@ -388,8 +388,12 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   EXPECT_GT(s.passes, 2);
   EXPECT_GE(s.meshSweeps, s.passes);
   EXPECT_LT(s.meshSweeps, firstSweeps);
+  // Each pass's first chunk was sent beside the composite of the pass
+  // before: only the frame's first chunk was sent when it was needed.
+  EXPECT_EQ(s.coldChunkSends, 1);
   std::cout << "[" << GetParam() << "] slabs of z: " << s.passes << " passes, " << s.meshSweeps
-            << " sweeps (the frame before " << firstSweeps << ")\n";
+            << " sweeps (the frame before " << firstSweeps << "), " << s.coldChunkSends
+            << " chunks sent only when needed\n";
   // The camera turned a little: the new strips start from the old first
   // one, whose records the planning sweep emitted.
   const double turned[3] = {2.25, 1.45, 2.9};
@@ -423,6 +427,7 @@ TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
   o.blocksToRender = 3;
   expectMatchesSerial(mesh, cm, v, o, &s);
   EXPECT_EQ(s.blocksRendered, 3);
+  EXPECT_EQ(s.coldChunkSends, 1) << "each block's first chunk sent beside the block before";
   // Parallel, sampled, opaque geometry.
   o = streamed(mesh);
   expectMatchesSerial(mesh, cm, scenes::makeView(64, 70, eye, Origin, false, 1.9), o);

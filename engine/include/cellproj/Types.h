@@ -321,6 +321,10 @@ struct RenderStats
   // GPU: times this frame sent the tetrahedra through the device (0: they
   // are resident; else 1 to plan the passes and 1 per pass).
   int meshSweeps = 0;
+  // GPU: chunks of a streamed mesh whose send began only when a sweep
+  // needed them, not beside the chunk or the pass before (1 a frame: the
+  // first).
+  int coldChunkSends = 0;
 };
 
 } // namespace cellproj

@@ -191,6 +191,8 @@ private:
   uint64_t countPass(FrameState& st, const Region& r);
   void planStreamed(FrameState& st);
   bool sweepPass(FrameState& st, const Region& r, uint64_t& total);
+  std::vector<uint64_t> chunksReaching(const FrameState& st, const Region& r);
+  void sendAhead(FrameState& st, const Region& r);
   void prepareFrame(const Mesh& mesh, const ColorMap& colorMap, const View& view,
     const FramePlan& layout, uint64_t meshBudget, FrameState& st, RenderStats& stats);
   uint64_t passCapacity(uint64_t budget, size_t pixels, uint64_t records, bool shading);
@@ -413,7 +415,7 @@ struct FramePipeline<Exec>::FrameState
   };
   std::vector<ChunkAt> chunks;
   uint64_t liveTotal = 0, uploaded = 0;
-  int sweeps = 0;
+  int sweeps = 0, coldSends = 0;
   NormalSource normals;     // shading
   Tally plan;               // a: records of the whole image; b: degenerate tetrahedra
   int side = 1, blocks = 1; // the hash window
@@ -759,6 +761,8 @@ void FramePipeline<Exec>::runPasses(FrameState& st, const View& view, const Rend
       StreamedFirstRows = r.ly1; // the next frame's planning sweep emits these rows
     ++st.passes;
     st.records += total;
+    if (Residency.streamed && !queue.empty())
+      sendAhead(st, queue.front());
     if (total > 0)
       compositePass(st, r, static_cast<uint32_t>(total));
 
@@ -814,6 +818,7 @@ void FramePipeline<Exec>::finishImage(const FrameState& st, const RenderOptions&
   stats.pixelsResorted = composited.b;
   stats.tetrahedraWithRecords = st.liveTotal;
   stats.meshSweeps = st.sweeps;
+  stats.coldChunkSends = st.coldSends;
   stats.meshUploadBytes += st.uploaded;
   stats.passes = st.passes;
   stats.hashBlocks = st.blocks;

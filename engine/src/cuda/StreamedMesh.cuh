@@ -61,7 +61,10 @@ void FramePipeline<Exec>::loadChunk(FrameState& st, uint64_t c, int64_t next)
   if (st.loaded != static_cast<int64_t>(c))
   {
     if (st.sending != static_cast<int64_t>(c))
+    {
       sendChunk(st, c, 1 - st.slot);
+      ++st.coldSends;
+    }
     // What the kernels wait for: the part of the send they did not hide.
     Ex.begin(Stage::Transfer);
     Ex.awaitSend();
@@ -168,6 +171,29 @@ void FramePipeline<Exec>::planStreamed(FrameState& st)
     sendChunk(st, st.chunks.front().index, 1 - st.slot);
 }
 
+// The chunks with records in r's rows, front to back.
+template <class Exec>
+std::vector<uint64_t> FramePipeline<Exec>::chunksReaching(const FrameState& st, const Region& r)
+{
+  std::vector<uint64_t> reach;
+  for (const auto& chunk : st.chunks)
+    if (boxMeetsRows(PixelBox{0, 0, chunk.y0, chunk.y1}, r))
+      reach.push_back(chunk.index);
+  return reach;
+}
+
+// Starts sending the first chunk that the pass over r sweeps, so that it
+// travels beside the composite of the pass before instead of after it.
+template <class Exec>
+void FramePipeline<Exec>::sendAhead(FrameState& st, const Region& r)
+{
+  if (st.sending >= 0 || r.pixels() == 0)
+    return;
+  const std::vector<uint64_t> reach = chunksReaching(st, r);
+  if (!reach.empty() && static_cast<int64_t>(reach.front()) != st.loaded)
+    sendChunk(st, reach.front(), 1 - st.slot);
+}
+
 // One pass of a streamed mesh: each chunk with records in r's rows is sent
 // again, counted in r, ordered and emitted after the chunks before it (a
 // pass of a screen strip sends only the chunks that reach it). False, with
@@ -179,10 +205,7 @@ bool FramePipeline<Exec>::sweepPass(FrameState& st, const Region& r, uint64_t& t
   reserveRecords(std::min<uint64_t>(st.capacity, st.plan.a), 1.0, st.capacity, false);
   ++st.sweeps;
   total = 0;
-  std::vector<uint64_t> reach;
-  for (const auto& chunk : st.chunks)
-    if (boxMeetsRows(PixelBox{0, 0, chunk.y0, chunk.y1}, r))
-      reach.push_back(chunk.index);
+  const std::vector<uint64_t> reach = chunksReaching(st, r);
   for (size_t k = 0; k < reach.size(); ++k)
   {
     loadChunk(st, reach[k], k + 1 < reach.size() ? static_cast<int64_t>(reach[k + 1]) : -1);
