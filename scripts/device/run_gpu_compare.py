@@ -53,11 +53,12 @@ def main():
     log = open(os.path.join(out, args.name + ".log"), "w")
     md = [
         f"CUDA backend, bench_gpu, A = {args.a}, B = {args.b}; {args.rounds} rounds of A then B,"
-        " each build's fastest median frame (wall) and that run's stage times (ms)",
+        " each build's fastest median frame (wall) and that run's stage times (ms;"
+        " transfer: what the kernels waited for)",
         "",
         "| case | tets | image | A wall | B wall | B / A | A sort | B sort | A composite | B composite"
-        " | A device MiB | B device MiB |",
-        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        " | A transfer | B transfer | A device MiB | B device MiB |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     images = []
     for ci, case in enumerate(c.strip() for c in args.cases.split(";") if c.strip()):
@@ -99,7 +100,7 @@ def main():
             md.append(
                 f"| `{case}` | {key[0]} | {key[1]} | {a['GPU ms (wall)']} | {b['GPU ms (wall)']}"
                 f" | {ratio:.3f} | {a['sort']} | {b['sort']} | {a['composite']} | {b['composite']}"
-                f" | {a['device MiB']} | {b['device MiB']} |"
+                f" | {a['transfer']} | {b['transfer']} | {a['device MiB']} | {b['device MiB']} |"
             )
         pa, pb = (os.path.join(out, f"{args.name}-case{ci}-{n}.ppm") for n in ("A", "B"))
         if os.path.exists(pa) and os.path.exists(pb):
