@@ -8,7 +8,7 @@
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
 //             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
 //             [--nodes N] [--sampled N] [--zoom Z] [--mesh-budgets 0,8192]
-//             [--cpu-target AVX2]
+//             [--cpu-target AVX2] [--tile N]
 //
 // --nodes N renders with an N-node colour map (a smooth preset's, see
 // scenes::denseColorMap) instead of the 5-node one: what the node count costs.
@@ -19,6 +19,8 @@
 // --cpu-target NAME runs the CPU backend's vector kernels on that Highway
 // target (AVX2, AVX3, ...) instead of the widest this CPU has: what the
 // vector width does to the OpenMP backend's scaling with threads.
+// --tile N gives the CPU backend N-pixel tiles (RenderOptions::tileSize)
+// instead of its default.
 // --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
 // mapper asks for them (RenderOptions::bytes: the device converts the image
 // to 8-bit RGBA and only that comes back; "bytes" beside the image size).
@@ -166,6 +168,7 @@ struct Options
   std::vector<int> budgetsMiB = {0, 16384};
   std::vector<int> meshBudgetsMiB = {0};
   int res = 1024, frames = 12, cpuFrames = 3, hires = 4096, bytes = 0, nodes = 0, sampled = 0;
+  int tile = 0; // 0: RenderOptions' default
   double zoom = 1.0;
   std::string out, image, main = "cuda";
 };
@@ -233,6 +236,8 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     opt.integration = Integration::Sampled;
     opt.samplesPerCell = o.sampled;
   }
+  if (o.tile > 0)
+    opt.tileSize = o.tile;
   opt.memoryBudget = budgetMiB << 20;
   opt.meshBudget = meshBudgetMiB << 20;
   opt.bytes = bytes;
@@ -415,6 +420,8 @@ int main(int argc, char** argv)
       o.sampled = std::atoi(b.c_str());
     else if (a == "--mesh-budgets")
       o.meshBudgetsMiB = parseList(b);
+    else if (a == "--tile")
+      o.tile = std::atoi(b.c_str());
     else if (a == "--zoom")
       o.zoom = std::max(1e-3, std::atof(b.c_str()));
     else if (a == "--cpu-target" && !useRecordColorTarget(b))
