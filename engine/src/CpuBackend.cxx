@@ -212,7 +212,7 @@ private:
     const RenderOptions& options, Image& image, RenderStats& stats, std::string& error);
   struct FrameData;
   bool gather(const FrameData& fd, uint32_t id, ProjectedVertex v[4], float& cell) const;
-  bool transparent(const FrameData& fd, const ProjectedVertex v[4], float cell) const;
+  bool transparent(const FrameData& fd, uint32_t id, const ProjectedVertex v[4], float cell) const;
   void projectVertices(FrameData& fd, int threads);
   void clipNearTetrahedra(FrameData& fd, int threads);
   void clipNearTetrahedron(FrameData& fd, uint32_t t);
@@ -247,7 +247,11 @@ struct CpuBackend::FrameData
   RenderOptions options;
   int tileSize, tilesX, tilesY;
   std::vector<ProjectedVertex> projected;
-  std::vector<uint8_t> inFront;       // vertex beyond the near plane (perspective)
+  std::vector<uint8_t> inFront; // vertex beyond the near plane (perspective)
+  // Each vertex's colour-map interval (colorMapInterval of its scalar; -1
+  // for NaN), where binning asks which tetrahedra are transparent: once a
+  // vertex instead of twice a tetrahedron.
+  std::vector<int32_t> vertexInterval;
   std::vector<ProjectedVertex> extra; // near-clipped pieces, 4 vertices each
   std::vector<float> extraScalar;
   std::vector<uint32_t> extraParent;
@@ -322,10 +326,25 @@ bool CpuBackend::gather(const FrameData& fd, uint32_t id, ProjectedVertex v[4], 
   return true;
 }
 
-bool CpuBackend::transparent(const FrameData& fd, const ProjectedVertex v[4], float cell) const
+bool CpuBackend::transparent(
+  const FrameData& fd, uint32_t id, const ProjectedVertex v[4], float cell) const
 {
   if (fd.mesh->cellScalars)
     return transparentBetween(fd.cm, cell, cell);
+  if (!fd.cm.visibleBefore)
+    return false;
+  if (id < fd.mesh->numTetrahedra && !fd.vertexInterval.empty())
+  {
+    // transparentBetween of the scalars' range, from the intervals of its
+    // ends: colorMapInterval does not decrease with the scalar.
+    const int32_t* vi = fd.mesh->tetrahedra[id].v;
+    const int32_t k0 = fd.vertexInterval[vi[0]], k1 = fd.vertexInterval[vi[1]];
+    const int32_t k2 = fd.vertexInterval[vi[2]], k3 = fd.vertexInterval[vi[3]];
+    const int32_t a = std::min(std::min(k0, k1), std::min(k2, k3));
+    const int32_t b = std::max(std::max(k0, k1), std::max(k2, k3));
+    if (a >= 0) // no NaN among them
+      return fd.cm.visibleBefore[b + 1] == fd.cm.visibleBefore[a];
+  }
   const float lo = std::min(std::min(v[0].s, v[1].s), std::min(v[2].s, v[3].s));
   const float hi = std::max(std::max(v[0].s, v[1].s), std::max(v[2].s, v[3].s));
   return transparentBetween(fd.cm, lo, hi);
@@ -344,6 +363,16 @@ void CpuBackend::projectVertices(FrameData& fd, int threads)
     toEye(f, m.vertices[i], e);
     const bool ok = projectEye(f, e, m.vertices[i].s, fd.projected[i]);
     fd.inFront[i] = static_cast<uint8_t>(ok && (!f.perspective || -e[2] > f.nearDepth));
+  }
+  const bool intervals = fd.cm.visibleBefore && !m.cellScalars;
+  fd.vertexInterval.resize(intervals ? m.numVertices : 0);
+  if (!intervals)
+    return;
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int64_t i = 0; i < m.numVertices; ++i)
+  {
+    const float sv = fd.projected[i].s;
+    fd.vertexInterval[i] = sv == sv ? colorMapInterval(fd.cm, sv) : -1;
   }
 }
 
@@ -492,7 +521,7 @@ void CpuBackend::binTetrahedra(FrameData& fd, int threads)
       float cell;
       if (!gather(fd, id, v, cell))
         continue;
-      if (transparent(fd, v, cell))
+      if (transparent(fd, id, v, cell))
       {
         range = Transparent;
         ++transparentCount;
@@ -1205,8 +1234,8 @@ bool CpuBackend::renderFrame(const Mesh& mesh, const ColorMap& colorMap, const V
   size_t work = (fd.tileTets.capacity() - std::min(fd.tileTets.capacity(), tets)) * 4 +
     fd.tileStart.capacity() * 4 + image.rgba.capacity() * 4;
   stats.meshFrameBytes = fd.projected.capacity() * sizeof(ProjectedVertex) + fd.inFront.capacity() +
-    (fd.normals.capacity() + fd.vertexGrads.capacity()) * 4 + fd.tileRange.capacity() * 8 +
-    std::min(fd.tileTets.capacity(), tets) * 4;
+    fd.vertexInterval.capacity() * 4 + (fd.normals.capacity() + fd.vertexGrads.capacity()) * 4 +
+    fd.tileRange.capacity() * 8 + std::min(fd.tileTets.capacity(), tets) * 4;
   for (const auto& sc : Scratches)
   {
     stats.records += sc.records;
