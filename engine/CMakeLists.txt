@@ -3,6 +3,7 @@
 set(sources
   src/Backend.cxx
   src/CpuBackend.cxx
+  src/cpu/NarrowCover.cxx
   src/cpu/RecordColors.cxx
   src/cpu/SortKeys.cxx
   src/cpu/TetRecords.cxx
@@ -42,11 +43,12 @@ if(hwy_FOUND)
 else()
   message(STATUS "CellProjection: Highway not found (libhwy-dev): scalar CPU kernels")
 endif()
-# tetRecords must round as the scalar evaluateRecord does, step by step: no
+# tetRecords and narrowCover must round as the scalar evaluateRecord does, step by step: no
 # fused multiply-adds (the scalar code is built for x86-64's baseline, which
 # has none; the kernel's AVX2 and AVX-512 targets have them).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(src/cpu/TetRecords.cxx PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  set_source_files_properties(src/cpu/TetRecords.cxx src/cpu/NarrowCover.cxx
+    PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 # src/: the kernels' per-target re-include (HWY_TARGET_INCLUDE) is found there.
 target_include_directories(CellProjectionEngine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

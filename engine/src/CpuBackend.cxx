@@ -8,6 +8,7 @@
 // records, groups them by pixel with a counting sort, and composites each
 // pixel front to back.
 #include "CpuBackend.h"
+#include "cpu/NarrowCover.h"
 #include "cpu/RecordColors.h"
 #include "cpu/SortKeys.h"
 #include "cpu/TetRecords.h"
@@ -124,6 +125,7 @@ struct Scratch
   RecordBatch batch;
   std::vector<float> scale;
   TetPixels pixels;          // FrameData::vectorGeometry: a tetrahedron's pixels and records
+  NarrowBatch narrow;        // and narrow tetrahedra waiting to be covered together
   std::vector<uint8_t> done; // opaque, or not in this block
   uint64_t records = 0, composited = 0;
   int64_t degenerate = 0;
@@ -754,6 +756,37 @@ void CpuBackend::extractChunk(
   region.ly0 = latticeCeil(rect.y0, block.y, S);
   region.ly1 = latticeFloor(rect.y1, block.y, S) + 1;
   const TileMask tile = {s.done.data(), rect.x0, rect.y0, tw};
+  // Pixel (x, y)'s record of tetrahedron id, unless the pixel is done; the
+  // planes are set up with the first.
+  auto emit = [&](TetSetup& t, uint32_t id, bool& planes, int x, int y) {
+    const uint32_t p = tile.index(x, y);
+    if (s.done[p])
+      return;
+    if (!planes)
+      setupPlanes(t), planes = true;
+    keepRecord(f, *fd.view, x, y, p, id, evaluateRecord(t, f.dm, x + 0.5, y + 0.5), s);
+  };
+  // Narrow tetrahedra wait in s.narrow until a vector of them is covered at
+  // once (narrowCover); the batch is emptied before any other tetrahedron's
+  // records, so the records keep the set-ups' order.
+  NarrowBatch& narrow = s.narrow;
+  narrow.n = 0;
+  auto flushNarrow = [&] {
+    if (!narrow.n)
+      return;
+    narrowCover(region, narrow);
+    for (int i = 0; i < narrow.n; ++i)
+    {
+      const uint32_t k = narrow.item[i];
+      const NarrowLattice& l = narrow.box[i];
+      bool planes = false;
+      for (int slot = 0; slot < 4; ++slot)
+        for (int c = 0; c < narrow.hits[i][slot]; ++c)
+          emit(s.setups[k], s.setupIds[k], planes, region.x(l.lx0 + slot % 2),
+            region.y(l.ly0 + slot / 2));
+    }
+    narrow.n = 0;
+  };
   for (size_t k = 0; k < s.setups.size(); ++k)
   {
     TetSetup& t = s.setups[k];
@@ -761,6 +794,24 @@ void CpuBackend::extractChunk(
     const uint32_t id = s.setupIds[k];
     if (box.empty())
       continue; // most tetrahedra of a far view cover no pixel centre
+    if (narrowBox(box))
+    {
+      const NarrowLattice l = narrowLattice(box, region);
+      if (!l.nx || !l.ny)
+        continue; // none of its pixels is in this block
+      if (fd.vectorGeometry)
+      {
+        narrow.add(t, l, static_cast<uint32_t>(k));
+        if (narrow.full())
+          flushNarrow();
+        continue;
+      }
+      bool planes = false;
+      auto at = [&](int x, int y, uint32_t) { emit(t, id, planes, x, y); };
+      coverNarrowBox(t, l, region, at);
+      continue;
+    }
+    flushNarrow();
     // The box holds about area / S^2 pixels of this block.
     const int area = (box.x1 - box.x0 + 1) * (box.y1 - box.y0 + 1);
     if (fd.vectorGeometry && area >= VectorCoverage::MinBoxPixels * S * S)
@@ -778,16 +829,10 @@ void CpuBackend::extractChunk(
       continue;
     }
     bool planes = false;
-    auto emit = [&](int x, int y, uint32_t) {
-      const uint32_t p = tile.index(x, y);
-      if (s.done[p])
-        return;
-      if (!planes)
-        setupPlanes(t), planes = true;
-      keepRecord(f, *fd.view, x, y, p, id, evaluateRecord(t, f.dm, x + 0.5, y + 0.5), s);
-    };
-    coverPixels(t, f.width, f.height, region, emit);
+    auto at = [&](int x, int y, uint32_t) { emit(t, id, planes, x, y); };
+    coverPixels(t, f.width, f.height, region, at);
   }
+  flushNarrow();
   s.records += s.items.size() - before;
   if (!fd.vectorRecords)
     return;

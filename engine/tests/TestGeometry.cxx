@@ -5,10 +5,17 @@
 #include "Scenes.h"
 #include "cellproj/Frame.h"
 #include "cellproj/Geometry.h"
+#include "cpu/NarrowCover.h"
+#include "cpu/RecordColors.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iostream>
 #include <random>
+#include <string>
+#include <tuple>
+#include <vector>
 
 namespace
 {
@@ -228,4 +235,141 @@ TEST(Geometry, RowSpansCoverExactlyTheTestedPixels)
   }
   EXPECT_GT(checked, 1000);
   EXPECT_GT(pixels, 50000);
+}
+
+namespace
+{
+// Tetrahedra whose pixel boxes are narrow (narrowBox), each with a region to
+// cover: within a pixel or two, vertices on pixel centres and edges (ties),
+// slivers, at the image's borders, on hash-block lattices and in cut
+// regions.
+struct NarrowCase
+{
+  cellproj::TetSetup t;
+  cellproj::PixelBox box;
+  cellproj::Region r;
+};
+constexpr int NarrowW = 40, NarrowH = 30;
+
+std::vector<NarrowCase> narrowCases()
+{
+  std::mt19937 rng(9);
+  const int W = NarrowW, H = NarrowH;
+  std::uniform_real_distribution<float> ux(-1.0f, W + 1.0f), uy(-1.0f, H + 1.0f), uz(0.1f, 1.0f),
+    near(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> half(-2, 2);
+  std::vector<NarrowCase> cases;
+  for (int trial = 0; trial < 20000; ++trial)
+  {
+    cellproj::ProjectedVertex v[4];
+    const int mode = trial % 3;
+    const float cx = ux(rng), cy = uy(rng);
+    for (int i = 0; i < 4; ++i)
+    {
+      if (mode == 0) // within a pixel or so
+        v[i] = {cx + near(rng), cy + near(rng), uz(rng), 0.0f};
+      else if (mode == 1) // on the half-pixel grid: through centres and corners
+        v[i] = {
+          std::floor(cx) + 0.5f * half(rng), std::floor(cy) + 0.5f * half(rng), uz(rng), 0.0f};
+      else // slivers: two vertices almost together
+        v[i] = {cx + (i < 2 ? 1e-5f * near(rng) : near(rng)),
+          cy + (i < 2 ? 1e-5f * near(rng) : near(rng)), uz(rng), 0.0f};
+    }
+    NarrowCase c;
+    const cellproj::DepthMap dm = {1, 1.0, 1.0};
+    if (cellproj::setupTetrahedron(v, dm, 0, 0.0f, c.t) != cellproj::SetupOk)
+      continue;
+    c.box = cellproj::pixelBox(c.t.v, W, H);
+    if (!cellproj::narrowBox(c.box))
+      continue;
+    const int side = 1 + trial % 3;
+    cellproj::Region& r = c.r;
+    r.side = side;
+    r.bx = static_cast<int>(rng() % side);
+    r.by = static_cast<int>(rng() % side);
+    r.lw = cellproj::latticeFloor(W - 1, r.bx, side) + 1;
+    // A tile's part of the lattice: cut on every side now and then.
+    const bool cut = trial % 4 == 0;
+    r.ly0 = cut ? cellproj::latticeCeil(H / 2, r.by, side) : 0;
+    r.ly1 = cellproj::latticeFloor(H - 1, r.by, side) + 1;
+    r.lx0 = cut ? cellproj::latticeCeil(W / 3, r.bx, side) : 0;
+    r.lx1 = cut ? cellproj::latticeFloor(2 * W / 3, r.bx, side) + 1 : r.lw;
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+using Hits = std::vector<std::tuple<int, int, uint32_t>>;
+} // namespace
+
+// coverNarrowBox stands in for coverPixels where a tetrahedron's pixel box
+// is at most 2 x 2 (the CPU's far views): the same pixels, as often.
+TEST(Geometry, NarrowBoxesCoverWhatCoverPixelsCovers)
+{
+  int checked = 0, pixels = 0;
+  for (const NarrowCase& c : narrowCases())
+  {
+    Hits want, got;
+    auto intoWant = [&](int x, int y, uint32_t p) { want.emplace_back(x, y, p); };
+    auto intoGot = [&](int x, int y, uint32_t p) { got.emplace_back(x, y, p); };
+    const uint32_t nw = cellproj::coverPixels(c.t, NarrowW, NarrowH, c.r, intoWant);
+    const uint32_t ng =
+      cellproj::coverNarrowBox(c.t, cellproj::narrowLattice(c.box, c.r), c.r, intoGot);
+    std::sort(want.begin(), want.end());
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, want) << "case " << checked << " side " << c.r.side;
+    EXPECT_EQ(ng, nw);
+    ++checked;
+    pixels += static_cast<int>(nw);
+  }
+  EXPECT_GT(checked, 10000);
+  EXPECT_GT(pixels, 3000);
+  std::cout << "narrow boxes: " << checked << " tetrahedra, " << pixels << " pixels\n";
+}
+
+// narrowCover, a vector of tetrahedra at a time, on every instruction set
+// it was compiled for that this CPU runs: coverNarrowBox's pixels, as often
+// and in its order, batch after batch (the last one part full).
+TEST(Geometry, NarrowCoverMatchesCoverNarrowBoxOnEveryTarget)
+{
+  const std::vector<NarrowCase> cases = narrowCases();
+  Hits want;
+  for (const NarrowCase& c : cases)
+  {
+    auto into = [&](int x, int y, uint32_t p) { want.emplace_back(x, y, p); };
+    cellproj::coverNarrowBox(c.t, cellproj::narrowLattice(c.box, c.r), c.r, into);
+  }
+  for (const std::string& target : cellproj::recordColorTargets())
+  {
+    ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
+    SCOPED_TRACE(target);
+    Hits got;
+    // One region a batch, as the backend's: cases in runs of one region.
+    cellproj::NarrowBatch b;
+    for (size_t i = 0; i < cases.size();)
+    {
+      b.n = 0;
+      const size_t first = i;
+      for (; i < cases.size() && !b.full() && cases[i].r.side == cases[first].r.side &&
+           cases[i].r.bx == cases[first].r.bx && cases[i].r.by == cases[first].r.by &&
+           cases[i].r.ly0 == cases[first].r.ly0 && cases[i].r.lx0 == cases[first].r.lx0 &&
+           cases[i].r.lx1 == cases[first].r.lx1;
+           ++i)
+        b.add(
+          cases[i].t, cellproj::narrowLattice(cases[i].box, cases[i].r), static_cast<uint32_t>(i));
+      const cellproj::Region& r = cases[first].r;
+      cellproj::narrowCover(r, b);
+      for (int k = 0; k < b.n; ++k)
+        for (int slot = 0; slot < 4; ++slot)
+          for (int h = 0; h < b.hits[k][slot]; ++h)
+          {
+            const int lx = b.box[k].lx0 + slot % 2, ly = b.box[k].ly0 + slot / 2;
+            got.emplace_back(r.x(lx), r.y(ly), r.index(lx, ly));
+          }
+    }
+    ASSERT_EQ(got.size(), want.size());
+    EXPECT_EQ(got, want);
+  }
+  cellproj::useRecordColorTarget("");
+  EXPECT_GT(want.size(), 3000u);
 }

@@ -300,4 +300,84 @@ CP_INLINE uint32_t coverPixels(const TetSetup& t, int width, int height, const R
   return n;
 }
 
+// Whether coverNarrowBox may stand in for coverPixels: a pixel box at most
+// two columns wide and two rows high (a far view's tetrahedra).
+CP_INLINE bool narrowBox(const PixelBox& b)
+{
+  return !b.empty() && b.x1 - b.x0 <= 1 && b.y1 - b.y0 <= 1;
+}
+
+// A narrow box's lattice pixels in a region: columns [lx0, lx0 + nx) and
+// rows [ly0, ly0 + ny), nx and ny at most 2 (none when either is 0).
+struct NarrowLattice
+{
+  int lx0, ly0, nx, ny;
+};
+
+// The lattice pixels of region r in pixel box b, cut as faceBox cuts a
+// face's.
+CP_INLINE NarrowLattice narrowLattice(const PixelBox& b, const Region& r)
+{
+  int ly0 = latticeCeil(b.y0, r.by, r.side), ly1 = latticeFloor(b.y1, r.by, r.side);
+  ly0 = ly0 > r.ly0 ? ly0 : r.ly0;
+  ly1 = ly1 < r.ly1 - 1 ? ly1 : r.ly1 - 1;
+  int lx0 = latticeCeil(b.x0, r.bx, r.side), lx1 = latticeFloor(b.x1, r.bx, r.side);
+  lx0 = lx0 > r.lx0 ? lx0 : r.lx0;
+  lx1 = lx1 < r.lw - 1 ? lx1 : r.lw - 1;
+  lx1 = lx1 < r.lx1 - 1 ? lx1 : r.lx1 - 1;
+  const bool any = lx0 <= lx1 && ly0 <= ly1;
+  return NarrowLattice{lx0, ly0, any ? lx1 - lx0 + 1 : 0, any ? ly1 - ly0 + 1 : 0};
+}
+
+// coverPixels for a tetrahedron whose pixel box (pixelBox) is narrowBox,
+// given its lattice pixels in r (narrowLattice): each is tested against
+// each coverage face, so that no face finds its own box or walks its rows.
+// The same pixels: one lies in a face's box (faceBox) exactly when its
+// centre lies within the face's float bounds (ceil(lo - 0.5) <= x is
+// lo <= x + 0.5, both exact in double), a face box is within the
+// tetrahedron's, and a row of at most two columns has no column between the
+// two that coverRow tests. f is called pixel by pixel (rows, then columns),
+// each pixel's faces in coverPixels' order; NarrowCover.cxx does the same a
+// vector of tetrahedra at a time.
+template <class F>
+CP_INLINE uint32_t coverNarrowBox(const TetSetup& t, const NarrowLattice& b, const Region& r, F& f)
+{
+  if (!b.nx || !b.ny)
+    return 0;
+  float lo[4][2], hi[4][2];
+  int faces[4], nf = 0;
+  for (int face = 0; face < 4; ++face)
+  {
+    if (!(t.cover & (1u << face)))
+      continue;
+    int fv[3];
+    faceVertices(face, fv);
+    const ProjectedVertex &p = t.v[fv[0]], &q = t.v[fv[1]], &s = t.v[fv[2]];
+    lo[nf][0] = min3(p.x, q.x, s.x);
+    hi[nf][0] = max3(p.x, q.x, s.x);
+    lo[nf][1] = min3(p.y, q.y, s.y);
+    hi[nf][1] = max3(p.y, q.y, s.y);
+    faces[nf++] = face;
+  }
+  uint32_t n = 0;
+  for (int ly = b.ly0; ly < b.ly0 + b.ny; ++ly)
+    for (int lx = b.lx0; lx < b.lx0 + b.nx; ++lx)
+    {
+      const double px = r.x(lx) + 0.5, py = r.y(ly) + 0.5;
+      for (int k = 0; k < nf; ++k)
+      {
+        if (!(px >= lo[k][0] && px <= hi[k][0] && py >= lo[k][1] && py <= hi[k][1]))
+          continue;
+        int fv[3];
+        faceVertices(faces[k], fv);
+        if (insideTriangle(t.v[fv[0]], t.v[fv[1]], t.v[fv[2]], px, py))
+        {
+          f(r.x(lx), r.y(ly), r.index(lx, ly));
+          ++n;
+        }
+      }
+    }
+  return n;
+}
+
 } // namespace cellproj

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The pixels of tetrahedra whose pixel boxes are narrow (narrowBox: at most
+// 2 x 2 pixels, most tetrahedra of a far view or of a mesh with more cells
+// than pixels), a SIMD vector of tetrahedra at a time: coverNarrowBox
+// (Coverage.h) with each lane a tetrahedron, in double, with the scalar
+// edge tests' operations in their order (the file is compiled without FMA
+// contraction), so the pixels are the scalar set and come back in its
+// order. coverNarrowBox is what this mirrors; TestNarrowCover checks every
+// instruction set against it.
+#pragma once
+
+#include "cellproj/Coverage.h"
+
+#include <cstdint>
+
+namespace cellproj
+{
+
+// Tetrahedra (set up as far as coverage needs: setupCoverage) whose boxes
+// are narrow, with their boxes' lattice pixels in the region (narrowLattice).
+// narrowCover fills hits: for each, how many of its coverage faces hold each
+// box pixel's centre, pixel (lx0 + i % 2, ly0 + i / 2) at hits[i] (0 where
+// the box has no such pixel).
+struct NarrowBatch
+{
+  static constexpr int capacity = 64;
+  int n = 0;
+  const TetSetup* tet[capacity];
+  NarrowLattice box[capacity];
+  uint32_t item[capacity]; // the caller's index of each
+  uint8_t hits[capacity][4];
+  bool full() const { return n == capacity; }
+  void add(const TetSetup& t, const NarrowLattice& b, uint32_t i)
+  {
+    tet[n] = &t;
+    box[n] = b;
+    item[n] = i;
+    ++n;
+  }
+};
+
+// Fills b.hits for the batch's tetrahedra, on the widest vectors this CPU
+// has (coverNarrowBox's counts where Highway is not built in). r is the
+// region the boxes were cut to.
+void narrowCover(const Region& r, NarrowBatch& b);
+
+} // namespace cellproj
