@@ -766,24 +766,27 @@ void CpuBackend::extractChunk(
       setupPlanes(t), planes = true;
     keepRecord(f, *fd.view, x, y, p, id, evaluateRecord(t, f.dm, x + 0.5, y + 0.5), s);
   };
-  // Narrow tetrahedra wait in s.narrow until a vector of them is covered at
-  // once (narrowCover); the batch is emptied before any other tetrahedron's
-  // records, so the records keep the set-ups' order.
+  // Narrow tetrahedra wait in s.narrow until a vector of them is covered,
+  // and their records evaluated, at once (narrowCover); the batch is emptied
+  // before any other tetrahedron's records, so the records keep the
+  // set-ups' order.
   NarrowBatch& narrow = s.narrow;
   narrow.n = 0;
   auto flushNarrow = [&] {
     if (!narrow.n)
       return;
-    narrowCover(region, narrow);
+    narrowCover(region, f.dm, narrow);
     for (int i = 0; i < narrow.n; ++i)
     {
-      const uint32_t k = narrow.item[i];
       const NarrowLattice& l = narrow.box[i];
-      bool planes = false;
       for (int slot = 0; slot < 4; ++slot)
         for (int c = 0; c < narrow.hits[i][slot]; ++c)
-          emit(s.setups[k], s.setupIds[k], planes, region.x(l.lx0 + slot % 2),
-            region.y(l.ly0 + slot / 2));
+        {
+          const int x = region.x(l.lx0 + slot % 2), y = region.y(l.ly0 + slot / 2);
+          const uint32_t p = tile.index(x, y);
+          if (!s.done[p])
+            keepRecord(f, *fd.view, x, y, p, s.setupIds[narrow.item[i]], narrow.seg[i][slot], s);
+        }
     }
     narrow.n = 0;
   };

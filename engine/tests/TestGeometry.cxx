@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <iostream>
 #include <random>
 #include <string>
@@ -251,9 +252,10 @@ struct NarrowCase
 };
 constexpr int NarrowW = 40, NarrowH = 30;
 
-std::vector<NarrowCase> narrowCases()
+std::vector<NarrowCase> narrowCases(const cellproj::DepthMap& dm = {1, 1.0, 1.0})
 {
   std::mt19937 rng(9);
+  std::uniform_real_distribution<float> us(-2.0f, 3.0f);
   const int W = NarrowW, H = NarrowH;
   std::uniform_real_distribution<float> ux(-1.0f, W + 1.0f), uy(-1.0f, H + 1.0f), uz(0.1f, 1.0f),
     near(-1.0f, 1.0f);
@@ -274,10 +276,11 @@ std::vector<NarrowCase> narrowCases()
       else // slivers: two vertices almost together
         v[i] = {cx + (i < 2 ? 1e-5f * near(rng) : near(rng)),
           cy + (i < 2 ? 1e-5f * near(rng) : near(rng)), uz(rng), 0.0f};
+      v[i].s = us(rng);
     }
     NarrowCase c;
-    const cellproj::DepthMap dm = {1, 1.0, 1.0};
-    if (cellproj::setupTetrahedron(v, dm, 0, 0.0f, c.t) != cellproj::SetupOk)
+    const int constant = trial % 5 == 0; // cell scalars
+    if (cellproj::setupCoverage(v, dm, constant, us(rng), c.t) != cellproj::SetupOk)
       continue;
     c.box = cellproj::pixelBox(c.t.v, W, H);
     if (!cellproj::narrowBox(c.box))
@@ -327,49 +330,78 @@ TEST(Geometry, NarrowBoxesCoverWhatCoverPixelsCovers)
   std::cout << "narrow boxes: " << checked << " tetrahedra, " << pixels << " pixels\n";
 }
 
-// narrowCover, a vector of tetrahedra at a time, on every instruction set
-// it was compiled for that this CPU runs: coverNarrowBox's pixels, as often
-// and in its order, batch after batch (the last one part full).
-TEST(Geometry, NarrowCoverMatchesCoverNarrowBoxOnEveryTarget)
+namespace
 {
-  const std::vector<NarrowCase> cases = narrowCases();
+bool sameSegment(const cellproj::Segment& a, const cellproj::Segment& b)
+{
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+void checkNarrowCover(const cellproj::DepthMap& dm)
+{
+  const std::vector<NarrowCase> cases = narrowCases(dm);
   Hits want;
+  std::vector<cellproj::Segment> wantSeg;
   for (const NarrowCase& c : cases)
   {
-    auto into = [&](int x, int y, uint32_t p) { want.emplace_back(x, y, p); };
+    cellproj::TetSetup t = c.t;
+    cellproj::setupPlanes(t);
+    auto into = [&](int x, int y, uint32_t p) {
+      want.emplace_back(x, y, p);
+      wantSeg.push_back(cellproj::evaluateRecord(t, dm, x + 0.5, y + 0.5));
+    };
     cellproj::coverNarrowBox(c.t, cellproj::narrowLattice(c.box, c.r), c.r, into);
   }
-  for (const std::string& target : cellproj::recordColorTargets())
+  Hits got;
+  std::vector<cellproj::Segment> gotSeg;
+  // One region a batch, as the backend's: cases in runs of one region.
+  cellproj::NarrowBatch b;
+  for (size_t i = 0; i < cases.size();)
   {
-    ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
-    SCOPED_TRACE(target);
-    Hits got;
-    // One region a batch, as the backend's: cases in runs of one region.
-    cellproj::NarrowBatch b;
-    for (size_t i = 0; i < cases.size();)
-    {
-      b.n = 0;
-      const size_t first = i;
-      for (; i < cases.size() && !b.full() && cases[i].r.side == cases[first].r.side &&
-           cases[i].r.bx == cases[first].r.bx && cases[i].r.by == cases[first].r.by &&
-           cases[i].r.ly0 == cases[first].r.ly0 && cases[i].r.lx0 == cases[first].r.lx0 &&
-           cases[i].r.lx1 == cases[first].r.lx1;
-           ++i)
-        b.add(
-          cases[i].t, cellproj::narrowLattice(cases[i].box, cases[i].r), static_cast<uint32_t>(i));
-      const cellproj::Region& r = cases[first].r;
-      cellproj::narrowCover(r, b);
-      for (int k = 0; k < b.n; ++k)
-        for (int slot = 0; slot < 4; ++slot)
-          for (int h = 0; h < b.hits[k][slot]; ++h)
-          {
-            const int lx = b.box[k].lx0 + slot % 2, ly = b.box[k].ly0 + slot / 2;
-            got.emplace_back(r.x(lx), r.y(ly), r.index(lx, ly));
-          }
-    }
-    ASSERT_EQ(got.size(), want.size());
-    EXPECT_EQ(got, want);
+    b.n = 0;
+    const size_t first = i;
+    for (; i < cases.size() && !b.full() && cases[i].r.side == cases[first].r.side &&
+         cases[i].r.bx == cases[first].r.bx && cases[i].r.by == cases[first].r.by &&
+         cases[i].r.ly0 == cases[first].r.ly0 && cases[i].r.lx0 == cases[first].r.lx0 &&
+         cases[i].r.lx1 == cases[first].r.lx1;
+         ++i)
+      b.add(
+        cases[i].t, cellproj::narrowLattice(cases[i].box, cases[i].r), static_cast<uint32_t>(i));
+    const cellproj::Region& r = cases[first].r;
+    cellproj::narrowCover(r, dm, b);
+    for (int k = 0; k < b.n; ++k)
+      for (int slot = 0; slot < 4; ++slot)
+        for (int h = 0; h < b.hits[k][slot]; ++h)
+        {
+          const int lx = b.box[k].lx0 + slot % 2, ly = b.box[k].ly0 + slot / 2;
+          got.emplace_back(r.x(lx), r.y(ly), r.index(lx, ly));
+          gotSeg.push_back(b.seg[k][slot]);
+        }
   }
-  cellproj::useRecordColorTarget("");
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_EQ(got, want);
+  int differ = 0;
+  for (size_t i = 0; i < gotSeg.size(); ++i)
+    differ += !sameSegment(gotSeg[i], wantSeg[i]);
+  EXPECT_EQ(differ, 0) << "of " << gotSeg.size() << " records";
   EXPECT_GT(want.size(), 3000u);
+}
+} // namespace
+
+// narrowCover, a vector of tetrahedra at a time, on every instruction set
+// it was compiled for that this CPU runs, in perspective and parallel:
+// coverNarrowBox's pixels, as often and in its order, batch after batch (the
+// last one part full), and each pixel's record bit for bit evaluateRecord's
+// after setupPlanes.
+TEST(Geometry, NarrowCoverMatchesCoverNarrowBoxOnEveryTarget)
+{
+  for (const cellproj::DepthMap dm :
+    {cellproj::DepthMap{1, 3.0, 0.01}, cellproj::DepthMap{0, 2.0, 0.5}})
+    for (const std::string& target : cellproj::recordColorTargets())
+    {
+      ASSERT_TRUE(cellproj::useRecordColorTarget(target)) << target;
+      SCOPED_TRACE(target + (dm.perspective ? " perspective" : " parallel"));
+      checkNarrowCover(dm);
+    }
+  cellproj::useRecordColorTarget("");
 }

@@ -64,12 +64,101 @@ HWY_INLINE VD max3(VD a, VD b, VD c)
   return hn::Max(hn::Max(a, b), c);
 }
 
-void NarrowCover(const Region& r, NarrowBatch& b)
+// Lane j's tetrahedron's set-up, as evaluateRecordOn reads it.
+struct LaneSetup
+{
+  VD ox, oy, oz, zmin, zmax, g[4], cell;
+  VD plane[4][3]; // setupPlanes' floats, widened
+  MD entry[4], exit[4];
+  MD constant;
+};
+
+constexpr int MaxLanes = HWY_MAX_BYTES / sizeof(double);
+
+// setupPlanes for the lanes' tetrahedra: relativeVertices, then each face's
+// normal, its plane (rounded to float, as TetSetup keeps it) and whether the
+// ray enters or leaves through it.
+HWY_INLINE void lanePlanes(DD d, const double (&vz)[4][MaxLanes], const double (&vx)[4][MaxLanes],
+  const double (&vy)[4][MaxLanes], LaneSetup& ls)
+{
+  const hn::Rebind<float, DD> df;
+  VD P[4][3];
+  const VD x0 = hn::Load(d, vx[0]), y0 = hn::Load(d, vy[0]), z0 = hn::Load(d, vz[0]);
+  for (int i = 0; i < 4; ++i)
+  {
+    P[i][0] = hn::Sub(hn::Load(d, vx[i]), x0);
+    P[i][1] = hn::Sub(hn::Load(d, vy[i]), y0);
+    P[i][2] = hn::Sub(hn::Load(d, vz[i]), z0);
+  }
+  const VD zero = hn::Zero(d);
+  for (int f = 0; f < 4; ++f)
+  {
+    int fv[3];
+    faceVertices(f, fv);
+    const VD* p0 = P[fv[0]];
+    const VD* p1 = P[fv[1]];
+    const VD* p2 = P[fv[2]];
+    const VD u[3] = {hn::Sub(p1[0], p0[0]), hn::Sub(p1[1], p0[1]), hn::Sub(p1[2], p0[2])};
+    const VD w[3] = {hn::Sub(p2[0], p0[0]), hn::Sub(p2[1], p0[1]), hn::Sub(p2[2], p0[2])};
+    const VD n0 = hn::Sub(hn::Mul(u[1], w[2]), hn::Mul(u[2], w[1]));
+    const VD n1 = hn::Sub(hn::Mul(u[2], w[0]), hn::Mul(u[0], w[2]));
+    const VD n2 = hn::Sub(hn::Mul(u[0], w[1]), hn::Mul(u[1], w[0]));
+    const VD nl2 = hn::Add(hn::Add(hn::Mul(n0, n0), hn::Mul(n1, n1)), hn::Mul(n2, n2));
+    const MD seen = hn::Gt(hn::Mul(n2, n2), hn::Mul(hn::Set(d, 1e-18), nl2));
+    const VD invN = hn::Div(hn::Set(d, -1.0), n2);
+    const VD pa = hn::Mul(n0, invN), pb = hn::Mul(n1, invN);
+    const VD pc = hn::Sub(hn::Sub(p0[2], hn::Mul(pa, p0[0])), hn::Mul(pb, p0[1]));
+    const VD plane[3] = {pa, pb, pc};
+    for (int k = 0; k < 3; ++k)
+      ls.plane[f][k] = hn::IfThenElse(seen, hn::PromoteTo(d, hn::DemoteTo(df, plane[k])), zero);
+    const VD at = hn::Add(hn::Add(hn::Mul(pa, P[f][0]), hn::Mul(pb, P[f][1])), pc);
+    const MD in = hn::Lt(P[f][2], at);
+    ls.entry[f] = hn::And(seen, in);
+    ls.exit[f] = hn::AndNot(in, seen);
+  }
+}
+
+// evaluateRecordOn at the lanes' (px, py): segment fields into out[4] (dIn,
+// length, sIn, sOut), each rounded to float once.
+HWY_INLINE void laneRecord(DD d, const LaneSetup& t, const DepthMap& dm, VD px, VD py, VD (&out)[4])
+{
+  const VD X = hn::Sub(px, t.ox), Y = hn::Sub(py, t.oy);
+  VD zin = t.zmax, zout = t.zmin;
+  for (int f = 0; f < 4; ++f)
+  {
+    const VD z =
+      hn::Add(hn::Add(hn::Mul(t.plane[f][0], X), hn::Mul(t.plane[f][1], Y)), t.plane[f][2]);
+    zin = hn::IfThenElse(hn::And(t.entry[f], hn::Lt(z, zin)), z, zin);
+    zout = hn::IfThenElse(hn::And(t.exit[f], hn::Gt(z, zout)), z, zout);
+  }
+  zin = hn::IfThenElse(hn::Lt(zin, t.zmin), t.zmin, zin);
+  zout = hn::IfThenElse(hn::Gt(zout, t.zmax), t.zmax, zout);
+  zout = hn::IfThenElse(hn::Gt(zout, zin), zin, zout);
+  const VD one = hn::Set(d, 1.0);
+  VD rin = one, rout = one;
+  if (dm.perspective)
+  {
+    const VD c = hn::Set(d, dm.c);
+    rin = hn::Div(one, hn::Add(one, hn::Mul(c, hn::Add(t.oz, zin))));
+    rout = hn::Div(one, hn::Add(one, hn::Mul(c, hn::Add(t.oz, zout))));
+  }
+  const double rcs = dm.perspective ? dm.ref * dm.c : dm.c;
+  out[0] = hn::Mul(hn::Mul(hn::Set(d, -rcs), hn::Add(t.oz, zin)), rin);
+  out[1] = hn::Mul(hn::Mul(hn::Mul(hn::Set(d, rcs), hn::Sub(zin, zout)), rin), rout);
+  const VD base = hn::Add(hn::Add(hn::Mul(t.g[0], X), hn::Mul(t.g[1], Y)), t.g[3]);
+  out[2] = hn::IfThenElse(t.constant, t.cell, hn::Mul(hn::Add(base, hn::Mul(t.g[2], zin)), rin));
+  out[3] = hn::IfThenElse(t.constant, t.cell, hn::Mul(hn::Add(base, hn::Mul(t.g[2], zout)), rout));
+}
+
+void NarrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
 {
   const DD d;
   const int N = static_cast<int>(hn::Lanes(d));
-  constexpr int MaxLanes = HWY_MAX_BYTES / sizeof(double);
-  HWY_ALIGN double vx[4][MaxLanes], vy[4][MaxLanes], px[4][MaxLanes], py[4][MaxLanes];
+  HWY_ALIGN double vx[4][MaxLanes], vy[4][MaxLanes], vz[4][MaxLanes];
+  HWY_ALIGN double px[4][MaxLanes], py[4][MaxLanes];
+  // The set-up's values evaluateRecord reads, per lane.
+  HWY_ALIGN double zmin[MaxLanes], zmax[MaxLanes], grad[4][MaxLanes], cell[MaxLanes],
+    constant[MaxLanes];
   HWY_ALIGN double cover[4][MaxLanes], slot[4][MaxLanes];
   for (int g = 0; g < b.n; g += N)
   {
@@ -80,10 +169,16 @@ void NarrowCover(const Region& r, NarrowBatch& b)
       const int i = g + (j < lanes ? j : lanes - 1);
       const TetSetup& t = *b.tet[i];
       const NarrowLattice& l = b.box[i];
+      zmin[j] = t.zmin;
+      zmax[j] = t.zmax;
+      cell[j] = t.cellScalar;
+      constant[j] = t.constant ? 1.0 : 0.0;
       for (int k = 0; k < 4; ++k)
       {
         vx[k][j] = t.v[k].x;
         vy[k][j] = t.v[k].y;
+        vz[k][j] = t.v[k].z;
+        grad[k][j] = t.grad[k];
         cover[k][j] = (t.cover >> k) & 1u ? 1.0 : 0.0;
         const int sx = k % 2, sy = k / 2;
         px[k][j] = r.x(l.lx0 + sx) + 0.5;
@@ -134,12 +229,42 @@ void NarrowCover(const Region& r, NarrowBatch& b)
         hits[k] = hn::Add(hits[k], hn::IfThenElseZero(in, one));
       }
     }
-    for (int k = 0; k < 4; ++k)
+    bool any = false;
+    for (int k = 0; k < slots; ++k)
     {
       HWY_ALIGN double h[MaxLanes];
       hn::Store(hits[k], d, h);
       for (int j = 0; j < lanes; ++j)
-        b.hits[g + j][k] = static_cast<uint8_t>(h[j]);
+        any |= (b.hits[g + j][k] = static_cast<uint8_t>(h[j])) != 0;
+    }
+    for (int k = slots; k < 4; ++k)
+      for (int j = 0; j < lanes; ++j)
+        b.hits[g + j][k] = 0;
+    if (!any)
+      continue; // most of a far view's tetrahedra have no record
+    LaneSetup ls;
+    lanePlanes(d, vz, vx, vy, ls);
+    ls.ox = hn::Load(d, vx[0]);
+    ls.oy = hn::Load(d, vy[0]);
+    ls.oz = hn::Load(d, vz[0]);
+    ls.zmin = hn::Load(d, zmin);
+    ls.zmax = hn::Load(d, zmax);
+    for (int k = 0; k < 4; ++k)
+      ls.g[k] = hn::Load(d, grad[k]);
+    ls.cell = hn::Load(d, cell);
+    ls.constant = hn::Ne(hn::Load(d, constant), hn::Zero(d));
+    const hn::Rebind<float, DD> df;
+    for (int k = 0; k < slots; ++k)
+    {
+      if (hn::AllFalse(d, hn::Gt(hits[k], hn::Zero(d))))
+        continue;
+      VD seg[4];
+      laneRecord(d, ls, dm, X[k], Y[k], seg);
+      HWY_ALIGN float field[4][MaxLanes];
+      for (int c = 0; c < 4; ++c)
+        hn::Store(hn::DemoteTo(df, seg[c]), df, field[c]);
+      for (int j = 0; j < lanes; ++j)
+        b.seg[g + j][k] = Segment{field[0][j], field[1][j], field[2][j], field[3][j]};
     }
   }
 }
@@ -157,10 +282,10 @@ namespace cellproj
 HWY_EXPORT(NarrowCover);
 #endif
 
-void narrowCover(const Region& r, NarrowBatch& b)
+void narrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
 {
 #if CELLPROJ_HAVE_HWY
-  HWY_DYNAMIC_DISPATCH(NarrowCover)(r, b);
+  HWY_DYNAMIC_DISPATCH(NarrowCover)(r, dm, b);
 #else
   for (int i = 0; i < b.n; ++i)
   {
@@ -174,6 +299,11 @@ void narrowCover(const Region& r, NarrowBatch& b)
       ++h[(ly - l.ly0) * 2 + (lx - l.lx0)];
     };
     coverNarrowBox(*b.tet[i], l, r, count);
+    TetSetup t = *b.tet[i];
+    setupPlanes(t);
+    for (int k = 0; k < 4; ++k)
+      if (h[k])
+        b.seg[i][k] = evaluateRecord(t, dm, r.x(l.lx0 + k % 2) + 0.5, r.y(l.ly0 + k / 2) + 0.5);
   }
 #endif
 }

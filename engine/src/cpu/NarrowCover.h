@@ -5,8 +5,9 @@
 // (Coverage.h) with each lane a tetrahedron, in double, with the scalar
 // edge tests' operations in their order (the file is compiled without FMA
 // contraction), so the pixels are the scalar set and come back in its
-// order. coverNarrowBox is what this mirrors; TestNarrowCover checks every
-// instruction set against it.
+// order, and their records bit for bit evaluateRecord's. coverNarrowBox,
+// setupPlanes and evaluateRecord are what this mirrors; TestGeometry checks
+// every instruction set against them.
 #pragma once
 
 #include "cellproj/Coverage.h"
@@ -20,7 +21,9 @@ namespace cellproj
 // are narrow, with their boxes' lattice pixels in the region (narrowLattice).
 // narrowCover fills hits: for each, how many of its coverage faces hold each
 // box pixel's centre, pixel (lx0 + i % 2, ly0 + i / 2) at hits[i] (0 where
-// the box has no such pixel).
+// the box has no such pixel); and for each pixel with hits its record,
+// evaluateRecord's after setupPlanes (the tetrahedron's TetSetup is not
+// changed).
 struct NarrowBatch
 {
   static constexpr int capacity = 64;
@@ -29,6 +32,7 @@ struct NarrowBatch
   NarrowLattice box[capacity];
   uint32_t item[capacity]; // the caller's index of each
   uint8_t hits[capacity][4];
+  Segment seg[capacity][4];
   bool full() const { return n == capacity; }
   void add(const TetSetup& t, const NarrowLattice& b, uint32_t i)
   {
@@ -39,9 +43,9 @@ struct NarrowBatch
   }
 };
 
-// Fills b.hits for the batch's tetrahedra, on the widest vectors this CPU
-// has (coverNarrowBox's counts where Highway is not built in). r is the
-// region the boxes were cut to.
-void narrowCover(const Region& r, NarrowBatch& b);
+// Fills b.hits and b.seg for the batch's tetrahedra, on the widest vectors
+// this CPU has (coverNarrowBox's counts and evaluateRecord where Highway is
+// not built in). r is the region the boxes were cut to.
+void narrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b);
 
 } // namespace cellproj
