@@ -662,7 +662,9 @@ bool boxDone(const PixelBox& b, const TileRect& rect, const std::vector<uint8_t>
 // Set up tetrahedra order[begin, end) of the tile, in that order, as far as
 // coverage needs: the planes follow with a tetrahedron's first record (most
 // tetrahedra of a far view have none). Where some pixels are done, those
-// whose box holds only done pixels are left out before their set-up.
+// whose box holds only done pixels are left out before their set-up. On
+// vectors (FrameData::vectorGeometry), those with a narrow box are only
+// copied: extractChunk sets them up with their records (narrowCover).
 constexpr size_t SetupPrefetch = 16;
 void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t begin, size_t end,
   bool someOpaque, Scratch& s) const
@@ -704,8 +706,21 @@ void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t be
     float cell = copy && constant ? s.cells[i] : 0.0f;
     if (!copy)
       gather(fd, id, local, cell);
-    if (someOpaque && boxDone(pixelBox(v, fd.frame.width, fd.frame.height), rect, s.done))
+    const PixelBox box = pixelBox(v, fd.frame.width, fd.frame.height);
+    if (someOpaque && boxDone(box, rect, s.done))
       continue;
+    if (fd.vectorGeometry && narrowBox(box))
+    {
+      // Set up with its records, a vector of them at once (extractChunk).
+      TetSetup& t = s.setups[n];
+      for (int j = 0; j < 4; ++j)
+        t.v[j] = v[j];
+      t.constant = static_cast<uint8_t>(constant);
+      t.cellScalar = cell;
+      s.setupIds.push_back(id);
+      ++n;
+      continue;
+    }
     if (setupCoverage(v, fd.frame.dm, constant, cell, s.setups[n]) != SetupOk)
     {
       countDegenerate(fd.frame, rect, v, s);
@@ -778,6 +793,11 @@ void CpuBackend::extractChunk(
     narrowCover(region, f.dm, narrow);
     for (int i = 0; i < narrow.n; ++i)
     {
+      if (narrow.degenerate[i])
+      {
+        countDegenerate(f, rect, narrow.tet[i]->v, s);
+        continue;
+      }
       const NarrowLattice& l = narrow.box[i];
       for (int slot = 0; slot < 4; ++slot)
         for (int c = 0; c < narrow.hits[i][slot]; ++c)
@@ -800,15 +820,17 @@ void CpuBackend::extractChunk(
     if (narrowBox(box))
     {
       const NarrowLattice l = narrowLattice(box, region);
-      if (!l.nx || !l.ny)
-        continue; // none of its pixels is in this block
       if (fd.vectorGeometry)
       {
+        // Added with no pixels in this block too: the set-up says whether
+        // it is degenerate.
         narrow.add(t, l, static_cast<uint32_t>(k));
         if (narrow.full())
           flushNarrow();
         continue;
       }
+      if (!l.nx || !l.ny)
+        continue; // none of its pixels is in this block
       bool planes = false;
       auto at = [&](int x, int y, uint32_t) { emit(t, id, planes, x, y); };
       coverNarrowBox(t, l, region, at);

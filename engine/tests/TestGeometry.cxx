@@ -246,9 +246,10 @@ namespace
 // regions.
 struct NarrowCase
 {
-  cellproj::TetSetup t;
+  cellproj::TetSetup t; // set up unless degenerate
   cellproj::PixelBox box;
   cellproj::Region r;
+  bool degenerate;
 };
 constexpr int NarrowW = 40, NarrowH = 30;
 
@@ -280,8 +281,18 @@ std::vector<NarrowCase> narrowCases(const cellproj::DepthMap& dm = {1, 1.0, 1.0}
     }
     NarrowCase c;
     const int constant = trial % 5 == 0; // cell scalars
-    if (cellproj::setupCoverage(v, dm, constant, us(rng), c.t) != cellproj::SetupOk)
-      continue;
+    const float cell = us(rng);
+    if (mode == 2 && trial % 7 == 0) // flat: degenerate
+      v[3] = {0.5f * (v[0].x + v[1].x), 0.5f * (v[0].y + v[1].y), 0.5f * (v[0].z + v[1].z), v[3].s};
+    c.degenerate = cellproj::setupCoverage(v, dm, constant, cell, c.t) != cellproj::SetupOk;
+    if (c.degenerate)
+    {
+      // What the backend hands narrowCover: the vertices and scalars alone.
+      for (int i = 0; i < 4; ++i)
+        c.t.v[i] = v[i];
+      c.t.constant = static_cast<uint8_t>(constant);
+      c.t.cellScalar = cell;
+    }
     c.box = cellproj::pixelBox(c.t.v, W, H);
     if (!cellproj::narrowBox(c.box))
       continue;
@@ -312,6 +323,8 @@ TEST(Geometry, NarrowBoxesCoverWhatCoverPixelsCovers)
   int checked = 0, pixels = 0;
   for (const NarrowCase& c : narrowCases())
   {
+    if (c.degenerate)
+      continue;
     Hits want, got;
     auto intoWant = [&](int x, int y, uint32_t p) { want.emplace_back(x, y, p); };
     auto intoGot = [&](int x, int y, uint32_t p) { got.emplace_back(x, y, p); };
@@ -342,8 +355,12 @@ void checkNarrowCover(const cellproj::DepthMap& dm)
   const std::vector<NarrowCase> cases = narrowCases(dm);
   Hits want;
   std::vector<cellproj::Segment> wantSeg;
+  std::vector<bool> wantDegenerate, gotDegenerate;
   for (const NarrowCase& c : cases)
   {
+    wantDegenerate.push_back(c.degenerate);
+    if (c.degenerate)
+      continue;
     cellproj::TetSetup t = c.t;
     cellproj::setupPlanes(t);
     auto into = [&](int x, int y, uint32_t p) {
@@ -370,6 +387,10 @@ void checkNarrowCover(const cellproj::DepthMap& dm)
     const cellproj::Region& r = cases[first].r;
     cellproj::narrowCover(r, dm, b);
     for (int k = 0; k < b.n; ++k)
+    {
+      gotDegenerate.push_back(b.degenerate[k]);
+      if (b.degenerate[k])
+        continue;
       for (int slot = 0; slot < 4; ++slot)
         for (int h = 0; h < b.hits[k][slot]; ++h)
         {
@@ -377,7 +398,10 @@ void checkNarrowCover(const cellproj::DepthMap& dm)
           got.emplace_back(r.x(lx), r.y(ly), r.index(lx, ly));
           gotSeg.push_back(b.seg[k][slot]);
         }
+    }
   }
+  EXPECT_EQ(gotDegenerate, wantDegenerate);
+  EXPECT_GT(std::count(wantDegenerate.begin(), wantDegenerate.end(), true), 20);
   ASSERT_EQ(got.size(), want.size());
   EXPECT_EQ(got, want);
   int differ = 0;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // narrowCover, compiled by Highway for each instruction set it knows and
-// chosen at run time. Lane j holds tetrahedron j of a group: for each
-// coverage face, its edges as makeEdgeTest prepares them (the endpoints'
+// chosen at run time. Lane j holds tetrahedron j of a group: its set-up as
+// setupCoverage and setupPlanes compute it, and for each coverage face its
+// edges as makeEdgeTest prepares them (the endpoints'
 // canonical order by selects, the differences in double), then for each of
 // the box's four pixel slots the bounds test and the three edgeContains of
 // coverNarrowBox. Comparisons pick as the scalar's ternaries do; the
@@ -75,14 +76,10 @@ struct LaneSetup
 
 constexpr int MaxLanes = HWY_MAX_BYTES / sizeof(double);
 
-// setupPlanes for the lanes' tetrahedra: relativeVertices, then each face's
-// normal, its plane (rounded to float, as TetSetup keeps it) and whether the
-// ray enters or leaves through it.
-HWY_INLINE void lanePlanes(DD d, const double (&vz)[4][MaxLanes], const double (&vx)[4][MaxLanes],
-  const double (&vy)[4][MaxLanes], LaneSetup& ls)
+// relativeVertices for the lanes' tetrahedra.
+HWY_INLINE void laneRelative(DD d, const double (&vx)[4][MaxLanes], const double (&vy)[4][MaxLanes],
+  const double (&vz)[4][MaxLanes], VD (&P)[4][3])
 {
-  const hn::Rebind<float, DD> df;
-  VD P[4][3];
   const VD x0 = hn::Load(d, vx[0]), y0 = hn::Load(d, vy[0]), z0 = hn::Load(d, vz[0]);
   for (int i = 0; i < 4; ++i)
   {
@@ -90,6 +87,79 @@ HWY_INLINE void lanePlanes(DD d, const double (&vz)[4][MaxLanes], const double (
     P[i][1] = hn::Sub(hn::Load(d, vy[i]), y0);
     P[i][2] = hn::Sub(hn::Load(d, vz[i]), z0);
   }
+}
+
+// setupCoverage for the lanes' tetrahedra (vertices (vx, vy, vz), scalars
+// vs): the w range and the scalar's gradient, rounded to float as TetSetup
+// keeps them, each face's cover bit, and the lanes that are not degenerate.
+HWY_INLINE MD laneCoverage(DD d, const DepthMap& dm, const double (&vx)[4][MaxLanes],
+  const double (&vy)[4][MaxLanes], const double (&vz)[4][MaxLanes], const double (&vs)[4][MaxLanes],
+  const VD (&P)[4][3], LaneSetup& ls, MD (&cover)[4])
+{
+  const hn::Rebind<float, DD> df;
+  auto toFloat = [&](VD v) { return hn::PromoteTo(d, hn::DemoteTo(df, v)); };
+  const VD zero = hn::Zero(d);
+  VD st[4];
+  VD zmin = zero, zmax = zero;
+  for (int i = 0; i < 4; ++i)
+  {
+    const VD ratio = dm.perspective
+      ? hn::Add(hn::Set(d, 1.0), hn::Mul(hn::Set(d, dm.c), hn::Load(d, vz[i])))
+      : hn::Set(d, 1.0);
+    st[i] = hn::Mul(hn::Load(d, vs[i]), ratio);
+    zmin = hn::IfThenElse(hn::Lt(P[i][2], zmin), P[i][2], zmin);
+    zmax = hn::IfThenElse(hn::Gt(P[i][2], zmax), P[i][2], zmax);
+  }
+  ls.zmin = toFloat(zmin);
+  ls.zmax = toFloat(zmax);
+  const VD* a = P[1];
+  const VD* b = P[2];
+  const VD* c = P[3];
+  const VD bc[3] = {hn::Sub(hn::Mul(b[1], c[2]), hn::Mul(b[2], c[1])),
+    hn::Sub(hn::Mul(b[2], c[0]), hn::Mul(b[0], c[2])),
+    hn::Sub(hn::Mul(b[0], c[1]), hn::Mul(b[1], c[0]))};
+  const VD det = hn::Add(hn::Add(hn::Mul(a[0], bc[0]), hn::Mul(a[1], bc[1])), hn::Mul(a[2], bc[2]));
+  auto length2 = [&](const VD* v) {
+    return hn::Add(hn::Add(hn::Mul(v[0], v[0]), hn::Mul(v[1], v[1])), hn::Mul(v[2], v[2]));
+  };
+  const VD bound = hn::Mul(hn::Mul(hn::Mul(hn::Set(d, 1e-14), length2(a)), length2(b)), length2(c));
+  const VD sum = hn::Add(hn::Add(hn::Add(st[0], st[1]), st[2]), st[3]);
+  // Finite: x - x is 0 (NaN for infinities and NaN).
+  const MD ok = hn::And(hn::Gt(hn::Mul(det, det), bound), hn::Eq(hn::Sub(sum, sum), zero));
+  const VD invDet = hn::Div(hn::Set(d, 1.0), det);
+  const VD r1 = hn::Sub(st[1], st[0]), r2 = hn::Sub(st[2], st[0]), r3 = hn::Sub(st[3], st[0]);
+  const VD ca[3] = {hn::Sub(hn::Mul(c[1], a[2]), hn::Mul(c[2], a[1])),
+    hn::Sub(hn::Mul(c[2], a[0]), hn::Mul(c[0], a[2])),
+    hn::Sub(hn::Mul(c[0], a[1]), hn::Mul(c[1], a[0]))};
+  const VD ab[3] = {hn::Sub(hn::Mul(a[1], b[2]), hn::Mul(a[2], b[1])),
+    hn::Sub(hn::Mul(a[2], b[0]), hn::Mul(a[0], b[2])),
+    hn::Sub(hn::Mul(a[0], b[1]), hn::Mul(a[1], b[0]))};
+  for (int i = 0; i < 3; ++i)
+    ls.g[i] = toFloat(hn::Mul(
+      hn::Add(hn::Add(hn::Mul(r1, bc[i]), hn::Mul(r2, ca[i])), hn::Mul(r3, ab[i])), invDet));
+  ls.g[3] = toFloat(st[0]);
+  // triangleArea2 of each face: edgeValue of its first edge at its third
+  // vertex.
+  for (int f = 0; f < 4; ++f)
+  {
+    int fv[3];
+    faceVertices(f, fv);
+    const VD ax = hn::Load(d, vx[fv[0]]), ay = hn::Load(d, vy[fv[0]]);
+    const VD cx = hn::Load(d, vx[fv[2]]), cy = hn::Load(d, vy[fv[2]]);
+    const LaneEdge e = laneEdge(d, ax, ay, hn::Load(d, vx[fv[1]]), hn::Load(d, vy[fv[1]]));
+    const VD area2 =
+      hn::Mul(e.sign, hn::Sub(hn::Mul(e.dx, hn::Sub(cy, e.oy)), hn::Mul(e.dy, hn::Sub(cx, e.ox))));
+    cover[f] = hn::And(ok, hn::Gt(area2, zero));
+  }
+  return ok;
+}
+
+// setupPlanes for the lanes' tetrahedra (relative vertices P): each face's
+// normal, its plane (rounded to float, as TetSetup keeps it) and whether the
+// ray enters or leaves through it.
+HWY_INLINE void lanePlanes(DD d, const VD (&P)[4][3], LaneSetup& ls)
+{
+  const hn::Rebind<float, DD> df;
   const VD zero = hn::Zero(d);
   for (int f = 0; f < 4; ++f)
   {
@@ -154,12 +224,9 @@ void NarrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
 {
   const DD d;
   const int N = static_cast<int>(hn::Lanes(d));
-  HWY_ALIGN double vx[4][MaxLanes], vy[4][MaxLanes], vz[4][MaxLanes];
-  HWY_ALIGN double px[4][MaxLanes], py[4][MaxLanes];
-  // The set-up's values evaluateRecord reads, per lane.
-  HWY_ALIGN double zmin[MaxLanes], zmax[MaxLanes], grad[4][MaxLanes], cell[MaxLanes],
-    constant[MaxLanes];
-  HWY_ALIGN double cover[4][MaxLanes], slot[4][MaxLanes];
+  HWY_ALIGN double vx[4][MaxLanes], vy[4][MaxLanes], vz[4][MaxLanes], vs[4][MaxLanes];
+  HWY_ALIGN double px[4][MaxLanes], py[4][MaxLanes], slot[4][MaxLanes];
+  HWY_ALIGN double cell[MaxLanes], constant[MaxLanes];
   for (int g = 0; g < b.n; g += N)
   {
     const int lanes = b.n - g < N ? b.n - g : N;
@@ -169,8 +236,6 @@ void NarrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
       const int i = g + (j < lanes ? j : lanes - 1);
       const TetSetup& t = *b.tet[i];
       const NarrowLattice& l = b.box[i];
-      zmin[j] = t.zmin;
-      zmax[j] = t.zmax;
       cell[j] = t.cellScalar;
       constant[j] = t.constant ? 1.0 : 0.0;
       for (int k = 0; k < 4; ++k)
@@ -178,8 +243,7 @@ void NarrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
         vx[k][j] = t.v[k].x;
         vy[k][j] = t.v[k].y;
         vz[k][j] = t.v[k].z;
-        grad[k][j] = t.grad[k];
-        cover[k][j] = (t.cover >> k) & 1u ? 1.0 : 0.0;
+        vs[k][j] = t.v[k].s;
         const int sx = k % 2, sy = k / 2;
         px[k][j] = r.x(l.lx0 + sx) + 0.5;
         py[k][j] = r.y(l.ly0 + sy) + 0.5;
@@ -200,10 +264,21 @@ void NarrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
       Y[k] = hn::Load(d, py[k]);
       slots = hn::AllFalse(d, live[k]) ? slots : k + 1;
     }
+    VD P[4][3];
+    laneRelative(d, vx, vy, vz, P);
+    LaneSetup ls;
+    MD cover[4];
+    const MD ok = laneCoverage(d, dm, vx, vy, vz, vs, P, ls, cover);
+    {
+      HWY_ALIGN double okBits[MaxLanes];
+      hn::Store(hn::IfThenElseZero(ok, hn::Set(d, 1.0)), d, okBits);
+      for (int j = 0; j < lanes; ++j)
+        b.degenerate[g + j] = okBits[j] == 0.0;
+    }
     const VD one = hn::Set(d, 1.0);
     for (int face = 0; face < 4; ++face)
     {
-      const MD covers = hn::Ne(hn::Load(d, cover[face]), hn::Zero(d));
+      const MD covers = cover[face];
       if (hn::AllFalse(d, covers))
         continue;
       int fv[3];
@@ -242,15 +317,10 @@ void NarrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
         b.hits[g + j][k] = 0;
     if (!any)
       continue; // most of a far view's tetrahedra have no record
-    LaneSetup ls;
-    lanePlanes(d, vz, vx, vy, ls);
+    lanePlanes(d, P, ls);
     ls.ox = hn::Load(d, vx[0]);
     ls.oy = hn::Load(d, vy[0]);
     ls.oz = hn::Load(d, vz[0]);
-    ls.zmin = hn::Load(d, zmin);
-    ls.zmax = hn::Load(d, zmax);
-    for (int k = 0; k < 4; ++k)
-      ls.g[k] = hn::Load(d, grad[k]);
     ls.cell = hn::Load(d, cell);
     ls.constant = hn::Ne(hn::Load(d, constant), hn::Zero(d));
     const hn::Rebind<float, DD> df;
@@ -292,14 +362,18 @@ void narrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
     uint8_t* h = b.hits[i];
     h[0] = h[1] = h[2] = h[3] = 0;
     const NarrowLattice& l = b.box[i];
+    const TetSetup& in = *b.tet[i];
+    TetSetup t;
+    b.degenerate[i] = setupCoverage(in.v, dm, in.constant, in.cellScalar, t) != SetupOk;
+    if (b.degenerate[i])
+      continue;
     auto count = [&](int, int, uint32_t p) {
       // p is the pixel's index in r: its slot from the lattice's corner.
       const int lx = static_cast<int>(p % static_cast<uint32_t>(r.lw));
       const int ly = static_cast<int>(p / static_cast<uint32_t>(r.lw)) + r.ly0;
       ++h[(ly - l.ly0) * 2 + (lx - l.lx0)];
     };
-    coverNarrowBox(*b.tet[i], l, r, count);
-    TetSetup t = *b.tet[i];
+    coverNarrowBox(t, l, r, count);
     setupPlanes(t);
     for (int k = 0; k < 4; ++k)
       if (h[k])

@@ -17,13 +17,13 @@
 namespace cellproj
 {
 
-// Tetrahedra (set up as far as coverage needs: setupCoverage) whose boxes
-// are narrow, with their boxes' lattice pixels in the region (narrowLattice).
-// narrowCover fills hits: for each, how many of its coverage faces hold each
-// box pixel's centre, pixel (lx0 + i % 2, ly0 + i / 2) at hits[i] (0 where
-// the box has no such pixel); and for each pixel with hits its record,
-// evaluateRecord's after setupPlanes (the tetrahedron's TetSetup is not
-// changed).
+// Tetrahedra whose boxes are narrow, not yet set up (of their TetSetup only
+// v, constant and cellScalar are read), with their boxes' lattice pixels in
+// the region (narrowLattice). narrowCover sets each one up (setupCoverage;
+// degenerate where that fails) and fills hits: how many of its coverage
+// faces hold each box pixel's centre, pixel (lx0 + i % 2, ly0 + i / 2) at
+// hits[i] (0 where the box has no such pixel); and for each pixel with hits
+// its record, evaluateRecord's after setupPlanes.
 struct NarrowBatch
 {
   static constexpr int capacity = 64;
@@ -31,6 +31,7 @@ struct NarrowBatch
   const TetSetup* tet[capacity];
   NarrowLattice box[capacity];
   uint32_t item[capacity]; // the caller's index of each
+  bool degenerate[capacity];
   uint8_t hits[capacity][4];
   Segment seg[capacity][4];
   bool full() const { return n == capacity; }
