@@ -110,6 +110,7 @@ struct Scratch
   std::vector<float> nearest;
   std::vector<uint32_t> order;
   std::vector<TetSetup> setups; // the chunk's, in order
+  std::vector<PixelBox> boxes;  // and their pixel boxes
   std::vector<uint32_t> setupIds;
   std::vector<Item> items, carry; // effects of the current chunk, and left for the next
   // counts: per tile pixel, zero between chunks; touched: a bit a pixel,
@@ -131,7 +132,8 @@ struct Scratch
   int64_t degenerate = 0;
   size_t bytes() const
   {
-    return setups.capacity() * sizeof(TetSetup) + verts.capacity() * sizeof(ProjectedVertex) +
+    return setups.capacity() * sizeof(TetSetup) + boxes.capacity() * sizeof(PixelBox) +
+      verts.capacity() * sizeof(ProjectedVertex) +
       (ids.capacity() + cells.capacity() + order.capacity() + nearest.capacity() +
         setupIds.capacity() + counts.capacity()) *
       4 +
@@ -672,6 +674,7 @@ void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t be
   const Mesh& m = *fd.mesh;
   const bool constant = m.cellScalars != nullptr, copy = fd.copyVertices;
   s.setups.resize(end - begin);
+  s.boxes.resize(end - begin);
   s.setupIds.clear();
   size_t n = 0;
   for (size_t k = begin; k < end; ++k)
@@ -717,6 +720,7 @@ void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t be
         t.v[j] = v[j];
       t.constant = static_cast<uint8_t>(constant);
       t.cellScalar = cell;
+      s.boxes[n] = box;
       s.setupIds.push_back(id);
       ++n;
       continue;
@@ -726,10 +730,12 @@ void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t be
       countDegenerate(fd.frame, rect, v, s);
       continue;
     }
+    s.boxes[n] = box;
     s.setupIds.push_back(id);
     ++n;
   }
   s.setups.resize(n);
+  s.boxes.resize(n);
 }
 
 // Record seg of tetrahedron id in image pixel (x, y), tile pixel p, cut to
@@ -813,7 +819,7 @@ void CpuBackend::extractChunk(
   for (size_t k = 0; k < s.setups.size(); ++k)
   {
     TetSetup& t = s.setups[k];
-    const PixelBox box = pixelBox(t.v, f.width, f.height);
+    const PixelBox box = s.boxes[k];
     const uint32_t id = s.setupIds[k];
     if (box.empty())
       continue; // most tetrahedra of a far view cover no pixel centre
@@ -1111,7 +1117,7 @@ int CpuBackend::chooseLayout(FrameData& fd, const RenderOptions& options, const 
     need = recordsNeed +
       2.0 *
         (overlapping * (20.0 + (fd.copyVertices ? 4 * sizeof(ProjectedVertex) + 4 : 0)) +
-          (overlapping / 32 + 128) * sizeof(TetSetup) + t * t * 25.0);
+          (overlapping / 32 + 128) * (sizeof(TetSetup) + sizeof(PixelBox)) + t * t * 25.0);
     return need <= perThread;
   };
   // The tiles' vertex copy goes before any of the layout

@@ -353,11 +353,22 @@ bool sameSegment(const cellproj::Segment& a, const cellproj::Segment& b)
 void checkNarrowCover(const cellproj::DepthMap& dm)
 {
   const std::vector<NarrowCase> cases = narrowCases(dm);
+  // The cases of one region together, as a tile's are in the backend.
+  auto regionOf = [&](size_t i) {
+    const cellproj::Region& r = cases[i].r;
+    return std::make_tuple(r.side, r.bx, r.by, r.ly0, r.lx0, r.lx1);
+  };
+  std::vector<size_t> order(cases.size());
+  for (size_t i = 0; i < order.size(); ++i)
+    order[i] = i;
+  std::stable_sort(
+    order.begin(), order.end(), [&](size_t a, size_t b) { return regionOf(a) < regionOf(b); });
   Hits want;
   std::vector<cellproj::Segment> wantSeg;
   std::vector<bool> wantDegenerate, gotDegenerate;
-  for (const NarrowCase& c : cases)
+  for (const size_t i : order)
   {
+    const NarrowCase& c = cases[i];
     wantDegenerate.push_back(c.degenerate);
     if (c.degenerate)
       continue;
@@ -371,20 +382,23 @@ void checkNarrowCover(const cellproj::DepthMap& dm)
   }
   Hits got;
   std::vector<cellproj::Segment> gotSeg;
-  // One region a batch, as the backend's: cases in runs of one region.
+  // Batches of one region each, full ones (whole vectors) and short ones
+  // (part of a vector, and below NarrowBatch::minVector).
+  const int sizes[] = {cellproj::NarrowBatch::capacity, 7, cellproj::NarrowBatch::capacity, 3, 1,
+    cellproj::NarrowBatch::capacity, 4, 5};
+  int batches = 0;
   cellproj::NarrowBatch b;
-  for (size_t i = 0; i < cases.size();)
+  for (size_t at = 0; at < order.size(); ++batches)
   {
     b.n = 0;
-    const size_t first = i;
-    for (; i < cases.size() && !b.full() && cases[i].r.side == cases[first].r.side &&
-         cases[i].r.bx == cases[first].r.bx && cases[i].r.by == cases[first].r.by &&
-         cases[i].r.ly0 == cases[first].r.ly0 && cases[i].r.lx0 == cases[first].r.lx0 &&
-         cases[i].r.lx1 == cases[first].r.lx1;
-         ++i)
-      b.add(
-        cases[i].t, cellproj::narrowLattice(cases[i].box, cases[i].r), static_cast<uint32_t>(i));
-    const cellproj::Region& r = cases[first].r;
+    const size_t first = at;
+    const int most = sizes[batches % (sizeof sizes / sizeof sizes[0])];
+    for (; at < order.size() && b.n < most && regionOf(order[at]) == regionOf(order[first]); ++at)
+    {
+      const NarrowCase& c = cases[order[at]];
+      b.add(c.t, cellproj::narrowLattice(c.box, c.r), static_cast<uint32_t>(at));
+    }
+    const cellproj::Region& r = cases[order[first]].r;
     cellproj::narrowCover(r, dm, b);
     for (int k = 0; k < b.n; ++k)
     {

@@ -352,11 +352,12 @@ namespace cellproj
 HWY_EXPORT(NarrowCover);
 #endif
 
-void narrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
+namespace
 {
-#if CELLPROJ_HAVE_HWY
-  HWY_DYNAMIC_DISPATCH(NarrowCover)(r, dm, b);
-#else
+// coverNarrowBox, setupPlanes and evaluateRecord one tetrahedron at a time:
+// what the vector kernel mirrors.
+void narrowCoverScalar(const Region& r, const DepthMap& dm, NarrowBatch& b)
+{
   for (int i = 0; i < b.n; ++i)
   {
     uint8_t* h = b.hits[i];
@@ -379,7 +380,19 @@ void narrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
       if (h[k])
         b.seg[i][k] = evaluateRecord(t, dm, r.x(l.lx0 + k % 2) + 0.5, r.y(l.ly0 + k / 2) + 0.5);
   }
+}
+} // namespace
+
+void narrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b)
+{
+#if CELLPROJ_HAVE_HWY
+  if (b.n >= NarrowBatch::minVector)
+  {
+    HWY_DYNAMIC_DISPATCH(NarrowCover)(r, dm, b);
+    return;
+  }
 #endif
+  narrowCoverScalar(r, dm, b);
 }
 
 } // namespace cellproj

@@ -27,6 +27,10 @@ namespace cellproj
 struct NarrowBatch
 {
   static constexpr int capacity = 64;
+  // Fewer are set up one at a time, as the scalar code does: in a near view
+  // the few narrow tetrahedra come one by one between wide ones (each of
+  // which empties the batch), and a vector of mostly idle lanes costs more.
+  static constexpr int minVector = 4;
   int n = 0;
   const TetSetup* tet[capacity];
   NarrowLattice box[capacity];
@@ -45,8 +49,8 @@ struct NarrowBatch
 };
 
 // Fills b.hits and b.seg for the batch's tetrahedra, on the widest vectors
-// this CPU has (coverNarrowBox's counts and evaluateRecord where Highway is
-// not built in). r is the region the boxes were cut to.
+// this CPU has (coverNarrowBox's counts and evaluateRecord for short batches
+// and where Highway is not built in). r is the region the boxes were cut to.
 void narrowCover(const Region& r, const DepthMap& dm, NarrowBatch& b);
 
 } // namespace cellproj
