@@ -281,6 +281,10 @@ CP_INLINE void pixelSpan(float lo, float hi, int n, int& first, int& last)
 // ---------------------------------------------------------------------------
 // Per-tetrahedron set-up: what a record needs, computed once (in double,
 // stored relative to vertex 0 so small tetrahedra keep their precision).
+// The OpenMP backend's vector kernels repeat this math operation for
+// operation: src/cpu/TetRecords.cxx (evaluateRecord) and src/cpu/NarrowCover.cxx
+// (setupCoverage, setupPlanes, evaluateRecord); a change here is one there
+// too (TestTetRecords and TestGeometry check that they agree bit for bit).
 struct TetSetup
 {
   ProjectedVertex v[4];
