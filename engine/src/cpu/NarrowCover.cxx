@@ -2,11 +2,10 @@
 // narrowCover, compiled by Highway for each instruction set it knows and
 // chosen at run time. Lane j holds tetrahedron j of a group: its set-up as
 // setupCoverage and setupPlanes compute it, and for each coverage face its
-// edges as makeEdgeTest prepares them (the endpoints'
-// canonical order by selects, the differences in double), then for each of
-// the box's four pixel slots the bounds test and the three edgeContains of
-// coverNarrowBox. Comparisons pick as the scalar's ternaries do; the
-// coordinates are floats widened exactly. The build compiles this file
+// edges as makeEdgeTest prepares them (the endpoints' canonical order by
+// selects, the differences in double), then for each of the box's four
+// pixel slots the bounds test and the three edgeContains of coverNarrowBox. Comparisons pick as the
+// scalar's ternaries do; the coordinates are floats widened exactly. The build compiles this file
 // without FMA contraction, as TetRecords.cxx.
 #include "cpu/NarrowCover.h"
 
@@ -47,11 +46,17 @@ HWY_INLINE LaneEdge laneEdge(DD d, VD ax, VD ay, VD bx, VD by)
   return e;
 }
 
+// edgeValue at the lanes' (px, py).
+HWY_INLINE VD laneEdgeValue(const LaneEdge& e, VD px, VD py)
+{
+  return hn::Mul(
+    e.sign, hn::Sub(hn::Mul(e.dx, hn::Sub(py, e.oy)), hn::Mul(e.dy, hn::Sub(px, e.ox))));
+}
+
 // edgeContains at the lanes' (px, py).
 HWY_INLINE MD laneContains(DD d, const LaneEdge& e, VD px, VD py)
 {
-  const VD v =
-    hn::Mul(e.sign, hn::Sub(hn::Mul(e.dx, hn::Sub(py, e.oy)), hn::Mul(e.dy, hn::Sub(px, e.ox))));
+  const VD v = laneEdgeValue(e, px, py);
   const VD zero = hn::Zero(d);
   return hn::Or(hn::Gt(v, zero), hn::And(hn::Eq(v, zero), e.owns));
 }
@@ -147,9 +152,7 @@ HWY_INLINE MD laneCoverage(DD d, const DepthMap& dm, const double (&vx)[4][MaxLa
     const VD ax = hn::Load(d, vx[fv[0]]), ay = hn::Load(d, vy[fv[0]]);
     const VD cx = hn::Load(d, vx[fv[2]]), cy = hn::Load(d, vy[fv[2]]);
     const LaneEdge e = laneEdge(d, ax, ay, hn::Load(d, vx[fv[1]]), hn::Load(d, vy[fv[1]]));
-    const VD area2 =
-      hn::Mul(e.sign, hn::Sub(hn::Mul(e.dx, hn::Sub(cy, e.oy)), hn::Mul(e.dy, hn::Sub(cx, e.ox))));
-    cover[f] = hn::And(ok, hn::Gt(area2, zero));
+    cover[f] = hn::And(ok, hn::Gt(laneEdgeValue(e, cx, cy), zero));
   }
   return ok;
 }
