@@ -359,6 +359,8 @@ void CpuBackend::projectVertices(FrameData& fd, int threads)
   const Mesh& m = *fd.mesh;
   fd.projected.resize(m.numVertices);
   fd.inFront.resize(m.numVertices);
+  const bool intervals = fd.cm.visibleBefore && !m.cellScalars;
+  fd.vertexInterval.resize(intervals ? m.numVertices : 0);
   const Frame& f = fd.frame;
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (int64_t i = 0; i < m.numVertices; ++i)
@@ -367,16 +369,11 @@ void CpuBackend::projectVertices(FrameData& fd, int threads)
     toEye(f, m.vertices[i], e);
     const bool ok = projectEye(f, e, m.vertices[i].s, fd.projected[i]);
     fd.inFront[i] = static_cast<uint8_t>(ok && (!f.perspective || -e[2] > f.nearDepth));
-  }
-  const bool intervals = fd.cm.visibleBefore && !m.cellScalars;
-  fd.vertexInterval.resize(intervals ? m.numVertices : 0);
-  if (!intervals)
-    return;
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (int64_t i = 0; i < m.numVertices; ++i)
-  {
-    const float sv = fd.projected[i].s;
-    fd.vertexInterval[i] = sv == sv ? colorMapInterval(fd.cm, sv) : -1;
+    if (intervals)
+    {
+      const float sv = fd.projected[i].s;
+      fd.vertexInterval[i] = sv == sv ? colorMapInterval(fd.cm, sv) : -1;
+    }
   }
 }
 
