@@ -73,10 +73,11 @@ int comparePixels(bool persp)
   for (int trial = 0; trial < 400; ++trial)
   {
     cellproj::TetSetup t;
-    // Sizes from a pixel or two to most of the view: faces narrower and
-    // wider than VectorCoverage::MaxColumns. Every other one has its
-    // vertices on pixel centres and corners, so that edges pass through
-    // pixel centres and which face owns such a pixel is tested too.
+    // Sizes from a pixel or two to most of the view: faces whose columns
+    // are all tested and faces whose rows' crossings are found. Every
+    // other one has its vertices on pixel centres and corners, so that
+    // edges pass through pixel centres and which face owns such a pixel is
+    // tested too.
     if (trial % 2)
     {
       std::uniform_int_distribution<int> cx(0, 2 * width), cy(0, 2 * height), span(1, 40);

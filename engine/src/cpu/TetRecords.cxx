@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // tetPixels and tetRecords, compiled by Highway for each instruction set it
-// knows and chosen at run time. tetPixels tests a row's columns side by side
-// with edgeValue's operations; a column is inside where triangleContains
-// says so, and a row's run goes from its first column inside to its last,
-// as coverRow's. tetRecords takes evaluateRecord's steps, in its order and
+// knows and chosen at run time. tetPixels finds the rows' crossings side by
+// side with rowSpan's operations and then tests the columns they leave
+// undecided as coverRow does, or, for faces of a column or two, tests a few
+// rows' columns side by side with edgeValue's operations; a column is inside
+// where triangleContains says so, and a row's run goes from its first column
+// inside to its last, as coverRow's. tetRecords takes evaluateRecord's steps, in its order and
 // in double: the planes' depths, the entry and exit depth, 1 / q at both
 // ends, the relative depth, the length and the scalars. Comparisons pick as
 // the scalar's ternaries do, and the one rounding to float is the cast's.
@@ -65,76 +67,157 @@ HWY_INLINE uint64_t maskBits(DD d, MD m)
   return b;
 }
 
+// clampedCeil and clampedFloor, lane by lane (NaN to lo).
+HWY_INLINE VD ceilIn(DD d, VD l, VD lo, VD hi)
+{
+  (void)d;
+  return hn::IfThenElse(hn::Ge(l, lo), hn::IfThenElse(hn::Ge(l, hi), hi, hn::Ceil(l)), lo);
+}
+HWY_INLINE VD floorIn(DD d, VD l, VD lo, VD hi)
+{
+  (void)d;
+  return hn::IfThenElse(hn::Ge(l, lo), hn::IfThenElse(hn::Ge(l, hi), hi, hn::Floor(l)), lo);
+}
+
+// A face's runs (coverRow), a vector of rows at a time: each lane takes
+// rowSpan's steps for its row, in rowSpan's order and in double, so each row
+// gets rowSpan's columns; then, per row, coverRow's exact test of the
+// columns rowSpan leaves undecided (most rows have none: their run is
+// rowSpan's core). A face's rows are few and short (a fine mesh's hold two
+// or three pixels of seven or eight columns), so finding the crossings of
+// several rows at once costs less than testing every column.
+template <class Push>
+HWY_INLINE void faceRuns(
+  DD d, const TriangleTest& tri, const FaceBox& box, const Region& r, Push& push)
+{
+  constexpr size_t M = HWY_MAX_BYTES / sizeof(double);
+  const int N = static_cast<int>(hn::Lanes(d));
+  const RowTest rt = makeRowTest(tri);
+  const double eps = 1.1102230246251565e-16;
+  const int L = box.lx0, R = box.lx0 + box.nx - 1;
+  const VD rowOffset = hn::Mul(hn::Iota(d, 0.0), hn::Set(d, static_cast<double>(r.side)));
+  const VD inv = hn::Set(d, r.side == 1 ? 1.0 : 1.0 / r.side), off = hn::Set(d, 0.5 + r.bx);
+  const VD vL = hn::Set(d, L), vL1 = hn::Set(d, L - 1), vR = hn::Set(d, R), vR1 = hn::Set(d, R + 1);
+  HWY_ALIGN double lo[M], hi[M], coreLo[M], coreHi[M];
+  for (int ly = box.ly0; ly < box.ly0 + box.ny; ly += N)
+  {
+    const VD py = hn::Add(hn::Set(d, r.y(ly) + 0.5), rowOffset);
+    // Lanes whose rowSpan has returned: with none (excluded) or with every
+    // column to test (all); live: neither yet.
+    MD live = hn::Not(hn::FirstN(d, 0)), excluded = hn::FirstN(d, 0), all = excluded;
+    VD candLo = hn::Set(d, -1e300), candHi = hn::Set(d, 1e300);
+    VD cLo = candLo, cHi = candHi;
+    for (int i = 0; i < 3; ++i)
+    {
+      const EdgeTest& e = tri.e[i];
+      const VD c =
+        hn::Mul(hn::Set(d, e.sign), hn::Mul(hn::Set(d, e.dx), hn::Sub(py, hn::Set(d, e.oy))));
+      if (rt.invK[i] == 0.0)
+      {
+        const MD in = e.owns ? hn::Ge(c, hn::Zero(d)) : hn::Gt(c, hn::Zero(d));
+        excluded = hn::Or(excluded, hn::AndNot(in, live));
+        live = hn::And(live, in);
+        continue;
+      }
+      const VD q = hn::Mul(c, hn::Set(d, rt.invK[i]));
+      const MD usable = hn::Lt(hn::Abs(q), hn::Set(d, 1e200));
+      all = hn::Or(all, hn::AndNot(usable, live));
+      live = hn::And(live, usable);
+      const VD x = hn::Add(hn::Set(d, e.ox), q);
+      const VD tol = hn::Mul(hn::Set(d, 32.0 * eps),
+        hn::Add(hn::Add(hn::Add(hn::Abs(q), hn::Set(d, fabs(e.ox))), hn::Abs(x)), hn::Set(d, 8.0)));
+      const VD up = hn::Add(x, tol), down = hn::Sub(x, tol);
+      if (rt.invK[i] > 0.0)
+      {
+        candHi = hn::IfThenElse(hn::Lt(up, candHi), up, candHi);
+        cHi = hn::IfThenElse(hn::Lt(down, cHi), down, cHi);
+      }
+      else
+      {
+        candLo = hn::IfThenElse(hn::Gt(down, candLo), down, candLo);
+        cLo = hn::IfThenElse(hn::Gt(up, cLo), up, cLo);
+      }
+    }
+    const VD l = ceilIn(d, hn::Mul(hn::Sub(candLo, off), inv), vL, vR1);
+    const VD h = floorIn(d, hn::Mul(hn::Sub(candHi, off), inv), vL1, vR);
+    hn::Store(l, d, lo);
+    hn::Store(h, d, hi);
+    hn::Store(ceilIn(d, hn::Mul(hn::Sub(cLo, off), inv), l, vR1), d, coreLo);
+    hn::Store(floorIn(d, hn::Mul(hn::Sub(cHi, off), inv), vL1, h), d, coreHi);
+    const uint64_t skip = maskBits(d, excluded), every = maskBits(d, all);
+    const int rows = std::min(N, box.ly0 + box.ny - ly);
+    for (int j = 0; j < rows; ++j)
+    {
+      if ((skip >> j) & 1)
+        continue;
+      RowSpan s = {L, R, 1, 0};
+      if (!((every >> j) & 1))
+        s = {static_cast<int>(lo[j]), static_cast<int>(hi[j]), static_cast<int>(coreLo[j]),
+          static_cast<int>(coreHi[j])};
+      const double rowY = r.y(ly + j) + 0.5;
+      auto inside = [&](int lx) {
+        return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(tri, r.x(lx) + 0.5, rowY);
+      };
+      int a = s.lo;
+      while (a <= s.hi && !inside(a))
+        ++a;
+      if (a > s.hi)
+        continue;
+      int b = s.hi;
+      while (b > a && !inside(b))
+        --b;
+      push(a, ly + j, b - a + 1);
+    }
+  }
+}
+
 void CoverTet(
   const TetSetup& t, int width, int height, const Region& r, const TileMask& tile, TetPixels& out)
 {
   const DD d;
   const int N = static_cast<int>(hn::Lanes(d));
   out.clear();
-  auto push = [&](int lx, int ly) { out.pushUnlessDone(tile, r.x(lx), r.y(ly)); };
-  auto pushImage = [&](int x, int y, uint32_t) { out.pushUnlessDone(tile, x, y); };
-  // Lane i's column offset, in pixels.
-  const VD lanes = hn::Mul(hn::Iota(d, 0.0), hn::Set(d, static_cast<double>(r.side)));
+  // Lattice columns [lx, lx + count) of row ly.
+  auto push = [&](int lx, int ly, int count) {
+    out.pushRunUnlessDone(tile, r.x(lx), r.y(ly), count, r.side);
+  };
   auto face = [&](const ProjectedVertex& a, const ProjectedVertex& b, const ProjectedVertex& c,
                 const FaceBox& box) {
-    if (box.nx > VectorCoverage::MaxColumns)
-    {
-      coverFace(a, b, c, box, r, pushImage);
-      return;
-    }
     const TriangleTest tri = makeTriangleTest(a, b, c);
     const int nx = box.nx, rowsPerVector = N / nx;
-    if (rowsPerVector >= 2)
+    if (rowsPerVector < 2)
     {
-      // Narrow faces (most of a fine mesh's): several rows a vector, lane
-      // i at column i % nx of row i / nx.
-      HWY_ALIGN double col[HWY_MAX_BYTES / sizeof(double)], row[HWY_MAX_BYTES / sizeof(double)];
-      for (int i = 0, cx = 0, cy = 0; i < N; ++i)
-      {
-        col[i] = cx, row[i] = cy;
-        if (++cx == nx)
-          cx = 0, ++cy;
-      }
-      const VD side = hn::Set(d, static_cast<double>(r.side));
-      const VD px = hn::Add(hn::Set(d, r.x(box.lx0) + 0.5), hn::Mul(hn::Load(d, col), side));
-      const VD rowOffset = hn::Mul(hn::Load(d, row), side);
-      const uint64_t rowMask = (uint64_t(1) << nx) - 1;
-      for (int ly = box.ly0; ly < box.ly0 + box.ny; ly += rowsPerVector)
-      {
-        const int rows = std::min(rowsPerVector, box.ly0 + box.ny - ly);
-        const VD py = hn::Add(hn::Set(d, r.y(ly) + 0.5), rowOffset);
-        const uint64_t m = maskBits(d,
-          hn::And(hn::FirstN(d, static_cast<size_t>(rows * nx)), insideTriangle(d, tri, px, py)));
-        for (int j = 0; m && j < rows; ++j)
-        {
-          const uint64_t bits = (m >> (j * nx)) & rowMask;
-          if (!bits)
-            continue;
-          const int first = static_cast<int>(hwy::Num0BitsBelowLS1Bit_Nonzero64(bits));
-          const int last = 63 - static_cast<int>(hwy::Num0BitsAboveMS1Bit_Nonzero64(bits));
-          for (int k = first; k <= last; ++k)
-            push(box.lx0 + k, ly + j);
-        }
-      }
+      faceRuns(d, tri, box, r, push);
       return;
     }
-    for (int ly = box.ly0; ly < box.ly0 + box.ny; ++ly)
+    // Narrow faces: several rows a vector, every column tested, lane i at
+    // column i % nx of row i / nx.
+    HWY_ALIGN double col[HWY_MAX_BYTES / sizeof(double)], row[HWY_MAX_BYTES / sizeof(double)];
+    for (int i = 0, cx = 0, cy = 0; i < N; ++i)
     {
-      const VD py = hn::Set(d, r.y(ly) + 0.5);
-      int first = -1, last = -1;
-      for (int c0 = 0; c0 < nx; c0 += N)
+      col[i] = cx, row[i] = cy;
+      if (++cx == nx)
+        cx = 0, ++cy;
+    }
+    const VD side = hn::Set(d, static_cast<double>(r.side));
+    const VD px = hn::Add(hn::Set(d, r.x(box.lx0) + 0.5), hn::Mul(hn::Load(d, col), side));
+    const VD rowOffset = hn::Mul(hn::Load(d, row), side);
+    const uint64_t rowMask = (uint64_t(1) << nx) - 1;
+    for (int ly = box.ly0; ly < box.ly0 + box.ny; ly += rowsPerVector)
+    {
+      const int rows = std::min(rowsPerVector, box.ly0 + box.ny - ly);
+      const VD py = hn::Add(hn::Set(d, r.y(ly) + 0.5), rowOffset);
+      const uint64_t m = maskBits(
+        d, hn::And(hn::FirstN(d, static_cast<size_t>(rows * nx)), insideTriangle(d, tri, px, py)));
+      for (int j = 0; m && j < rows; ++j)
       {
-        const VD px = hn::Add(hn::Set(d, r.x(box.lx0 + c0) + 0.5), lanes);
-        const uint64_t m = maskBits(
-          d, hn::And(hn::FirstN(d, static_cast<size_t>(nx - c0)), insideTriangle(d, tri, px, py)));
-        if (!m)
+        const uint64_t bits = (m >> (j * nx)) & rowMask;
+        if (!bits)
           continue;
-        if (first < 0)
-          first = c0 + static_cast<int>(hwy::Num0BitsBelowLS1Bit_Nonzero64(m));
-        last = c0 + 63 - static_cast<int>(hwy::Num0BitsAboveMS1Bit_Nonzero64(m));
+        const int first = static_cast<int>(hwy::Num0BitsBelowLS1Bit_Nonzero64(bits));
+        const int last = 63 - static_cast<int>(hwy::Num0BitsAboveMS1Bit_Nonzero64(bits));
+        push(box.lx0 + first, ly + j, last - first + 1);
       }
-      for (int k = first; first >= 0 && k <= last; ++k)
-        push(box.lx0 + k, ly);
     }
   };
   forEachCoverFace(t, width, height, r, face);

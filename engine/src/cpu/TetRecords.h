@@ -1,17 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// One tetrahedron's pixels and intersection records, a SIMD vector of pixels
-// at a time: coverPixels (Coverage.h) with the edge tests of a row's columns
-// side by side, then evaluateRecord (Geometry.h) on the pixels found. Both
-// in double, with the scalar functions' operations in their order (the file
-// is compiled without FMA contraction), so the pixels are the scalar set, in
-// its order, and each record is bit for bit the scalar one: the OpenMP
-// backend's images stay those of the Serial backend, and the GPU's coverage
-// stays the CPU's. The scalar functions are what this mirrors;
-// TestTetRecords checks every instruction set against them.
+// One tetrahedron's pixels and intersection records, a SIMD vector at a
+// time: coverPixels (Coverage.h) with the crossings of a face's rows (or the
+// edge tests of its columns) side by side, then evaluateRecord (Geometry.h)
+// on the pixels found. Both in double, with the scalar functions' operations
+// in their order (the file is compiled without FMA contraction), so the
+// pixels are the scalar set, in its order, and each record is bit for bit
+// the scalar one: the OpenMP backend's images stay those of the Serial
+// backend, and the GPU's coverage stays the CPU's. The scalar functions are
+// what this mirrors; TestTetRecords checks every instruction set against
+// them.
 #pragma once
 
 #include "cellproj/Coverage.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -43,34 +45,47 @@ struct TetPixels
   void push(double px, double py, uint32_t p)
   {
     if (n + padded > x.size())
-    {
-      const size_t m = 2 * x.size() + 4 * padded;
-      x.resize(m), y.resize(m), pixel.resize(m);
-      dIn.resize(m), length.resize(m), sIn.resize(m), sOut.resize(m);
-    }
+      grow(n);
     x[n] = px, y[n] = py, pixel[n] = p;
     ++n;
   }
+  // Room for `need` pixels and the padding.
+  void grow(size_t need)
+  {
+    const size_t m = std::max(2 * x.size(), need) + 4 * padded;
+    x.resize(m), y.resize(m), pixel.resize(m);
+    dIn.resize(m), length.resize(m), sIn.resize(m), sOut.resize(m);
+  }
   size_t bytes() const { return x.size() * (2 * sizeof(double) + 5 * sizeof(float)); }
   // Pixel (x, y) of the tile, unless the tile marks it done.
-  void pushUnlessDone(const TileMask& tile, int x, int y)
+  void pushUnlessDone(const TileMask& tile, int x, int y) { pushRunUnlessDone(tile, x, y, 1, 1); }
+  // Pixels (x + k step, y), k < count, of the tile, less those it marks
+  // done: each is written and kept where it is not done, with no branch to
+  // mispredict where some are.
+  void pushRunUnlessDone(const TileMask& tile, int x, int y, int count, int step)
   {
-    const uint32_t p = tile.index(x, y);
-    if (!tile.done[p])
-      push(x + 0.5, y + 0.5, p);
+    if (n + count + padded > this->x.size())
+      grow(n + count);
+    uint32_t p = tile.index(x, y);
+    double px = x + 0.5;
+    const double py = y + 0.5;
+    for (int k = 0; k < count; ++k, px += step, p += static_cast<uint32_t>(step))
+    {
+      this->x[n] = px, this->y[n] = py, pixel[n] = p;
+      n += !tile.done[p];
+    }
   }
   Segment segment(size_t i) const { return Segment{dIn[i], length[i], sIn[i], sOut[i]}; }
 };
 
-// Faces whose box is at most MaxColumns lattice columns wide have every
-// column of a row tested, a vector of columns at a time; wider ones go
-// through coverRow, which tests only the columns beside the edges' crossings.
+// Faces find their rows' runs from the edges' crossings a vector of rows at
+// a time, as coverRow does one row at a time; those at most half a vector
+// wide have every column of several rows tested at once instead.
 // Tetrahedra whose box holds fewer than MinBoxPixels pixels of the region
 // take the scalar functions: for a pixel or two the vectors' set-up and the
 // calls cost more than they save.
 struct VectorCoverage
 {
-  static constexpr int MaxColumns = 16;
   static constexpr int MinBoxPixels = 6;
 };
 
