@@ -735,17 +735,29 @@ void CpuBackend::setupChunk(const FrameData& fd, const TileRect& rect, size_t be
   s.boxes.resize(n);
 }
 
+// The relative depth (as Segment::dIn) at or past which a segment of the
+// frame is kept whole, where the view has neither a depth buffer nor
+// clipping planes (most frames); NaN where each pixel has its own depths.
+inline double plainNearDepth(const Frame& f, const View& view)
+{
+  return !view.maxDepth && f.numClipPlanes == 0 ? f.nearDepth - f.dm.ref
+                                                : std::numeric_limits<double>::quiet_NaN();
+}
+
 // Record seg of tetrahedron id in image pixel (x, y), tile pixel p, cut to
 // the view's depths and the clipping planes: an item, unless nothing of it
-// is left.
-inline void keepRecord(const Frame& f, const View& view, int x, int y, uint32_t p, uint32_t id,
-  const Segment& seg, Scratch& s)
+// is left. plainNear: plainNearDepth; a segment that starts there or later
+// is what clipSegmentToView would leave of it.
+inline void keepRecord(const Frame& f, const View& view, double plainNear, int x, int y, uint32_t p,
+  uint32_t id, const Segment& seg, Scratch& s)
 {
   // Written in place (a copy from the stack stalls on store forwarding).
   Item& item = s.items.emplace_back();
   item.pixel = p;
   item.tet = id;
   item.seg = seg;
+  if (seg.dIn >= plainNear && seg.length > 0.0f)
+    return;
   double nearDepth = f.nearDepth;
   double farDepth = view.maxDepth ? view.maxDepth[static_cast<size_t>(y) * f.width + x]
                                   : std::numeric_limits<double>::infinity();
@@ -774,6 +786,7 @@ void CpuBackend::extractChunk(
   region.ly0 = latticeCeil(rect.y0, block.y, S);
   region.ly1 = latticeFloor(rect.y1, block.y, S) + 1;
   const TileMask tile = {s.done.data(), rect.x0, rect.y0, tw};
+  const double plainNear = plainNearDepth(f, *fd.view);
   // Pixel (x, y)'s record of tetrahedron id, unless the pixel is done; the
   // planes are set up with the first.
   auto emit = [&](TetSetup& t, uint32_t id, bool& planes, int x, int y) {
@@ -782,7 +795,7 @@ void CpuBackend::extractChunk(
       return;
     if (!planes)
       setupPlanes(t), planes = true;
-    keepRecord(f, *fd.view, x, y, p, id, evaluateRecord(t, f.dm, x + 0.5, y + 0.5), s);
+    keepRecord(f, *fd.view, plainNear, x, y, p, id, evaluateRecord(t, f.dm, x + 0.5, y + 0.5), s);
   };
   // Narrow tetrahedra wait in s.narrow until a vector of them is covered,
   // and their records evaluated, at once (narrowCover); the batch is emptied
@@ -808,7 +821,8 @@ void CpuBackend::extractChunk(
           const int x = region.x(l.lx0 + slot % 2), y = region.y(l.ly0 + slot / 2);
           const uint32_t p = tile.index(x, y);
           if (!s.done[p])
-            keepRecord(f, *fd.view, x, y, p, s.setupIds[narrow.item[i]], narrow.seg[i][slot], s);
+            keepRecord(
+              f, *fd.view, plainNear, x, y, p, s.setupIds[narrow.item[i]], narrow.seg[i][slot], s);
         }
     }
     narrow.n = 0;
@@ -852,8 +866,8 @@ void CpuBackend::extractChunk(
       setupPlanes(t);
       tetRecords(t, f.dm, s.pixels);
       for (size_t i = 0; i < s.pixels.n; ++i)
-        keepRecord(f, *fd.view, static_cast<int>(s.pixels.x[i]), static_cast<int>(s.pixels.y[i]),
-          s.pixels.pixel[i], id, s.pixels.segment(i), s);
+        keepRecord(f, *fd.view, plainNear, static_cast<int>(s.pixels.x[i]),
+          static_cast<int>(s.pixels.y[i]), s.pixels.pixel[i], id, s.pixels.segment(i), s);
       continue;
     }
     bool planes = false;
