@@ -120,6 +120,9 @@ CP_INLINE bool faceBox(const ProjectedVertex& a, const ProjectedVertex& b, const
 // farther than tol from every crossing are decided without evaluating the
 // edges, and those between get the exact test (triangleContains): the set
 // is the one testing every pixel gives, which keeps shared edges crack-free.
+// The OpenMP backend takes rowSpan's steps for a vector of rows at once
+// (faceRuns, src/cpu/TetRecords.cxx): a change here is one there too
+// (TestTetRecords checks that they agree).
 struct RowTest
 {
   double invK[3]; // 1 / k, or 0 where k = 0 (edge parallel to the rows)

@@ -5,9 +5,9 @@
 // undecided as coverRow does, or, for faces of a column or two, tests a few
 // rows' columns side by side with edgeValue's operations; a column is inside
 // where triangleContains says so, and a row's run goes from its first column
-// inside to its last, as coverRow's. tetRecords takes evaluateRecord's steps, in its order and
-// in double: the planes' depths, the entry and exit depth, 1 / q at both
-// ends, the relative depth, the length and the scalars. Comparisons pick as
+// inside to its last, as coverRow's. tetRecords takes evaluateRecord's
+// steps, in its order and in double: the planes' depths, the entry and exit
+// depth, 1 / q at both ends, the relative depth, the length and the scalars. Comparisons pick as
 // the scalar's ternaries do, and the one rounding to float is the cast's.
 // The build compiles this file without FMA contraction (a fused multiply-add
 // rounds once where the scalar code rounds twice, and an edge's sign could
