@@ -230,29 +230,36 @@ CP_INLINE FaceRows makeFaceRows(
 }
 
 CP_INLINE bool rowColumnInside(
-  const FaceRows& f, const RowSpan& s, const Region& r, int lx, double py)
+  const TriangleTest& tri, const RowSpan& s, const Region& r, int lx, double py)
 {
-  return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(f.tri, r.x(lx) + 0.5, py);
+  return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(tri, r.x(lx) + 0.5, py);
+}
+
+// The run of span s (of the row at pixel centre py) that lies in tri: from
+// its first column inside to its last, the core taken as inside untested.
+CP_INLINE RowRun runInSpan(const TriangleTest& tri, const RowSpan& s, const Region& r, double py)
+{
+  RowRun run = {0, 0u};
+  int a = s.lo;
+  while (a <= s.hi && !rowColumnInside(tri, s, r, a, py))
+    ++a;
+  if (a > s.hi)
+    return run;
+  int b = s.hi;
+  while (b > a && !rowColumnInside(tri, s, r, b, py))
+    --b;
+  run.lx0 = a;
+  run.n = static_cast<uint32_t>(b - a + 1);
+  return run;
 }
 
 CP_INLINE RowRun coverRow(const FaceRows& f, const Region& r, int ly)
 {
   const double py = r.y(ly) + 0.5;
   RowSpan s = {f.L, f.R, 1, 0};
-  RowRun run = {0, 0u};
   if (f.spans && !rowSpan(f.tri, f.rt, py, r.bx, r.side, f.L, f.R, s))
-    return run;
-  int a = s.lo;
-  while (a <= s.hi && !rowColumnInside(f, s, r, a, py))
-    ++a;
-  if (a > s.hi)
-    return run;
-  int b = s.hi;
-  while (b > a && !rowColumnInside(f, s, r, b, py))
-    --b;
-  run.lx0 = a;
-  run.n = static_cast<uint32_t>(b - a + 1);
-  return run;
+    return RowRun{0, 0u};
+  return runInSpan(f.tri, s, r, py);
 }
 
 // Calls g(a, b, c, box) for each coverage face (a, b, c) of t with lattice

@@ -4,8 +4,9 @@
 // setupCoverage and setupPlanes compute it, and for each coverage face its
 // edges as makeEdgeTest prepares them (the endpoints' canonical order by
 // selects, the differences in double), then for each of the box's four
-// pixel slots the bounds test and the three edgeContains of coverNarrowBox. Comparisons pick as the
-// scalar's ternaries do; the coordinates are floats widened exactly. The build compiles this file
+// pixel slots the bounds test and the three edgeContains of
+// coverNarrowBox. Comparisons pick as the scalar's ternaries do; the
+// coordinates are floats widened exactly. The build compiles this file
 // without FMA contraction, as TetRecords.cxx.
 #include "cpu/NarrowCover.h"
 

@@ -5,10 +5,11 @@
 // undecided as coverRow does, or, for faces of a column or two, tests a few
 // rows' columns side by side with edgeValue's operations; a column is inside
 // where triangleContains says so, and a row's run goes from its first column
-// inside to its last, as coverRow's. tetRecords takes evaluateRecord's
-// steps, in its order and in double: the planes' depths, the entry and exit
-// depth, 1 / q at both ends, the relative depth, the length and the scalars. Comparisons pick as
-// the scalar's ternaries do, and the one rounding to float is the cast's.
+// inside to its last, as coverRow's (runInSpan). tetRecords takes
+// evaluateRecord's steps, in its order and in double: the planes' depths,
+// the entry and exit depth, 1 / q at both ends, the relative depth, the
+// length and the scalars. Comparisons pick as the scalar's ternaries do, and
+// the one rounding to float is the cast's.
 // The build compiles this file without FMA contraction (a fused multiply-add
 // rounds once where the scalar code rounds twice, and an edge's sign could
 // change).
@@ -68,21 +69,19 @@ HWY_INLINE uint64_t maskBits(DD d, MD m)
 }
 
 // clampedCeil and clampedFloor, lane by lane (NaN to lo).
-HWY_INLINE VD ceilIn(DD d, VD l, VD lo, VD hi)
+HWY_INLINE VD ceilIn(VD l, VD lo, VD hi)
 {
-  (void)d;
   return hn::IfThenElse(hn::Ge(l, lo), hn::IfThenElse(hn::Ge(l, hi), hi, hn::Ceil(l)), lo);
 }
-HWY_INLINE VD floorIn(DD d, VD l, VD lo, VD hi)
+HWY_INLINE VD floorIn(VD l, VD lo, VD hi)
 {
-  (void)d;
   return hn::IfThenElse(hn::Ge(l, lo), hn::IfThenElse(hn::Ge(l, hi), hi, hn::Floor(l)), lo);
 }
 
 // A face's runs (coverRow), a vector of rows at a time: each lane takes
 // rowSpan's steps for its row, in rowSpan's order and in double, so each row
 // gets rowSpan's columns; then, per row, coverRow's exact test of the
-// columns rowSpan leaves undecided (most rows have none: their run is
+// columns rowSpan leaves undecided (runInSpan) (most rows have none: their run is
 // rowSpan's core). A face's rows are few and short (a fine mesh's hold two
 // or three pixels of seven or eight columns), so finding the crossings of
 // several rows at once costs less than testing every column.
@@ -138,12 +137,12 @@ HWY_INLINE void faceRuns(
         cLo = hn::IfThenElse(hn::Gt(up, cLo), up, cLo);
       }
     }
-    const VD l = ceilIn(d, hn::Mul(hn::Sub(candLo, off), inv), vL, vR1);
-    const VD h = floorIn(d, hn::Mul(hn::Sub(candHi, off), inv), vL1, vR);
+    const VD l = ceilIn(hn::Mul(hn::Sub(candLo, off), inv), vL, vR1);
+    const VD h = floorIn(hn::Mul(hn::Sub(candHi, off), inv), vL1, vR);
     hn::Store(l, d, lo);
     hn::Store(h, d, hi);
-    hn::Store(ceilIn(d, hn::Mul(hn::Sub(cLo, off), inv), l, vR1), d, coreLo);
-    hn::Store(floorIn(d, hn::Mul(hn::Sub(cHi, off), inv), vL1, h), d, coreHi);
+    hn::Store(ceilIn(hn::Mul(hn::Sub(cLo, off), inv), l, vR1), d, coreLo);
+    hn::Store(floorIn(hn::Mul(hn::Sub(cHi, off), inv), vL1, h), d, coreHi);
     const uint64_t skip = maskBits(d, excluded), every = maskBits(d, all);
     const int rows = std::min(N, box.ly0 + box.ny - ly);
     for (int j = 0; j < rows; ++j)
@@ -154,19 +153,9 @@ HWY_INLINE void faceRuns(
       if (!((every >> j) & 1))
         s = {static_cast<int>(lo[j]), static_cast<int>(hi[j]), static_cast<int>(coreLo[j]),
           static_cast<int>(coreHi[j])};
-      const double rowY = r.y(ly + j) + 0.5;
-      auto inside = [&](int lx) {
-        return (lx >= s.coreLo && lx <= s.coreHi) || triangleContains(tri, r.x(lx) + 0.5, rowY);
-      };
-      int a = s.lo;
-      while (a <= s.hi && !inside(a))
-        ++a;
-      if (a > s.hi)
-        continue;
-      int b = s.hi;
-      while (b > a && !inside(b))
-        --b;
-      push(a, ly + j, b - a + 1);
+      const RowRun run = runInSpan(tri, s, r, r.y(ly + j) + 0.5);
+      if (run.n)
+        push(run.lx0, ly + j, static_cast<int>(run.n));
     }
   }
 }
