@@ -4,7 +4,11 @@ VTK (issue 18's GPU peers) is what they read: bench/gpu/peers/barney_peer.py's
 reader accepts it with the counts, tables and cameras the benchmark used, and
 scripts/device/scene_transport.py, which packs it for the GPU machine, gives
 it back byte for byte. Runs the benchmark on a small wavelet with this
-mapper and both VTK peers, so their rows and images are checked too.
+mapper and both VTK peers, so their rows and images are checked too. The
+engine's copy of the scene (engine.txt: the colour map's nodes and the
+cameras) is what bench_gpu --scene renders, when bench_gpu was built beside
+the benchmark: its frames of the scene on the OpenMP backend have the
+records of the mapper's.
 
     TestBenchExport.py CELLPROJ_BENCH_VTK SOURCE_DIR WORK_DIR
 """
@@ -55,8 +59,37 @@ def main(bench, source, work):
     transport = [sys.executable, str(Path(source) / "scripts" / "device" / "scene_transport.py")]
     subprocess.run(transport + ["pack", str(scene_dir), str(packed)], check=True, timeout=120)
     subprocess.run(transport + ["unpack", str(packed), str(unpacked)], check=True, timeout=120)
-    for name in ("points.f32", "scalars.f32", "tets.u32", "scene.json", "ours.png"):
+    for name in ("points.f32", "scalars.f32", "tets.u32", "scene.json", "engine.txt", "ours.png"):
         assert filecmp.cmp(scene_dir / name, unpacked / name, shallow=False), f"{name} differs"
+
+    words = (scene_dir / "engine.txt").read_text().split()
+    assert words[:2] == ["cellproj-scene", "1"], words[:2]
+    assert words[2] == "colormap", words[2]
+    nodes = int(words[3])
+    # The wavelet's colour nodes and its opacity's, at the same scalars.
+    assert nodes >= 2, nodes
+    values = [float(w) for w in words[7:7 + 5 * nodes]]
+    scalars = values[0::5]
+    assert scalars == sorted(scalars) and abs(scalars[0] - lo) < 1e-3 * (hi - lo), scalars
+    at = 7 + 5 * nodes
+    assert words[at] == "cameras" and int(words[at + 1]) == 1 + FRAMES, words[at:at + 2]
+    assert len(words) == at + 2 + 12 * (1 + FRAMES), len(words)
+    gpu_bench = Path(bench).parent / "bench_gpu"
+    if gpu_bench.is_file():
+        mapper = next(line for line in run.stdout.splitlines()
+                      if line.startswith("| vtkCellProjectionMapper Serial |"))
+        records = int(mapper.split("|")[7])
+        frames = subprocess.run(
+            [str(gpu_bench), "--main", "openmp", "--scene", str(scene_dir), "--res", str(SIZE),
+             "--frames", str(FRAMES), "--cpu-frames", "0", "--budgets", "0", "--hires", "0"],
+            capture_output=True, text=True, timeout=120)
+        print(frames.stdout[-1500:], frames.stderr[-1500:])
+        assert frames.returncode == 0, f"bench_gpu --scene exited {frames.returncode}"
+        row = next(line for line in frames.stdout.splitlines() if line.startswith("| 0.00M"))
+        ours = float(row.split("|")[8]) * 1e6
+        assert abs(ours - records) <= 0.01 * records + 1, (ours, records)
+    else:
+        print(f"no {gpu_bench}: bench_gpu --scene not checked")
     print("PASSED")
 
 

@@ -8,7 +8,7 @@
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
 //             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
 //             [--nodes N] [--sampled N] [--zoom Z] [--mesh-budgets 0,8192]
-//             [--cpu-target AVX2] [--tile N]
+//             [--cpu-target AVX2] [--tile N] [--scene DIR]
 //
 // --nodes N renders with an N-node colour map (a smooth preset's, see
 // scenes::denseColorMap) instead of the 5-node one: what the node count costs.
@@ -21,6 +21,10 @@
 // vector width does to the OpenMP backend's scaling with threads.
 // --tile N gives the CPU backend N-pixel tiles (RenderOptions::tileSize)
 // instead of its default.
+// --scene DIR renders, instead of the wavelets, the scene that
+// cellproj_bench_vtk --export wrote to DIR (the brain, say): its mesh, its
+// colour map and its cameras as engine.txt there gives them, the frames
+// going round its rotated cameras.
 // --bytes 1 adds, for each mesh at the first budget, the frames as the VTK
 // mapper asks for them (RenderOptions::bytes: the device converts the image
 // to 8-bit RGBA and only that comes back; "bytes" beside the image size).
@@ -42,6 +46,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -52,24 +57,35 @@ namespace
 {
 using namespace cellproj;
 
-struct Wavelet
+// The mesh a run renders, and how each frame sees it: the wavelet on its
+// orbit, or a scene that cellproj_bench_vtk --export wrote (--scene), with
+// its colour map and cameras.
+struct BenchMesh
 {
   std::vector<Vertex> vertices;
   std::vector<Tetrahedron> tetrahedra;
-  int extent = 0;
+  double bounds[6] = {0, -1, 0, -1, 0, -1};
+  int extent = 0;    // the wavelet's; its frames orbit it
+  ColorMap colorMap; // a scene's (empty: the wavelet's)
+  struct Camera
+  {
+    double position[3], focal[3], up[3], angle, clip[2];
+  };
+  std::vector<Camera> cameras; // a scene's: its first frame, then the rotated ones
   // With its bounds, as the mapper gives them (a frame would scan the
   // vertices for them otherwise).
   Mesh view() const
   {
     Mesh m;
-    for (int i = 0; i < 3; ++i)
-      m.bounds[2 * i] = -extent, m.bounds[2 * i + 1] = extent;
+    for (int i = 0; i < 6; ++i)
+      m.bounds[i] = bounds[i];
     m.vertices = vertices.data();
     m.numVertices = static_cast<int64_t>(vertices.size());
     m.tetrahedra = tetrahedra.data();
     m.numTetrahedra = static_cast<int64_t>(tetrahedra.size());
     return m;
   }
+  View frameView(int res, int f, int frames, double zoom) const;
 };
 
 // vtkRTAnalyticSource: Maximum 255, Center 0, StandardDeviation 0.5,
@@ -84,10 +100,12 @@ double rtAnalytic(int i, int j, int k, int e)
     5 * std::cos(40 * z);
 }
 
-Wavelet makeWavelet(int e)
+BenchMesh makeWavelet(int e)
 {
-  Wavelet w;
+  BenchMesh w;
   w.extent = e;
+  for (int i = 0; i < 3; ++i)
+    w.bounds[2 * i] = -e, w.bounds[2 * i + 1] = e;
   const int p = 2 * e + 1;
   w.vertices.reserve(static_cast<size_t>(p) * p * p);
   for (int k = -e; k <= e; ++k)
@@ -143,6 +161,103 @@ View orbitView(int width, int height, int e, double azimuthDeg, double zoom)
   return v;
 }
 
+// Frame f of frames: a point of the orbit, or the scene's rotated cameras
+// in turn (its first, when it has no other), as vtkCamera sets up the view
+// (a vertical view angle, the camera's clipping range); zoom narrows the
+// angle as vtkCamera::Zoom does.
+View BenchMesh::frameView(int res, int f, int frames, double zoom) const
+{
+  if (cameras.empty())
+    return orbitView(res, res, extent, 360.0 * f / frames + 7.0, zoom);
+  const size_t rotated = cameras.size() - 1;
+  const Camera& c = rotated ? cameras[1 + static_cast<size_t>(f) % rotated] : cameras[0];
+  View v;
+  v.width = v.height = res;
+  scenes::lookAt(v, c.position, c.focal, c.up);
+  const double fovy = 2.0 * std::atan(std::tan(c.angle * M_PI / 360.0) / zoom) * 180.0 / M_PI;
+  scenes::perspective(v, fovy, c.clip[0], c.clip[1]);
+  return v;
+}
+
+// A scene directory of cellproj_bench_vtk --export: points.f32 and
+// scalars.f32 (a scalar a point), tets.u32, and engine.txt (the colour map's
+// nodes, then the cameras with their clipping ranges). Exits with a message
+// on anything it cannot read.
+BenchMesh loadScene(const std::string& dir)
+{
+  auto fail = [&](const std::string& why) {
+    std::cerr << "--scene " << dir << ": " << why << "\n";
+    std::exit(2);
+  };
+  auto raw = [&](const std::string& name, size_t unit) {
+    std::ifstream f(dir + "/" + name, std::ios::binary | std::ios::ate);
+    if (!f)
+      fail("no " + name);
+    const size_t bytes = static_cast<size_t>(f.tellg());
+    if (bytes % unit)
+      fail(name + " is not a whole number of entries");
+    std::vector<char> data(bytes);
+    f.seekg(0);
+    f.read(data.data(), static_cast<std::streamsize>(bytes));
+    return data;
+  };
+  const std::vector<char> pts = raw("points.f32", 12), val = raw("scalars.f32", 4),
+                          ids = raw("tets.u32", 16);
+  const size_t np = pts.size() / 12;
+  if (val.size() / 4 != np)
+    fail("points.f32 and scalars.f32 hold different counts");
+  BenchMesh m;
+  m.vertices.resize(np);
+  std::vector<float> p(3 * np), s(np);
+  std::memcpy(p.data(), pts.data(), pts.size());
+  std::memcpy(s.data(), val.data(), val.size());
+  for (size_t i = 0; i < np; ++i)
+    m.vertices[i] = {p[3 * i], p[3 * i + 1], p[3 * i + 2], s[i]};
+  for (int a = 0; a < 3; ++a)
+  {
+    double lo = np ? p[a] : 0, hi = np ? p[a] : -1;
+    for (size_t i = 0; i < np; ++i)
+      lo = std::min<double>(lo, p[3 * i + a]), hi = std::max<double>(hi, p[3 * i + a]);
+    m.bounds[2 * a] = lo, m.bounds[2 * a + 1] = hi;
+  }
+  m.tetrahedra.resize(ids.size() / 16);
+  std::memcpy(m.tetrahedra.data(), ids.data(), ids.size());
+  for (const Tetrahedron& t : m.tetrahedra)
+    for (int32_t v : t.v)
+      if (v < 0 || static_cast<size_t>(v) >= np)
+        fail("tets.u32 names a point past points.f32");
+  std::ifstream e(dir + "/engine.txt");
+  std::string word;
+  int version = 0, clampBelow = 1, clampAbove = 1;
+  size_t nodes = 0, cameras = 0;
+  if (!(e >> word >> version) || word != "cellproj-scene" || version != 1)
+    fail("engine.txt is not a cellproj-scene 1 file");
+  if (!(e >> word >> nodes >> clampBelow >> clampAbove >> m.colorMap.unitDistance) ||
+    word != "colormap" || nodes == 0)
+    fail("engine.txt: no colour map");
+  m.colorMap.clampBelow = clampBelow != 0;
+  m.colorMap.clampAbove = clampAbove != 0;
+  for (size_t i = 0; i < nodes; ++i)
+  {
+    ColorMapNode n;
+    if (!(e >> n.s >> n.r >> n.g >> n.b >> n.tau))
+      fail("engine.txt: a colour map node is short");
+    n.tau = static_cast<float>(n.tau / m.colorMap.unitDistance);
+    m.colorMap.nodes.push_back(n);
+  }
+  if (!(e >> word >> cameras) || word != "cameras" || cameras == 0)
+    fail("engine.txt: no cameras");
+  m.cameras.resize(cameras);
+  for (BenchMesh::Camera& c : m.cameras)
+  {
+    for (double* v : {c.position, c.focal, c.up})
+      e >> v[0] >> v[1] >> v[2];
+    if (!(e >> c.angle >> c.clip[0] >> c.clip[1]))
+      fail("engine.txt: a camera is short");
+  }
+  return m;
+}
+
 double median(std::vector<double> v)
 {
   if (v.empty())
@@ -170,7 +285,7 @@ struct Options
   int res = 1024, frames = 12, cpuFrames = 3, hires = 4096, bytes = 0, nodes = 0, sampled = 0;
   int tile = 0; // 0: RenderOptions' default
   double zoom = 1.0;
-  std::string out, image, main = "cuda";
+  std::string out, image, main = "cuda", scene;
 };
 
 struct Row
@@ -219,9 +334,9 @@ void writePpm(const std::string& path, const Image& img)
 }
 
 // GPU frames (after two warm-ups) and, on the first of them, OpenMP frames.
-Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t budgetMiB,
-  int frames, int cpuFrames, const Options& o, const std::string& imagePath = std::string(),
-  bool bytes = false, uint64_t meshBudgetMiB = 0, Image* firstImage = nullptr)
+Row run(Backend& gpu, Backend* cpu, const BenchMesh& w, int res, uint64_t budgetMiB, int frames,
+  int cpuFrames, const Options& o, const std::string& imagePath = std::string(), bool bytes = false,
+  uint64_t meshBudgetMiB = 0, Image* firstImage = nullptr)
 {
   Row row;
   row.meshBudgetMiB = meshBudgetMiB;
@@ -229,7 +344,9 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   row.res = res;
   row.budgetMiB = budgetMiB;
   const Mesh mesh = w.view();
-  const ColorMap cm = o.nodes > 0 ? scenes::denseColorMap(o.nodes) : waveletColorMap();
+  const ColorMap cm = o.nodes > 0 ? scenes::denseColorMap(o.nodes)
+    : w.colorMap.nodes.empty()    ? waveletColorMap()
+                                  : w.colorMap;
   RenderOptions opt;
   if (o.sampled > 0)
   {
@@ -247,7 +364,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
   std::string error;
   for (int f = -2; f < frames; ++f)
   {
-    const View v = orbitView(res, res, e, 360.0 * std::max(f, 0) / frames + 7.0, o.zoom);
+    const View v = w.frameView(res, std::max(f, 0), frames, o.zoom);
     RenderStats s;
     const auto t0 = std::chrono::steady_clock::now();
     if (!gpu.render(mesh, cm, v, opt, img, s, error))
@@ -314,7 +431,7 @@ Row run(Backend& gpu, Backend* cpu, const Wavelet& w, int e, int res, uint64_t b
     std::vector<double> ct;
     for (int f = 0; f < cpuFrames && f < frames; ++f)
     {
-      const View v = orbitView(res, res, e, 360.0 * f / frames + 7.0, o.zoom);
+      const View v = w.frameView(res, f, frames, o.zoom);
       RenderStats s;
       Image c;
       const auto t0 = std::chrono::steady_clock::now();
@@ -351,7 +468,7 @@ std::string markdown(const std::vector<Row>& rows)
   for (const Row& r : rows)
   {
     std::snprintf(buf, sizeof buf,
-      "| %.2fM | %d^2%s | %s | %s | %.0f | %.0f | %.0f | %.1f | %.1f | %.0f | %.2f | %.2f | %.2f | "
+      "| %.2fM | %d^2%s | %s | %s | %.0f | %.0f | %.0f | %.6g | %.6g | %.0f | %.2f | %.2f | %.2f | "
       "%.2f | %.2f | %.2f "
       "| %.2f | %.2f | "
       "%.0f | %s | %s | %s | %s |\n",
@@ -396,6 +513,8 @@ int main(int argc, char** argv)
     const std::string a = argv[i], b = argv[i + 1];
     if (a == "--extents")
       o.extents = parseList(b);
+    else if (a == "--scene")
+      o.scene = b;
     else if (a == "--budgets")
       o.budgetsMiB = parseList(b);
     else if (a == "--res")
@@ -441,12 +560,16 @@ int main(int argc, char** argv)
   }
   auto cpu = createBackend(BackendKind::OpenMP, why);
   std::vector<Row> rows;
-  for (int e : o.extents)
+  // The meshes in turn: a scene's, or the wavelets (each built when its
+  // turn comes: the large ones take much memory).
+  const size_t meshes = o.scene.empty() ? o.extents.size() : 1;
+  for (size_t mi = 0; mi < meshes; ++mi)
   {
     const auto t0 = std::chrono::steady_clock::now();
-    const Wavelet w = makeWavelet(e);
-    std::cerr << "wavelet extent " << e << ": " << w.tetrahedra.size() << " tetrahedra, "
-              << w.vertices.size() << " vertices, built in "
+    const BenchMesh w = o.scene.empty() ? makeWavelet(o.extents[mi]) : loadScene(o.scene);
+    std::cerr << (o.scene.empty() ? "wavelet extent " + std::to_string(w.extent) : o.scene) << ": "
+              << w.tetrahedra.size() << " tetrahedra, " << w.vertices.size()
+              << " vertices, built in "
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
               << " s\n";
     for (size_t b = 0; b < o.budgetsMiB.size(); ++b)
@@ -457,9 +580,9 @@ int main(int argc, char** argv)
       for (size_t m = 0; m < o.meshBudgetsMiB.size(); ++m)
       {
         Image img;
-        rows.push_back(run(*gpu, b == 0 && m == 0 ? cpu.get() : nullptr, w, e, o.res,
+        rows.push_back(run(*gpu, b == 0 && m == 0 ? cpu.get() : nullptr, w, o.res,
           static_cast<uint64_t>(o.budgetsMiB[b]), o.frames, o.cpuFrames, o,
-          (b == 0 && m == 0 && e == o.extents.front()) ? o.image : std::string(), false,
+          (b == 0 && m == 0 && mi == 0) ? o.image : std::string(), false,
           static_cast<uint64_t>(o.meshBudgetsMiB[m]), &img));
         if (m == 0)
           firstOfMesh = std::move(img);
@@ -470,13 +593,13 @@ int main(int argc, char** argv)
     }
     if (o.bytes && !o.budgetsMiB.empty())
     {
-      rows.push_back(run(*gpu, nullptr, w, e, o.res, static_cast<uint64_t>(o.budgetsMiB[0]),
-        o.frames, 0, o, std::string(), true));
+      rows.push_back(run(*gpu, nullptr, w, o.res, static_cast<uint64_t>(o.budgetsMiB[0]), o.frames,
+        0, o, std::string(), true));
       std::cerr << markdown({rows.back()});
     }
-    if (o.hires > 0 && e == o.extents.front())
+    if (o.hires > 0 && mi == 0)
     {
-      rows.push_back(run(*gpu, nullptr, w, e, o.hires, 0, std::max(3, o.frames / 4), 0, o));
+      rows.push_back(run(*gpu, nullptr, w, o.hires, 0, std::max(3, o.frames / 4), 0, o));
       std::cerr << markdown({rows.back()});
     }
   }

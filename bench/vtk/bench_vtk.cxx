@@ -26,7 +26,8 @@
 // frames (bench/gpu/peers/barney_peer.py reads it): scene.json (image size,
 // the transfer function as 256-entry tables, the first frame's camera and
 // the rotated ones), points.f32, scalars.f32 and tets.u32 (raw, little
-// endian), and each mapper's first frame as a PNG.
+// endian), engine.txt (the colour map and cameras as the engine takes them,
+// for bench_gpu --scene), and each mapper's first frame as a PNG.
 #include "vtkCellProjectionMapper.h"
 
 #include "vtkCamera.h"
@@ -204,7 +205,7 @@ void compare(Result& r, const std::vector<unsigned char>& ref)
 
 struct Camera
 {
-  double position[3], focal[3], up[3], angle;
+  double position[3], focal[3], up[3], angle, clip[2];
 };
 
 Camera cameraOf(vtkCamera* c)
@@ -214,6 +215,7 @@ Camera cameraOf(vtkCamera* c)
   c->GetFocalPoint(k.focal);
   c->GetViewUp(k.up);
   k.angle = c->GetViewAngle();
+  c->GetClippingRange(k.clip);
   return k;
 }
 
@@ -313,6 +315,42 @@ std::string json(const double* v, int n)
   return o.str() + "]";
 }
 
+// engine.txt: the frames as the engine takes them, for bench_gpu --scene
+// (no JSON reader there). The colour map is the mapper's for linear
+// functions: a node at each of either function's nodes, opacity per unit
+// distance (1 here) as tau; each camera with its clipping range.
+bool exportEngineScene(
+  const std::string& dir, const Scene& scene, const std::vector<Camera>& cameras)
+{
+  std::vector<double> xs;
+  double n[6];
+  for (int i = 0; i < scene.color->GetSize(); ++i)
+    scene.color->GetNodeValue(i, n), xs.push_back(n[0]);
+  for (int i = 0; i < scene.opacity->GetSize(); ++i)
+    scene.opacity->GetNodeValue(i, n), xs.push_back(n[0]);
+  std::sort(xs.begin(), xs.end());
+  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+  std::ofstream e(dir + "/engine.txt");
+  const int clamp = scene.opacity->GetClamping() ? 1 : 0;
+  e << std::setprecision(17) << "cellproj-scene 1\ncolormap " << xs.size() << " " << clamp << " "
+    << clamp << " 1\n";
+  for (double x : xs)
+  {
+    double rgb[3];
+    scene.color->GetColor(x, rgb);
+    e << x << " " << rgb[0] << " " << rgb[1] << " " << rgb[2] << " " << scene.opacity->GetValue(x)
+      << "\n";
+  }
+  e << "cameras " << cameras.size() << "\n";
+  for (const Camera& c : cameras)
+  {
+    for (const double* v : {c.position, c.focal, c.up})
+      e << v[0] << " " << v[1] << " " << v[2] << " ";
+    e << c.angle << " " << c.clip[0] << " " << c.clip[1] << "\n";
+  }
+  return e.good();
+}
+
 // The scene for renderers outside VTK (see the file's comment).
 bool exportScene(const std::string& dir, vtkUnstructuredGrid* grid, const Scene& scene, int size,
   const std::vector<Camera>& cameras)
@@ -372,7 +410,7 @@ bool exportScene(const std::string& dir, vtkUnstructuredGrid* grid, const Scene&
       << ", \"view_up\": " << json(cameras[i].up, 3) << ", \"view_angle\": " << cameras[i].angle
       << "}" << (i + 1 < cameras.size() ? "," : "") << "\n";
   j << "  ]\n}\n";
-  return j.good();
+  return j.good() && exportEngineScene(dir, scene, cameras);
 }
 } // namespace
 

@@ -36,17 +36,6 @@ else
     --platform manylinux_2_34_x86_64 -d .gpupeers/whl pynari==1.3.2
 fi
 if [ "${1:-}" = "--scenes" ]; then
-  for s in wavelet32 brain wavelet66; do
-    case $s in
-      wavelet32) a=(--extent 32) ;;
-      wavelet66) a=(--extent 66) ;;
-      brain) a=(--input Data/mni152_t1_3mm.vtu --scene brain) ;;
-    esac
-    d=$(mktemp -d)
-    xvfb-run -a "$build/bin/cellproj_bench_vtk" "${a[@]}" --size 1024 --frames 5 --backends OpenMP \
-      --peers none --offscreen 1 --export "$d" >/dev/null
-    /usr/bin/python3 scripts/device/scene_transport.py pack "$d" ".gpupeers/carry/$s"
-    rm -rf "$d"
-  done
+  VTK_BUILD_DIR=$build scripts/device/export_scenes.sh .gpupeers/carry wavelet32 brain wavelet66
 fi
 du -sh .gpupeers/*

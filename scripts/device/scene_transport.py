@@ -7,7 +7,8 @@ The 11.5M-tetrahedron wavelet's tets.u32 alone is 184 MB, and xz brings it
 only to 28 MB; but a structured mesh's point ids repeat, cube after cube,
 with a constant offset. So each id is stored as its difference from the id
 LAG entries before it (LAG = 20: the four ids of a cube's five tetrahedra),
-which xz then packs to almost nothing. The other files go as xz alone.
+which xz then packs to almost nothing. The other files go as xz alone (the
+small ones, scene.json, engine.txt and the images, as they are).
 
     scene_transport.py pack DIR OUT      # OUT/*.xz, plus the small files as they are
     scene_transport.py unpack OUT DIR
@@ -38,7 +39,7 @@ def pack(src, dst):
     for name in RAW:
         (dst / (name + ".xz")).write_bytes(lzma.compress((src / name).read_bytes(), preset=9))
     for f in src.iterdir():
-        if f.suffix in (".json", ".png"):
+        if f.suffix in (".json", ".txt", ".png"):
             shutil.copy2(f, dst / f.name)
 
 
@@ -52,7 +53,7 @@ def unpack(src, dst):
     for name in RAW:
         (dst / name).write_bytes(lzma.decompress((src / (name + ".xz")).read_bytes()))
     for f in src.iterdir():
-        if f.suffix in (".json", ".png"):
+        if f.suffix in (".json", ".txt", ".png"):
             shutil.copy2(f, dst / f.name)
 
 
