@@ -6,7 +6,7 @@
 //
 //   bench_gpu [--extents 32,64] [--res 1024] [--frames 12] [--cpu-frames 3]
 //             [--budgets 0,16384] [--hires 4096] [--out results.md]
-//             [--image first.ppm] [--main cuda|openmp] [--bytes 0|1]
+//             [--image first.ppm] [--main cuda|openmp|host] [--bytes 0|1]
 //             [--nodes N] [--sampled N] [--zoom Z] [--mesh-budgets 0,8192]
 //             [--cpu-target AVX2] [--tile N] [--scene DIR]
 //
@@ -40,6 +40,7 @@
 #include "Scenes.h"
 #include "cellproj/Backend.h"
 #include "cpu/RecordColors.h" // useRecordColorTarget
+#include "cuda/HostExec.h"
 
 #include <algorithm>
 #include <chrono>
@@ -552,7 +553,11 @@ int main(int argc, char** argv)
   }
   std::string why;
   // --main openmp: the same frames without a GPU, to check the scene here.
-  auto gpu = createBackend(o.main == "openmp" ? BackendKind::OpenMP : BackendKind::Cuda, why);
+  // --main host: the CUDA pipeline on this CPU (HostExec.h), for its
+  // counts (records, composited, re-sorted pixels) where there is no GPU.
+  auto gpu = o.main == "host"
+    ? hostexec::testBackend("host", why)
+    : createBackend(o.main == "openmp" ? BackendKind::OpenMP : BackendKind::Cuda, why);
   if (!gpu)
   {
     std::cerr << "no CUDA backend: " << why << "\n";

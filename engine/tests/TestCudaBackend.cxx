@@ -112,7 +112,7 @@ protected:
     const double d = maxDiff(a, b);
     EXPECT_LE(d, 1.0 / 255.0);
     if (GetParam() != "cuda")
-      EXPECT_LE(d, 1e-5);
+      EXPECT_LE(d, HostTolerance);
     EXPECT_GT(alphaSum(b), 1.0);
     // The CPU backends skip records of pixels already opaque; this one
     // extracts them all.
@@ -127,6 +127,9 @@ protected:
   }
 
   std::unique_ptr<cellproj::Backend> Backend;
+  // The host pipeline against Serial: float rounding, unless a test says
+  // why more.
+  double HostTolerance = 1e-5;
 };
 
 const double Eye[3] = {1.4, 0.9, 3.2}, Origin[3] = {0, 0, 0};
@@ -333,6 +336,41 @@ TEST_P(CudaBackendTest, SubPixelTetrahedraDropOutAfterTheFirstCount)
   }
 }
 
+// The emission order (OrderChoice.h). A grid of cubes split into six
+// tetrahedra each, as the bundled brain is: in power-distance order the
+// cubes a ray crosses come in order, and the mean depth orders each cube's
+// six, so hardly a pixel needs the composite's re-sort (2 here, against 84
+// in mean-depth order alone), and the order is kept. The same grid
+// jittered, whose faces are often not locally
+// Delaunay: after a frame that re-sorted pixels the other order is tried,
+// and then the one that re-sorted fewer is kept. Every frame matches Serial.
+TEST_P(CudaBackendTest, EmissionOrderFollowsTheResorts)
+{
+  if (!cellproj::gpu::OrderPolicy::PowerDistance)
+    GTEST_SKIP() << "built with the mean-depth order alone";
+  const auto cm = scenes::rampColorMap(-0.5, 1.6, 2.0f);
+  const auto v = scenes::makeView(96, 90, Eye, Origin, true, 40.0);
+  RenderStats s;
+  const auto cubes = smoothGrid(24, 0.0);
+  for (int frame = 0; frame < 2; ++frame)
+  {
+    expectMatchesSerial(cubes.view(), cm, v, baseOptions(), &s);
+    EXPECT_LE(s.pixelsResorted, cellproj::gpu::OrderPolicy::TryOtherAbove) << "frame " << frame;
+  }
+  const auto jittered = smoothGrid(24, 0.3, 3);
+  uint64_t resorted[3];
+  for (int frame = 0; frame < 3; ++frame)
+  {
+    expectMatchesSerial(jittered.view(), cm, v, baseOptions(), &s);
+    resorted[frame] = s.pixelsResorted;
+  }
+  std::cout << "[" << GetParam() << "] jittered: " << resorted[0] << " pixels re-sorted (power), "
+            << resorted[1] << " (mean depth), then " << resorted[2] << "\n";
+  EXPECT_GT(resorted[0], cellproj::gpu::OrderPolicy::TryOtherAbove);
+  EXPECT_NE(resorted[1], resorted[0]) << "the second frame tried the other order";
+  EXPECT_EQ(resorted[2], std::min(resorted[0], resorted[1]));
+}
+
 // A mesh budget below the mesh (issue 18, item 3): the vertices stay on the
 // device and the tetrahedra go through it in chunks, once to plan and once
 // a pass, each chunk sent beside the work on the one before; every kind of
@@ -342,6 +380,12 @@ TEST_P(CudaBackendTest, SubPixelTetrahedraDropOutAfterTheFirstCount)
 TEST_P(CudaBackendTest, MeshLargerThanItsBudgetStreams)
 {
   auto m = smoothGrid(20, 0.25, 5);
+  // The jitter turned one of this mesh's tetrahedra inside out, so it
+  // overlaps its neighbours: where their records enter a pixel at the same
+  // depth, the composite takes them in the order they were emitted, which
+  // is Serial's only by chance (a pixel of the parallel view differs by
+  // 1.3e-5 in the power-distance order).
+  HostTolerance = 5e-5;
   const auto cm = scenes::rampColorMap(-0.5, 1.6, 2.0f);
   const uint64_t vertexBytes = cellproj::DeviceBytesPerVertex * m.vertices.size();
   const uint64_t chunk = 5000; // ten chunks

@@ -8,11 +8,13 @@
 // buffer; project vertices; clip the tetrahedra the near plane cuts;
 // count every tetrahedron's records once for the whole image (the total and
 // a per-row estimate plan the passes); keep those with records and sort
-// them by depth (the order records are extracted in). Per pass: count the
-// pass's records per kept tetrahedron, exclusive scan, emit (key = pixel in
-// pass; value = slot; clipped segment beside), one stable radix sort on the
-// pixel bits, per-pixel segment bounds, and a composite with one thread per pixel that puts the
-// nearly sorted records of its pixel in depth order. The host only
+// them front to back (the order records are extracted in: by the power
+// distance to their circumspheres or by mean depth, OrderChoice.h). Per
+// pass: count the pass's records per kept tetrahedron, exclusive scan, emit
+// (key = pixel in pass; value = slot; clipped segment beside), one stable
+// radix sort on the pixel bits, per-pixel segment bounds, and a composite
+// with one thread per pixel that puts the nearly sorted records of its
+// pixel in depth order. The host only
 // orchestrates; what it reads back are a few counters and the image.
 //
 // A mesh too large for the device (MeshResidency, Plan.h) keeps only its
@@ -24,6 +26,7 @@
 #pragma once
 
 #include "Items.cuh"
+#include "OrderChoice.h"
 #include "PassPlan.cuh"
 
 #include "cellproj/Backend.h"
@@ -219,6 +222,7 @@ private:
   Array<float> SpareCellScalars;
   Array<ColorMapNode> Nodes;
   MeshKey Resident;
+  OrderChoice<MeshKey> Emission;              // the order its frames are emitted in
   MeshResidency Residency;                    // of the resident mesh
   uint64_t ResidentMeshBudget = 0;            // RenderOptions::meshBudget it was planned with
   MeshBounds Bounds = {{0, 0, 0}, {0, 0, 0}}; // of the resident mesh
@@ -389,6 +393,7 @@ struct FramePipeline<Exec>::FrameState
   uint32_t* counts = nullptr;      // records by position in order (live + 1 entries)
   uint32_t live = 0;
   int constant = 0;
+  bool power = false; // emitted in power-distance order (OrderChoice)
   // A streamed mesh (MeshResidency): its chunks with records in the whole
   // image, front to back, and what the frame sent and swept.
   const Mesh* mesh = nullptr;
@@ -465,6 +470,20 @@ void FramePipeline<Exec>::orderLive(FrameState& st, uint32_t* front)
   int current = 0;
   if (live > 1)
     Ex.sortPairs(keys, values, live, 32, current);
+  if (live > 1 && st.power)
+  {
+    // Again, stably, from the mean-depth order (each sort reads its first
+    // buffer; the result is in one of the two, so the other is free).
+    auto other = [](auto& pair, uint32_t* p) {
+      return p == pair[0].data() ? pair[1].data() : pair[0].data();
+    };
+    uint32_t* k2[2] = {keys[current], other(OrderKeys, keys[current])};
+    uint32_t* v2[2] = {values[current], other(Order, values[current])};
+    Ex.forEach(PowerOrderItem{st.f, st.mv, v2[0], k2[0]}, live, nullptr);
+    Ex.sortPairs(k2, v2, live, 32, current);
+    keys[current] = k2[current];
+    values[current] = v2[current];
+  }
   st.order = values[current];
   if (front && live)
     Ex.download(front, keys[current], sizeof(uint32_t));
@@ -608,6 +627,7 @@ void FramePipeline<Exec>::prepareFrame(const Mesh& mesh, const ColorMap& colorMa
   st.cm = {Nodes.data(), static_cast<int>(colorMap.nodes.size()), colorMap.clampBelow ? 1 : 0,
     colorMap.clampAbove ? 1 : 0};
   st.constant = mesh.cellScalars ? 1 : 0;
+  st.power = Emission.power(Resident);
   const uint32_t nv = static_cast<uint32_t>(mesh.numVertices);
   const uint32_t nt = static_cast<uint32_t>(mesh.numTetrahedra);
 
@@ -816,6 +836,7 @@ void FramePipeline<Exec>::finishImage(const FrameState& st, const RenderOptions&
   stats.records = st.records;
   stats.recordsComposited = composited.a;
   stats.pixelsResorted = composited.b;
+  Emission.measured(composited.b);
   stats.tetrahedraWithRecords = st.liveTotal;
   stats.meshSweeps = st.sweeps;
   stats.coldChunkSends = st.coldSends;

@@ -298,6 +298,76 @@ struct DepthOrderItem
   }
 };
 
+// The power distance from the eye to the circumsphere of tetrahedron id (a
+// clipped piece: its tetrahedron's), in eye space: |c|^2 - r^2 in a
+// perspective view, the depth of c in a parallel one (the eye far off).
+// Two tetrahedra that share a face have their circumspheres' radical plane
+// on it, so where the face is locally Delaunay the one on the eye's side
+// has the smaller key: the cells a ray crosses one after another come in
+// order, which the mean depth does not promise. Cospherical cells (a cube
+// of a grid split into tetrahedra) tie. False for a bad index; a flat
+// tetrahedron (no usable sphere) takes its centroid's.
+CP_INLINE bool powerKey(const Frame& f, const MeshView& m, uint32_t id, float& key)
+{
+  if (id >= m.numTetrahedra)
+    id = m.pieceParent[id - static_cast<uint32_t>(m.numTetrahedra)];
+  const Tetrahedron t = m.tetrahedra[id];
+  double q[4][3];
+  for (int i = 0; i < 4; ++i)
+  {
+    if (t.v[i] < 0 || t.v[i] >= m.numVertices)
+      return false;
+    toEye(f, m.vertices[t.v[i]], q[i]);
+  }
+  double a[3], b[3], c[3];
+  for (int k = 0; k < 3; ++k)
+    a[k] = q[1][k] - q[0][k], b[k] = q[2][k] - q[0][k], c[k] = q[3][k] - q[0][k];
+  const double bc[3] = {
+    b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
+  const double ca[3] = {
+    c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2], c[0] * a[1] - c[1] * a[0]};
+  const double ab[3] = {
+    a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  const double det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
+  const double la = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+  const double lb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+  const double lc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  double u[3]; // the circumcentre less q[0]
+  if (det * det > 1e-18 * la * lb * lc)
+    for (int k = 0; k < 3; ++k)
+      u[k] = (la * bc[k] + lb * ca[k] + lc * ab[k]) / (2.0 * det);
+  else
+    for (int k = 0; k < 3; ++k)
+      u[k] = 0.25 * (a[k] + b[k] + c[k]); // the centroid, a sphere of radius 0
+  const double r2 =
+    det * det > 1e-18 * la * lb * lc ? u[0] * u[0] + u[1] * u[1] + u[2] * u[2] : 0.0;
+  double power;
+  if (f.perspective)
+  {
+    const double o[3] = {q[0][0] + u[0], q[0][1] + u[1], q[0][2] + u[2]};
+    power = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] - r2;
+  }
+  else
+    power = -(q[0][2] + u[2]);
+  key = static_cast<float>(power);
+  return true;
+}
+
+// Keys, in place, of the tetrahedra ids[0, n) already in mean-depth order:
+// their powerKey, so that a stable sort on them leaves ties in that order.
+struct PowerOrderItem
+{
+  Frame f;
+  MeshView m;
+  const uint32_t* ids;
+  uint32_t* keys;
+  CP_HD void operator()(uint32_t k, Tally&) const
+  {
+    float p;
+    keys[k] = keys[k] != ~0u && powerKey(f, m, ids[k], p) ? orderedBits(p) : ~0u;
+  }
+};
+
 // The image rows that the pixel boxes of the tetrahedra order[0, n) span,
 // as two maxima so that zeroed memory starts them: rows[0] the greatest
 // height - 1 - first row, rows[1] the greatest last row. A pass whose rows

@@ -7,10 +7,12 @@
 //   -DCELLPROJ_COMPOSITE_WINDOW= _MIN_BLOCKS= _THREADS= _TILE=
 //   -DCELLPROJ_PER_THREAD_RASTER  (the per-thread count and emit)
 //   -DCELLPROJ_RASTER_MIN_BLOCKS=
+//   -DCELLPROJ_ORDER_POWER=0  (emit in mean-depth order alone)
 // Host code includes this too (the GPU pipeline's host stand-in).
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 namespace cellproj
 {
@@ -47,6 +49,23 @@ struct CompositePolicyValues
 #endif
 using CompositePolicy = CompositePolicyValues<CELLPROJ_COMPOSITE_WINDOW,
   CELLPROJ_COMPOSITE_MIN_BLOCKS, CELLPROJ_COMPOSITE_THREADS, CELLPROJ_COMPOSITE_TILE>;
+
+// The order the tetrahedra with records are emitted in, which the composite
+// restores per pixel with its window: by the power distance from the eye to
+// their circumspheres (PowerOrderItem), ties by mean vertex depth, or by the
+// mean depth alone, chosen frame by frame (OrderChoice.h): the other is
+// tried after a frame that re-sorted more than TryOtherAbove pixels (with
+// both measured: more than Hysteresis times the other's latest, and
+// TryOtherAbove). CELLPROJ_ORDER_POWER=0: the mean depth always.
+#ifndef CELLPROJ_ORDER_POWER
+#define CELLPROJ_ORDER_POWER 1
+#endif
+struct OrderPolicy
+{
+  static constexpr bool PowerDistance = CELLPROJ_ORDER_POWER != 0;
+  static constexpr uint64_t TryOtherAbove = 16;
+  static constexpr double Hysteresis = 2.0;
+};
 
 // Counting and emitting records: a warp walks a tetrahedron's face rows
 // (WarpRaster.cuh), or, as the reference the warp kernels are timed
