@@ -322,30 +322,33 @@ CP_INLINE bool powerKey(const Frame& f, const MeshView& m, uint32_t id, float& k
   double a[3], b[3], c[3];
   for (int k = 0; k < 3; ++k)
     a[k] = q[1][k] - q[0][k], b[k] = q[2][k] - q[0][k], c[k] = q[3][k] - q[0][k];
-  const double bc[3] = {
-    b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
-  const double ca[3] = {
-    c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2], c[0] * a[1] - c[1] * a[0]};
-  const double ab[3] = {
-    a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-  const double det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
-  const double la = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-  const double lb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
-  const double lc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  auto cross = [](const double* x, const double* y, double* out) {
+    out[0] = x[1] * y[2] - x[2] * y[1];
+    out[1] = x[2] * y[0] - x[0] * y[2];
+    out[2] = x[0] * y[1] - x[1] * y[0];
+  };
+  auto dot = [](const double* x, const double* y) {
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+  };
+  double bc[3], ca[3], ab[3];
+  cross(b, c, bc);
+  cross(c, a, ca);
+  cross(a, b, ab);
+  const double det = dot(a, bc), la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
+  const bool sphere = det * det > 1e-18 * la * lb * lc;
   double u[3]; // the circumcentre less q[0]
-  if (det * det > 1e-18 * la * lb * lc)
+  if (sphere)
     for (int k = 0; k < 3; ++k)
       u[k] = (la * bc[k] + lb * ca[k] + lc * ab[k]) / (2.0 * det);
   else
     for (int k = 0; k < 3; ++k)
       u[k] = 0.25 * (a[k] + b[k] + c[k]); // the centroid, a sphere of radius 0
-  const double r2 =
-    det * det > 1e-18 * la * lb * lc ? u[0] * u[0] + u[1] * u[1] + u[2] * u[2] : 0.0;
+  const double r2 = sphere ? dot(u, u) : 0.0;
   double power;
   if (f.perspective)
   {
     const double o[3] = {q[0][0] + u[0], q[0][1] + u[1], q[0][2] + u[2]};
-    power = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] - r2;
+    power = dot(o, o) - r2;
   }
   else
     power = -(q[0][2] + u[2]);
